@@ -1,0 +1,400 @@
+//! The planning task of paper §II: via points θ_ij (eq. 1), optional intervals h_i (eq. 2), and the
+//! limits on position (eq. 4), velocity (eq. 5), acceleration (eq. 6), jerk (eq. 7) and torque
+//! (eq. 8), plus boundary velocities and accelerations (Appendix A presets them).
+//!
+//! Two types: [`TaskSpec`] is what a user writes (in their `angle_unit`, the serde schema of task
+//! files), [`Task`] is the validated task in SI units (radians) that every algorithm takes. The only
+//! way to a `Task` is [`Task::new`], so every algorithm may rely on the invariants it checks.
+
+use crate::dynamics::{Robot, RobotSpec};
+use crate::error::{Error, Location, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Unit of joint angles (and of their derivatives per second^k) at the edge of the engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AngleUnit {
+    #[default]
+    Rad,
+    Deg,
+}
+
+impl AngleUnit {
+    /// Parse `"rad"` or `"deg"`; anything else is a [`Error::Task`] on `angle_unit`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "rad" => Ok(AngleUnit::Rad),
+            "deg" => Ok(AngleUnit::Deg),
+            other => Err(Error::task(
+                Location::field("angle_unit"),
+                format!("unknown angle unit {other:?}; expected \"rad\" or \"deg\""),
+            )),
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AngleUnit::Rad => "rad",
+            AngleUnit::Deg => "deg",
+        }
+    }
+    /// Multiply a value in this unit by this to get radians.
+    pub fn to_rad(self) -> f64 {
+        match self {
+            AngleUnit::Rad => 1.0,
+            AngleUnit::Deg => std::f64::consts::PI / 180.0,
+        }
+    }
+}
+
+/// Limits as written by the user (task-file `[limits]` table), in the task's angle unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    pub velocity: Vec<f64>,
+    pub acceleration: Vec<f64>,
+    pub jerk: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec<[f64; 2]>>,
+    /// N·m (or N for a prismatic joint); needs a robot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque: Option<Vec<f64>>,
+}
+
+/// Boundary conditions (task-file `[boundary]` table); each defaults to zero.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_acceleration: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_acceleration: Option<Vec<f64>>,
+}
+
+/// A task as the user writes it: the one schema of task files (TOML) and of the Python constructor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    #[serde(default = "default_unit")]
+    pub angle_unit: String,
+    /// Rows are via points, columns joints (eq. 1).
+    pub via_points: Vec<Vec<f64>>,
+    /// h_i of eq. 2, seconds; `None` lets the planner choose them by global scaling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intervals: Option<Vec<f64>>,
+    pub limits: LimitsSpec,
+    #[serde(default)]
+    pub boundary: BoundarySpec,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotSpec>,
+}
+
+fn default_unit() -> String {
+    "rad".to_string()
+}
+
+impl TaskSpec {
+    /// Parse a TOML task file's text. Errors name the line and key (toml's own message).
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| Error::task(Location::field("task file"), e.to_string()))
+    }
+}
+
+/// Validated limits in SI units (radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    pub velocity: Vec<f64>,
+    pub acceleration: Vec<f64>,
+    pub jerk: Vec<f64>,
+    /// `[lower, upper]` per joint, eq. 4.
+    pub position: Option<Vec<[f64; 2]>>,
+    pub torque: Option<Vec<f64>>,
+}
+
+/// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::new`].
+#[derive(Debug, Clone)]
+pub struct Task {
+    via_points: Vec<Vec<f64>>,
+    intervals: Option<Vec<f64>>,
+    limits: Limits,
+    start_velocity: Vec<f64>,
+    end_velocity: Vec<f64>,
+    start_acceleration: Vec<f64>,
+    end_acceleration: Vec<f64>,
+    angle_unit: AngleUnit,
+    robot: Option<Robot>,
+    spec: TaskSpec,
+}
+
+fn check_vector(field: &str, v: &[f64], n_joints: usize, positive: bool) -> Result<()> {
+    if v.len() != n_joints {
+        return Err(Error::task(
+            Location::field(field),
+            format!(
+                "has {} values but the via points have {n_joints} joints",
+                v.len()
+            ),
+        ));
+    }
+    for (j, &x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(Error::task(
+                Location::field(field).joint(j),
+                format!("must be finite, got {x}"),
+            ));
+        }
+        if positive && x <= 0.0 {
+            return Err(Error::task(
+                Location::field(field).joint(j),
+                format!("must be > 0, got {x}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl Task {
+    /// Validate a [`TaskSpec`] and convert it to SI units. `base_dir` resolves a relative URDF path.
+    pub fn new(spec: TaskSpec) -> Result<Task> {
+        Self::with_base_dir(spec, None)
+    }
+
+    /// As [`Task::new`], resolving a relative `robot.urdf` path against `base_dir`.
+    pub fn with_base_dir(spec: TaskSpec, base_dir: Option<&Path>) -> Result<Task> {
+        let robot = match &spec.robot {
+            Some(r) => Some(Robot::from_spec(r, base_dir)?),
+            None => None,
+        };
+        Self::with_robot(spec, robot)
+    }
+
+    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`).
+    pub fn with_robot(spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+        let unit = AngleUnit::parse(&spec.angle_unit)?;
+        let k = unit.to_rad();
+        let n = spec.via_points.len();
+        if n < 2 {
+            return Err(Error::task(
+                Location::field("via_points"),
+                format!("needs at least 2 via points (rows), got {n}"),
+            ));
+        }
+        let n_joints = spec.via_points[0].len();
+        if n_joints == 0 {
+            return Err(Error::task(
+                Location::field("via_points").via_point(0),
+                "has no joints (empty row)",
+            ));
+        }
+        for (i, row) in spec.via_points.iter().enumerate() {
+            if row.len() != n_joints {
+                return Err(Error::task(
+                    Location::field("via_points").via_point(i),
+                    format!("has {} joints but via point 0 has {n_joints}", row.len()),
+                ));
+            }
+            for (j, &x) in row.iter().enumerate() {
+                if !x.is_finite() {
+                    return Err(Error::task(
+                        Location::field("via_points").via_point(i).joint(j),
+                        format!("must be finite, got {x}"),
+                    ));
+                }
+            }
+        }
+        let l = &spec.limits;
+        check_vector("velocity", &l.velocity, n_joints, true)?;
+        check_vector("acceleration", &l.acceleration, n_joints, true)?;
+        check_vector("jerk", &l.jerk, n_joints, true)?;
+        if let Some(pos) = &l.position {
+            if pos.len() != n_joints {
+                return Err(Error::task(
+                    Location::field("position"),
+                    format!(
+                        "has {} rows but the via points have {n_joints} joints",
+                        pos.len()
+                    ),
+                ));
+            }
+            for (j, &[lo, hi]) in pos.iter().enumerate() {
+                if !lo.is_finite() || !hi.is_finite() {
+                    return Err(Error::task(
+                        Location::field("position").joint(j),
+                        format!("range must be finite, got [{lo}, {hi}]"),
+                    ));
+                }
+                if lo >= hi {
+                    return Err(Error::task(
+                        Location::field("position").joint(j),
+                        format!("lower bound {lo} must be below upper bound {hi}"),
+                    ));
+                }
+                for (i, row) in spec.via_points.iter().enumerate() {
+                    if row[j] < lo || row[j] > hi {
+                        return Err(Error::task(
+                            Location::field("via_points").via_point(i).joint(j),
+                            format!("{} lies outside the position range [{lo}, {hi}]", row[j]),
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(tau) = &l.torque {
+            check_vector("torque", tau, n_joints, true)?;
+            if robot.is_none() {
+                return Err(Error::task(
+                    Location::field("torque"),
+                    "torque limits need a robot to compute torques with (give `robot`)",
+                ));
+            }
+        }
+        if let Some(r) = &robot {
+            if r.n_joints() != n_joints {
+                return Err(Error::task(
+                    Location::field("robot"),
+                    format!(
+                        "has {} joints but the via points have {n_joints}",
+                        r.n_joints()
+                    ),
+                ));
+            }
+        }
+        let b = &spec.boundary;
+        let zero = vec![0.0; n_joints];
+        let mut bounds = Vec::with_capacity(4);
+        for (name, v, lim) in [
+            ("start_velocity", &b.start_velocity, &l.velocity),
+            ("end_velocity", &b.end_velocity, &l.velocity),
+            ("start_acceleration", &b.start_acceleration, &l.acceleration),
+            ("end_acceleration", &b.end_acceleration, &l.acceleration),
+        ] {
+            let v = v.clone().unwrap_or_else(|| zero.clone());
+            check_vector(name, &v, n_joints, false)?;
+            for j in 0..n_joints {
+                if v[j].abs() > lim[j] {
+                    return Err(Error::task(
+                        Location::field(name).joint(j),
+                        format!("|{}| exceeds its limit {}", v[j], lim[j]),
+                    ));
+                }
+            }
+            bounds.push(v.iter().map(|x| x * k).collect::<Vec<_>>());
+        }
+        if let Some(h) = &spec.intervals {
+            if h.len() != n - 1 {
+                return Err(Error::task(
+                    Location::field("intervals"),
+                    format!(
+                        "needs {} values (one per pair of via points), got {}",
+                        n - 1,
+                        h.len()
+                    ),
+                ));
+            }
+            for (i, &x) in h.iter().enumerate() {
+                if !x.is_finite() || x <= 0.0 {
+                    return Err(Error::task(
+                        Location::field("intervals").via_point(i),
+                        format!("must be finite and > 0 seconds, got {x}"),
+                    ));
+                }
+            }
+        }
+        let scale = |v: &Vec<f64>| v.iter().map(|x| x * k).collect::<Vec<_>>();
+        let limits = Limits {
+            velocity: scale(&l.velocity),
+            acceleration: scale(&l.acceleration),
+            jerk: scale(&l.jerk),
+            position: l
+                .position
+                .as_ref()
+                .map(|p| p.iter().map(|&[a, b]| [a * k, b * k]).collect()),
+            torque: l.torque.clone(),
+        };
+        let mut it = bounds.into_iter();
+        Ok(Task {
+            via_points: spec.via_points.iter().map(scale).collect(),
+            intervals: spec.intervals.clone(),
+            limits,
+            start_velocity: it.next().unwrap_or_default(),
+            end_velocity: it.next().unwrap_or_default(),
+            start_acceleration: it.next().unwrap_or_default(),
+            end_acceleration: it.next().unwrap_or_default(),
+            angle_unit: unit,
+            robot,
+            spec,
+        })
+    }
+
+    /// Read and validate a TOML task file; a relative URDF path is taken from the file's folder.
+    pub fn from_toml_file(path: &Path) -> Result<Task> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                format!("cannot read task file: {e}"),
+            )
+        })?;
+        let spec = toml::from_str::<TaskSpec>(&text).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                e.to_string().trim_end().to_string(),
+            )
+        })?;
+        Self::with_base_dir(spec, path.parent())
+    }
+
+    /// Number of via points n.
+    pub fn n_via(&self) -> usize {
+        self.via_points.len()
+    }
+    /// Number of joints N.
+    pub fn n_joints(&self) -> usize {
+        self.via_points[0].len()
+    }
+    /// θ_ij in radians: row i is via point i.
+    pub fn via_points(&self) -> &[Vec<f64>] {
+        &self.via_points
+    }
+    /// The via values of joint `j` in order (one column of eq. 1).
+    pub fn joint_via(&self, j: usize) -> Vec<f64> {
+        self.via_points.iter().map(|r| r[j]).collect()
+    }
+    pub fn intervals(&self) -> Option<&[f64]> {
+        self.intervals.as_deref()
+    }
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+    pub fn start_velocity(&self) -> &[f64] {
+        &self.start_velocity
+    }
+    pub fn end_velocity(&self) -> &[f64] {
+        &self.end_velocity
+    }
+    pub fn start_acceleration(&self) -> &[f64] {
+        &self.start_acceleration
+    }
+    pub fn end_acceleration(&self) -> &[f64] {
+        &self.end_acceleration
+    }
+    pub fn angle_unit(&self) -> AngleUnit {
+        self.angle_unit
+    }
+    pub fn robot(&self) -> Option<&Robot> {
+        self.robot.as_ref()
+    }
+    /// What the user gave, in their unit.
+    pub fn spec(&self) -> &TaskSpec {
+        &self.spec
+    }
+    /// A copy with other intervals (validated like the original).
+    pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
+        let mut spec = self.spec.clone();
+        spec.intervals = intervals;
+        Task::with_robot(spec, self.robot.clone())
+    }
+}

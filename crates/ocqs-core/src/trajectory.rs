@@ -1,0 +1,474 @@
+//! The one trajectory type every planner fills in and the verifier reads: per joint a piecewise
+//! polynomial of degree ≤ 3 with its own breaks, in the local power basis
+//! `q(t) = c0 + c1·s + c2·s² + c3·s³`, `s = t − breaks[k]` on piece k.
+//!
+//! Joints may have different knots (the paper's unconstrained path gives each joint its own
+//! intervals), but all start at 0 and end at the same duration.
+
+use crate::error::{Error, Location, Result};
+use crate::task::AngleUnit;
+use serde::{Deserialize, Serialize};
+
+/// Relative tolerance for joint end times to count as one duration.
+const END_RTOL: f64 = 1e-9;
+
+/// Piecewise cubic of one joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Piecewise {
+    breaks: Vec<f64>,
+    /// Ascending powers of the local time `s`: `[c0, c1, c2, c3]` per piece.
+    coeffs: Vec<[f64; 4]>,
+}
+
+/// Value range of one derivative on one piece, found in closed form (roots of the next derivative).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremum {
+    /// Largest |value| on the piece.
+    pub max_abs: f64,
+    /// Signed value at that point.
+    pub value: f64,
+    /// Absolute time of that point.
+    pub time: f64,
+    pub min: f64,
+    pub max: f64,
+    pub t_min: f64,
+    pub t_max: f64,
+}
+
+/// Evaluate the `order`-th derivative (0..=3) of `c0 + c1 s + c2 s² + c3 s³` at `s` (Horner).
+#[inline]
+pub fn poly_eval(c: &[f64; 4], s: f64, order: usize) -> f64 {
+    match order {
+        0 => c[0] + s * (c[1] + s * (c[2] + s * c[3])),
+        1 => c[1] + s * (2.0 * c[2] + s * 3.0 * c[3]),
+        2 => 2.0 * c[2] + 6.0 * c[3] * s,
+        3 => 6.0 * c[3],
+        _ => 0.0,
+    }
+}
+
+impl Piecewise {
+    /// Build from `k+1` strictly increasing breaks and `k` coefficient rows.
+    pub fn new(breaks: Vec<f64>, coeffs: Vec<[f64; 4]>) -> Result<Self> {
+        let at = || Location::field("breaks");
+        if coeffs.is_empty() || breaks.len() != coeffs.len() + 1 {
+            return Err(Error::task(
+                at(),
+                format!(
+                    "need k+1 breaks for k ≥ 1 pieces, got {} breaks and {} pieces",
+                    breaks.len(),
+                    coeffs.len()
+                ),
+            ));
+        }
+        for (k, w) in breaks.windows(2).enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite()) || w[1] <= w[0] {
+                return Err(Error::task(
+                    at().via_point(k),
+                    format!(
+                        "breaks must be finite and increasing: {} then {}",
+                        w[0], w[1]
+                    ),
+                ));
+            }
+        }
+        for (k, c) in coeffs.iter().enumerate() {
+            if c.iter().any(|x| !x.is_finite()) {
+                return Err(Error::task(
+                    Location::field("coeffs").via_point(k),
+                    "coefficients must be finite",
+                ));
+            }
+        }
+        Ok(Piecewise { breaks, coeffs })
+    }
+
+    pub fn breaks(&self) -> &[f64] {
+        &self.breaks
+    }
+    pub fn coeffs(&self) -> &[[f64; 4]] {
+        &self.coeffs
+    }
+    pub fn n_pieces(&self) -> usize {
+        self.coeffs.len()
+    }
+    pub fn start(&self) -> f64 {
+        self.breaks[0]
+    }
+    pub fn end(&self) -> f64 {
+        self.breaks[self.breaks.len() - 1]
+    }
+
+    /// Index of the piece holding `t` (the last piece holds its end; times beyond clamp).
+    #[inline]
+    pub fn piece_index(&self, t: f64) -> usize {
+        let k = self.breaks.partition_point(|&b| b <= t);
+        k.saturating_sub(1).min(self.coeffs.len() - 1)
+    }
+
+    /// The `order`-th derivative at `t`.
+    #[inline]
+    pub fn eval(&self, t: f64, order: usize) -> f64 {
+        let k = self.piece_index(t);
+        poly_eval(&self.coeffs[k], t - self.breaks[k], order)
+    }
+
+    /// Value range of the `order`-th derivative on piece `k`, exactly: the extrema of a polynomial
+    /// of degree ≤ 3 − order lie at the piece ends or at the real roots of its derivative.
+    pub fn extremum(&self, k: usize, order: usize) -> Extremum {
+        let (t0, h) = (self.breaks[k], self.breaks[k + 1] - self.breaks[k]);
+        let c = &self.coeffs[k];
+        let mut cands = [0.0, h, f64::NAN, f64::NAN];
+        if order == 0 {
+            // roots of q'(s) = c1 + 2 c2 s + 3 c3 s²
+            let (r1, r2) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
+            cands[2] = r1;
+            cands[3] = r2;
+        } else if order == 1 && c[3] != 0.0 {
+            // q''(s) = 2 c2 + 6 c3 s = 0
+            cands[2] = -c[2] / (3.0 * c[3]);
+        }
+        let mut e = Extremum {
+            max_abs: -1.0,
+            value: 0.0,
+            time: t0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            t_min: t0,
+            t_max: t0,
+        };
+        for &s in cands.iter() {
+            if !(s.is_finite() && (0.0..=h).contains(&s)) {
+                continue;
+            }
+            let v = poly_eval(c, s, order);
+            if v.abs() > e.max_abs {
+                e.max_abs = v.abs();
+                e.value = v;
+                e.time = t0 + s;
+            }
+            if v < e.min {
+                e.min = v;
+                e.t_min = t0 + s;
+            }
+            if v > e.max {
+                e.max = v;
+                e.t_max = t0 + s;
+            }
+        }
+        e
+    }
+
+    /// Scale the angle values (all coefficients) by `k`.
+    pub fn scaled(&self, k: f64) -> Piecewise {
+        Piecewise {
+            breaks: self.breaks.clone(),
+            coeffs: self.coeffs.iter().map(|c| c.map(|x| x * k)).collect(),
+        }
+    }
+}
+
+/// Real roots of `a s² + b s + c` (NaN where there is none); degrades to the linear case.
+fn quadratic_roots(a: f64, b: f64, c: f64) -> (f64, f64) {
+    if a == 0.0 {
+        return if b != 0.0 {
+            (-c / b, f64::NAN)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+    }
+    let d = b * b - 4.0 * a * c;
+    if d < 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    // the numerically stable pair of formulas
+    let q = -0.5 * (b + b.signum() * d.sqrt());
+    if q == 0.0 {
+        return (0.0, f64::NAN);
+    }
+    (q / a, c / q)
+}
+
+/// A planned joint trajectory: one [`Piecewise`] per joint, the instants each joint passes each via
+/// point, and the unit its angles are in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    angle_unit: AngleUnit,
+    duration: f64,
+    joints: Vec<Piecewise>,
+    /// `via_times[i][j]`: when joint j passes via point i; empty when unknown.
+    via_times: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// Build and check: every joint starts at 0 and all end together; `via_times` (if not empty)
+    /// has one row of N times per via point, each inside [0, duration].
+    pub fn new(
+        joints: Vec<Piecewise>,
+        via_times: Vec<Vec<f64>>,
+        angle_unit: AngleUnit,
+    ) -> Result<Self> {
+        if joints.is_empty() {
+            return Err(Error::task(
+                Location::field("pieces"),
+                "a trajectory needs at least one joint",
+            ));
+        }
+        let duration = joints
+            .iter()
+            .map(|p| p.end())
+            .fold(f64::NEG_INFINITY, f64::max);
+        for (j, p) in joints.iter().enumerate() {
+            if p.start() != 0.0 {
+                return Err(Error::task(
+                    Location::field("breaks").joint(j),
+                    format!("must start at t = 0, got {}", p.start()),
+                ));
+            }
+            if (p.end() - duration).abs() > END_RTOL * duration.max(1.0) {
+                return Err(Error::task(
+                    Location::field("breaks").joint(j),
+                    format!("ends at {} but another joint ends at {duration}", p.end()),
+                ));
+            }
+        }
+        let n_joints = joints.len();
+        for (i, row) in via_times.iter().enumerate() {
+            if row.len() != n_joints {
+                return Err(Error::task(
+                    Location::field("via_times").via_point(i),
+                    format!("needs {n_joints} times, got {}", row.len()),
+                ));
+            }
+            for (j, &t) in row.iter().enumerate() {
+                if !(t.is_finite() && t >= 0.0 && t <= duration * (1.0 + END_RTOL)) {
+                    return Err(Error::task(
+                        Location::field("via_times").via_point(i).joint(j),
+                        format!("{t} is outside [0, {duration}]"),
+                    ));
+                }
+            }
+        }
+        Ok(Trajectory {
+            angle_unit,
+            duration,
+            joints,
+            via_times,
+        })
+    }
+
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+    pub fn angle_unit(&self) -> AngleUnit {
+        self.angle_unit
+    }
+    pub fn joints(&self) -> &[Piecewise] {
+        &self.joints
+    }
+    pub fn joint(&self, j: usize) -> &Piecewise {
+        &self.joints[j]
+    }
+    pub fn via_times(&self) -> &[Vec<f64>] {
+        &self.via_times
+    }
+
+    /// Check that `t` lies in [0, duration].
+    pub fn check_time(&self, t: f64) -> Result<()> {
+        if !(t >= 0.0 && t <= self.duration) {
+            return Err(Error::task(
+                Location::field("t"),
+                format!("time {t} is outside [0, {}]", self.duration),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The `order`-th derivative (0..=3) of every joint at `t`.
+    pub fn eval(&self, t: f64, order: usize) -> Result<Vec<f64>> {
+        self.check_time(t)?;
+        check_order(order)?;
+        Ok(self.joints.iter().map(|p| p.eval(t, order)).collect())
+    }
+
+    /// Row-major (k × N) values of the `order`-th derivative at many times. Sorted times are walked
+    /// piece by piece; unsorted ones fall back to a binary search each.
+    pub fn eval_many(&self, ts: &[f64], order: usize) -> Result<Vec<f64>> {
+        check_order(order)?;
+        if let Some(&t) = ts.iter().find(|&&t| !(t >= 0.0 && t <= self.duration)) {
+            self.check_time(t)?;
+        }
+        let n = self.joints.len();
+        let mut out = vec![0.0; ts.len() * n];
+        let sorted = ts.windows(2).all(|w| w[0] <= w[1]);
+        for (j, p) in self.joints.iter().enumerate() {
+            if sorted {
+                let mut k = 0;
+                let last = p.n_pieces() - 1;
+                for (r, &t) in ts.iter().enumerate() {
+                    while k < last && p.breaks[k + 1] <= t {
+                        k += 1;
+                    }
+                    out[r * n + j] = poly_eval(&p.coeffs[k], t - p.breaks[k], order);
+                }
+            } else {
+                for (r, &t) in ts.iter().enumerate() {
+                    out[r * n + j] = p.eval(t, order);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Sample times at `rate` Hz from 0, with the end time always included.
+    pub fn sample_times(&self, rate: f64) -> Result<Vec<f64>> {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(Error::task(
+                Location::field("rate"),
+                format!("must be a finite rate > 0 Hz, got {rate}"),
+            ));
+        }
+        let steps = (self.duration * rate).floor();
+        if steps > 5e8 {
+            return Err(Error::task(
+                Location::field("rate"),
+                format!("{rate} Hz over {} s is too many samples", self.duration),
+            ));
+        }
+        let steps = steps as usize;
+        let mut ts: Vec<f64> = (0..=steps)
+            .map(|k| k as f64 / rate)
+            .filter(|&t| t <= self.duration)
+            .collect();
+        if ts.last().map_or(true, |&t| t < self.duration) {
+            ts.push(self.duration);
+        }
+        Ok(ts)
+    }
+
+    /// The same motion with angles in `unit`.
+    pub fn to_unit(&self, unit: AngleUnit) -> Trajectory {
+        if unit == self.angle_unit {
+            return self.clone();
+        }
+        let k = self.angle_unit.to_rad() / unit.to_rad();
+        Trajectory {
+            angle_unit: unit,
+            duration: self.duration,
+            joints: self.joints.iter().map(|p| p.scaled(k)).collect(),
+            via_times: self.via_times.clone(),
+        }
+    }
+
+    /// Lossless JSON (shortest round-trip decimal for every float).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// Read [`Trajectory::to_json`] output back, re-checking every invariant.
+    pub fn from_json(text: &str) -> Result<Trajectory> {
+        let raw: Trajectory = serde_json::from_str(text)
+            .map_err(|e| Error::task(Location::field("trajectory JSON"), e.to_string()))?;
+        let joints = raw
+            .joints
+            .into_iter()
+            .map(|p| Piecewise::new(p.breaks, p.coeffs))
+            .collect::<Result<Vec<_>>>()?;
+        Trajectory::new(joints, raw.via_times, raw.angle_unit)
+    }
+}
+
+fn check_order(order: usize) -> Result<()> {
+    if order > 3 {
+        return Err(Error::task(
+            Location::field("order"),
+            format!("must be 0, 1, 2 or 3, got {order}"),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Trajectory {
+        let a = Piecewise::new(
+            vec![0.0, 1.0, 3.0],
+            vec![[0.0, 1.0, -0.5, 0.1], [0.6, 0.3, 0.2, -0.05]],
+        )
+        .unwrap();
+        let b = Piecewise::new(vec![0.0, 3.0], vec![[1.0, 0.0, 0.0, 0.01]]).unwrap();
+        Trajectory::new(
+            vec![a, b],
+            vec![vec![0.0, 0.0], vec![3.0, 3.0]],
+            AngleUnit::Rad,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn extrema_match_dense_sampling() {
+        let t = sample();
+        for p in t.joints() {
+            for k in 0..p.n_pieces() {
+                for order in 0..4 {
+                    let e = p.extremum(k, order);
+                    let (t0, t1) = (p.breaks()[k], p.breaks()[k + 1]);
+                    let mut dense = 0.0f64;
+                    for i in 0..=10_000 {
+                        let tt = t0 + (t1 - t0) * i as f64 / 10_000.0;
+                        let c = &p.coeffs()[k];
+                        dense = dense.max(poly_eval(c, tt - t0, order).abs());
+                    }
+                    assert!(
+                        e.max_abs >= dense - 1e-12,
+                        "exact extremum below a sampled value"
+                    );
+                    assert!(
+                        e.max_abs - dense < 1e-6,
+                        "exact extremum not attained: {} vs {}",
+                        e.max_abs,
+                        dense
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eval_many_sorted_equals_unsorted() {
+        let t = sample();
+        let ts: Vec<f64> = (0..100).map(|i| 3.0 * i as f64 / 99.0).collect();
+        let mut rev = ts.clone();
+        rev.reverse();
+        let a = t.eval_many(&ts, 1).unwrap();
+        let b = t.eval_many(&rev, 1).unwrap();
+        for r in 0..ts.len() {
+            for j in 0..2 {
+                assert_eq!(a[r * 2 + j], b[(ts.len() - 1 - r) * 2 + j]);
+            }
+        }
+        assert!(t.eval(3.0001, 0).is_err());
+        assert!(t.eval(-1e-12, 0).is_err());
+        assert!(t.eval(1.0, 4).is_err());
+    }
+
+    #[test]
+    fn json_round_trip_is_exact() {
+        let t = sample().to_unit(AngleUnit::Deg);
+        let back = Trajectory::from_json(&t.to_json()).unwrap();
+        assert_eq!(t, back);
+    }
+
+    #[test]
+    fn rejects_mismatched_ends() {
+        let a = Piecewise::new(vec![0.0, 1.0], vec![[0.0; 4]]).unwrap();
+        let b = Piecewise::new(vec![0.0, 2.0], vec![[0.0; 4]]).unwrap();
+        assert!(Trajectory::new(vec![a, b], vec![], AngleUnit::Rad).is_err());
+        assert!(Piecewise::new(vec![0.0, 0.0], vec![[0.0; 4]]).is_err());
+    }
+}
