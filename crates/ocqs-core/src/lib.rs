@@ -18,6 +18,7 @@
 pub mod bounds;
 pub mod dynamics;
 pub mod error;
+pub mod examples;
 pub mod ocqs;
 pub mod plan;
 pub mod profile;
