@@ -1,1 +1,25 @@
-//! PyO3 glue.
+//! `ocqs._ocqs`: the PyO3 glue. It only converts types and errors and releases the GIL around
+//! engine calls; everything a user reads (docstrings, shapes, units) lives in `python/ocqs`.
+
+mod convert;
+mod planning;
+mod robot;
+mod task;
+mod trajectory;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _ocqs(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<task::PyTask>()?;
+    m.add_class::<trajectory::PyTrajectory>()?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_function(wrap_pyfunction!(planning::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(planning::plan_many, m)?)?;
+    m.add_function(wrap_pyfunction!(planning::verify, m)?)?;
+    m.add_function(wrap_pyfunction!(planning::lower_bound, m)?)?;
+    m.add_function(wrap_pyfunction!(task::task_from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(task::example_task, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

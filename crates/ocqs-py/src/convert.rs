@@ -1,0 +1,35 @@
+//! Engine errors to the Python exception classes of `ocqs.errors`.
+
+use ocqs_core::Error;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Raise `ocqs.errors.TaskError` / `InfeasibleError` with the location as attributes.
+pub fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
+    let class = match &e {
+        Error::Task { .. } => "TaskError",
+        Error::Infeasible { .. } => "InfeasibleError",
+    };
+    let at = e.location().clone();
+    let build = || -> PyResult<PyErr> {
+        let cls = py.import("ocqs.errors")?.getattr(class)?;
+        let kw = PyDict::new(py);
+        kw.set_item("field", at.field.clone())?;
+        kw.set_item("joint", at.joint)?;
+        kw.set_item("via_point", at.via_point)?;
+        let obj = cls.call((e.to_string(),), Some(&kw))?;
+        Ok(PyErr::from_value(obj))
+    };
+    build().unwrap_or_else(|err| err)
+}
+
+/// `Result<T, Error>` to `PyResult<T>`.
+pub trait IntoPy<T> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T>;
+}
+
+impl<T> IntoPy<T> for Result<T, Error> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| to_pyerr(py, e))
+    }
+}

@@ -1,0 +1,86 @@
+//! `Task`: built from what the Python layer collected, validated by the engine.
+
+use crate::convert::IntoPy;
+use crate::robot::PyRobot;
+use ocqs_core::task::{BoundarySpec, LimitsSpec};
+use ocqs_core::{Task, TaskSpec};
+use pyo3::prelude::*;
+use std::path::Path;
+
+#[pyclass(name = "Task", module = "ocqs._ocqs", frozen)]
+pub struct PyTask {
+    pub inner: Task,
+}
+
+#[pymethods]
+impl PyTask {
+    #[new]
+    #[pyo3(signature = (via_points, velocity, acceleration, jerk, position=None, torque=None,
+        robot=None, intervals=None, start_velocity=None, end_velocity=None,
+        start_acceleration=None, end_acceleration=None, angle_unit="rad".to_string()))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        via_points: Vec<Vec<f64>>,
+        velocity: Vec<f64>,
+        acceleration: Vec<f64>,
+        jerk: Vec<f64>,
+        position: Option<Vec<[f64; 2]>>,
+        torque: Option<Vec<f64>>,
+        robot: Option<PyRef<'_, PyRobot>>,
+        intervals: Option<Vec<f64>>,
+        start_velocity: Option<Vec<f64>>,
+        end_velocity: Option<Vec<f64>>,
+        start_acceleration: Option<Vec<f64>>,
+        end_acceleration: Option<Vec<f64>>,
+        angle_unit: String,
+    ) -> PyResult<Self> {
+        let spec = TaskSpec {
+            angle_unit,
+            via_points,
+            intervals,
+            limits: LimitsSpec { velocity, acceleration, jerk, position, torque },
+            boundary: BoundarySpec { start_velocity, end_velocity, start_acceleration, end_acceleration },
+            robot: None,
+        };
+        let robot = robot.map(|r| r.inner.clone());
+        Ok(PyTask { inner: Task::with_robot(spec, robot).py_err(py)? })
+    }
+
+    /// The validated task as the user gave it (their unit), as a TOML string.
+    fn to_toml(&self) -> String {
+        toml::to_string(self.inner.spec()).unwrap_or_default()
+    }
+
+    /// What the user gave (their unit), as JSON of the task-file schema.
+    fn spec_json(&self) -> String {
+        serde_json::to_string(self.inner.spec()).unwrap_or_default()
+    }
+
+    #[getter]
+    fn robot(&self) -> Option<PyRobot> {
+        self.inner.robot().map(|r| PyRobot { inner: r.clone() })
+    }
+}
+
+/// Read a task file: returns the validated task.
+#[pyfunction]
+pub fn task_from_toml(py: Python<'_>, path: &str) -> PyResult<PyTask> {
+    let task = py.detach(|| Task::from_toml_file(Path::new(path))).py_err(py)?;
+    Ok(PyTask { inner: task })
+}
+
+/// A built-in example task (`"puma600"`: the paper's Tables 1–2 case).
+#[pyfunction]
+pub fn example_task(py: Python<'_>, name: &str) -> PyResult<PyTask> {
+    let spec = match name {
+        "puma600" => ocqs_core::examples::puma600_spec(),
+        other => {
+            return Err(crate::convert::to_pyerr(
+                py,
+                ocqs_core::Error::task(ocqs_core::Location::field("name"), format!("unknown example {other:?}")),
+            ))
+        }
+    };
+    Ok(PyTask { inner: Task::new(spec).py_err(py)? })
+}

@@ -1,0 +1,256 @@
+"""``plan`` and ``plan_many``: the planners behind one call."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _ocqs
+from .errors import OcqsError, TaskError
+from .report import PAPER_TABLE3, PAPER_TIME_AFTER_SEARCH, PAPER_TIME_BEFORE_SEARCH, format_table
+from .task import Task
+from .trajectory import Trajectory
+from .verification import LowerBound, Verification
+
+METHODS = ("paper", "strict", "lin1983")
+PATHS = ("constrained", "unconstrained")
+
+
+@dataclass(frozen=True)
+class SearchStep:
+    """One candidate path of the §III.6 search (the data of the paper's figure 7)."""
+
+    joint: int
+    phase: int
+    theta_add: float  # in the task's angle unit
+    candidate_time: float
+    accepted_time: float
+    exchanged: int
+
+
+@dataclass
+class PlanResult:
+    """What :func:`plan` returns.
+
+    ``duration`` (s), ``trajectory`` (in the task's angle unit), ``table`` (Table 3's columns per
+    joint, 0-based ``joint``; ``None`` where a method has no such stage), ``stages`` (total time after
+    each stage), ``search_history``, ``verification`` (always :func:`ocqs.verify` of the trajectory),
+    ``bounds`` (the floors of the task), ``notes``.
+    """
+
+    method: str
+    path: str
+    duration: float
+    trajectory: Trajectory
+    table: List[Dict[str, Any]]
+    stages: List[Tuple[str, float]]
+    search_history: List[SearchStep]
+    verification: Verification
+    bounds: LowerBound
+    notes: List[str] = field(default_factory=list)
+
+    @classmethod
+    def _from_dict(cls, d: dict, angle_unit: str) -> "PlanResult":
+        k = 180.0 / math.pi if angle_unit == "deg" else 1.0
+        return cls(
+            method=d["method"],
+            path=d["path"],
+            duration=d["duration"],
+            trajectory=Trajectory(d["trajectory"]),
+            table=[dict(r) for r in d["table"]],
+            stages=[tuple(s) for s in d["stages"]],
+            search_history=[SearchStep(j, p, th * k, c, a, e) for j, p, th, c, a, e in d["search_history"]],
+            verification=Verification._from_dict(d["verification"]),
+            bounds=LowerBound._from_dict(d["bounds"]),
+            notes=list(d["notes"]),
+        )
+
+    @property
+    def gap(self) -> float:
+        """Percent above the best proven floor."""
+        return self.bounds.gap(self.duration)
+
+    def to_markdown(self) -> str:
+        parts = [f"**ocqs {self.method}, {self.path} path: {self.duration:.3f} s** "
+                 f"({self.gap:.1f} % above the floor {max(self.bounds.jerk, self.bounds.velocity_acceleration):.3f} s)",
+                 "", format_table(self.table, markdown=True), "",
+                 f"Verification: {self.verification.summary()}"]
+        return "\n".join(parts)
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(
+            "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in r.values()) + "</tr>" for r in self.table
+        )
+        head = "".join(f"<th>{html.escape(k)}</th>" for k in (self.table[0].keys() if self.table else []))
+        verdict = "✓ all limits honoured" if self.verification.ok else f"✗ {len(self.verification.violations)} violation(s)"
+        return (
+            f"<div><b>ocqs {self.method}, {self.path}: {self.duration:.3f} s</b> — {html.escape(verdict)}"
+            f"<table><tr>{head}</tr>{rows}</table></div>"
+        )
+
+    def __str__(self) -> str:
+        floor = max(self.bounds.jerk, self.bounds.velocity_acceleration)
+        lines = [
+            f"ocqs plan — method {self.method}, {self.path} path",
+            f"total time {self.duration:.3f} s; floors: velocity+acceleration {self.bounds.velocity_acceleration:.3f} s, "
+            f"with jerk {self.bounds.jerk:.3f} s; gap {self.bounds.gap(self.duration):.1f} %",
+            "",
+            "Table 3 (ours):",
+            format_table(self.table),
+        ]
+        if self.method == "paper":
+            lines += [
+                "",
+                f"Table 3 (the paper's published figures, for comparison only; {PAPER_TIME_BEFORE_SEARCH} s before "
+                f"and {PAPER_TIME_AFTER_SEARCH} s after the search, below the floor {floor:.3f} s):",
+                format_table(PAPER_TABLE3, one_based=True),
+            ]
+        if self.stages:
+            lines += ["", "stages: " + ", ".join(f"{n} {t:.3f} s" for n, t in self.stages)]
+        lines += ["", "verification: " + self.verification.summary(), str(self.verification)]
+        lines += [f"note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"ocqs.PlanResult(method={self.method!r}, path={self.path!r}, duration={self.duration:.4f}, ok={self.verification.ok})"
+
+
+def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions, search, corridor, torque_rate) -> dict:
+    if method not in METHODS:
+        raise TaskError(f"method: unknown method {method!r}; expected one of {', '.join(METHODS)}", field="method")
+    if path not in PATHS:
+        raise TaskError(f"path: unknown path mode {path!r}; expected one of {', '.join(PATHS)}", field="path")
+    k = math.pi / 180.0 if task.angle_unit == "deg" else 1.0
+    out: Dict[str, Any] = dict(method=method, path=path)
+    if theta_div is not None:
+        out["theta_div"] = float(theta_div) * k
+    if tol is not None:
+        out["tol"] = float(tol)
+    if quad_divisions is not None:
+        if isinstance(quad_divisions, bool) or int(quad_divisions) != quad_divisions:
+            raise TaskError(f"quad_divisions: must be an integer >= 2, got {quad_divisions!r}", field="quad_divisions")
+        if quad_divisions < 2:
+            raise TaskError(f"quad_divisions: l must be at least 2, got {quad_divisions}", field="quad_divisions")
+        out["quad_divisions"] = int(quad_divisions)
+    if search is not None:
+        out["search"] = bool(search)
+    if corridor is not None:
+        c = np.asarray(corridor, dtype=float) * k
+        if c.ndim != 3 or c.shape[2] != 2:
+            raise TaskError(f"corridor: expected shape (joints, end points, 2), got {c.shape}", field="corridor")
+        out["corridor"] = c.tolist()
+    if torque_rate is not None:
+        out["torque_rate"] = float(torque_rate)
+    return out
+
+
+def plan(
+    task: Task,
+    method: str = "paper",
+    path: str = "unconstrained",
+    *,
+    theta_div: Optional[float] = None,
+    tol: Optional[float] = None,
+    quad_divisions: Optional[int] = None,
+    search: Optional[bool] = None,
+    corridor: Optional[Any] = None,
+    torque_rate: Optional[float] = None,
+) -> PlanResult:
+    """Plan the fastest trajectory of ``task``.
+
+    Parameters
+    ----------
+    method : "paper" | "strict" | "lin1983"
+        ``"paper"``: the OCQS procedure as published; ``"strict"``: every limit honoured;
+        ``"lin1983"``: the cubic-spline interval scheduling the paper starts from.
+    path : "constrained" | "unconstrained"
+        Constrained: every joint passes via point i at the same instant. Unconstrained: each joint
+        passes its own via values in order; only start and end coincide.
+    theta_div : float, optional
+        First search step of §III.6 in the task's angle unit (default 10°).
+    tol : float, optional
+        Search tolerance of eq. 49 in seconds (default 0.01).
+    quad_divisions : int, optional
+        l of eq. 36, sub-intervals of each quadratic approximation (default 8, at least 2).
+    search : bool, optional
+        Run the §III.6 search (default True).
+    corridor : (N, points, 2) array, optional
+        Per joint and per searched segment end point, a ``[lower, upper]`` band the search keeps to.
+    torque_rate : float, optional
+        Rate (Hz) of the torque checks (default 1000).
+
+    Returns
+    -------
+    PlanResult, whose ``verification`` says what the trajectory honours.
+    """
+    if not isinstance(task, Task):
+        raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
+    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate)
+    return PlanResult._from_dict(_ocqs.plan(task._core, **opts), task.angle_unit)
+
+
+def plan_many(
+    tasks: Sequence[Task],
+    method: str = "paper",
+    path: str = "unconstrained",
+    *,
+    errors: str = "raise",
+    executor: Any = None,
+    **options: Any,
+) -> List[Any]:
+    """Plan many tasks in parallel (Rust threads, GIL released); result i equals ``plan(tasks[i])``.
+
+    ``errors="raise"`` raises the first failing task's error with its index in the message;
+    ``errors="return"`` puts the exception object in its place instead. ``executor``: any
+    ``concurrent.futures.Executor`` (e.g. a dask.distributed ``Client``) to spread chunks of tasks
+    over processes or machines.
+    """
+    tasks = list(tasks)
+    if errors not in ("raise", "return"):
+        raise TaskError(f"errors: must be 'raise' or 'return', got {errors!r}", field="errors")
+    for i, t in enumerate(tasks):
+        if not isinstance(t, Task):
+            raise TaskError(f"tasks[{i}]: must be an ocqs.Task, got {type(t).__name__}", field="tasks", via_point=None)
+    if not tasks:
+        return []
+    if executor is not None:
+        chunks = _chunks(len(tasks), max(1, getattr(executor, "_max_workers", 2) or 2))
+        futures = [executor.submit(plan_many, tasks[a:b], method, path, errors="return", **options) for a, b in chunks]
+        results: List[Any] = []
+        for f in futures:
+            results.extend(f.result())
+    else:
+        opts = _options(tasks[0], method, path, **_opt_args(options))
+        units = {t.angle_unit for t in tasks}
+        if len(units) > 1 and ("theta_div" in opts or "corridor" in opts):
+            raise TaskError("plan_many: angle options need tasks of one angle unit", field="theta_div")
+        raw = _ocqs.plan_many([t._core for t in tasks], **opts)
+        results = [r if isinstance(r, BaseException) else PlanResult._from_dict(r, t.angle_unit) for r, t in zip(raw, tasks)]
+    if errors == "raise":
+        for i, r in enumerate(results):
+            if isinstance(r, OcqsError):
+                raise type(r)(f"tasks[{i}]: {r}", field=r.field, joint=r.joint, via_point=r.via_point) from r
+            if isinstance(r, BaseException):
+                raise r
+    return results
+
+
+def _opt_args(options: Dict[str, Any]) -> Dict[str, Any]:
+    known = ("theta_div", "tol", "quad_divisions", "search", "corridor", "torque_rate")
+    for k in options:
+        if k not in known:
+            raise TaskError(f"{k}: unknown option; expected one of {', '.join(known)}", field=k)
+    return {k: options.get(k) for k in known}
+
+
+def _chunks(n: int, parts: int) -> List[Tuple[int, int]]:
+    size = max(1, math.ceil(n / parts))
+    return [(a, min(n, a + size)) for a in range(0, n, size)]
+
+
+__all__ = ["plan", "plan_many", "PlanResult", "SearchStep"]

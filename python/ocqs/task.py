@@ -1,0 +1,249 @@
+"""The planning task of paper §II: via points θ_ij (eq. 1), intervals h_i (eq. 2), limits (eqs. 4–8)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from . import _ocqs
+from ._convert import as_array, readonly
+from .errors import TaskError
+
+ArrayLike = Any
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits as given, in the task's ``angle_unit`` (torque in N·m).
+
+    ``velocity``, ``acceleration``, ``jerk``: (N,); ``position``: (N, 2) ``[lower, upper]`` or None;
+    ``torque``: (N,) or None.
+    """
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+    position: Optional[np.ndarray] = None
+    torque: Optional[np.ndarray] = None
+
+
+class Task:
+    """A validated planning task.
+
+    Parameters
+    ----------
+    via_points : (n, N) array, n >= 2
+        Row i is via point i; column j is joint j (paper eq. 1), in ``angle_unit``.
+    velocity, acceleration, jerk : (N,) arrays, > 0
+        Limits of eqs. 5–7 in ``angle_unit`` per s, s², s³.
+    position : (N, 2) array, optional
+        ``[lower, upper]`` per joint (eq. 4). Every via point must lie inside.
+    torque : (N,) array, optional
+        Actuator limits in N·m (eq. 8); needs ``robot``.
+    robot : ocqs.Robot, optional
+        The manipulator whose dynamics turn motion into torque.
+    intervals : (n-1,) array, optional
+        h_i of eq. 2 in seconds, from a task planner. ``None``: the planner chooses them by global
+        scaling (as the paper did).
+    start_velocity, end_velocity, start_acceleration, end_acceleration : (N,) arrays, optional
+        Boundary conditions (default 0).
+    angle_unit : "rad" or "deg"
+
+    Raises
+    ------
+    ocqs.TaskError
+        For any invalid input, naming the field, joint and via point (0-based).
+    """
+
+    __slots__ = ("_core", "_via_points", "_limits", "_robot", "_intervals", "_angle_unit", "_boundary")
+
+    def __init__(
+        self,
+        via_points: ArrayLike,
+        velocity: ArrayLike,
+        acceleration: ArrayLike,
+        jerk: ArrayLike,
+        position: Optional[ArrayLike] = None,
+        torque: Optional[ArrayLike] = None,
+        robot: Optional["Robot"] = None,  # noqa: F821
+        intervals: Optional[ArrayLike] = None,
+        start_velocity: Optional[ArrayLike] = None,
+        end_velocity: Optional[ArrayLike] = None,
+        start_acceleration: Optional[ArrayLike] = None,
+        end_acceleration: Optional[ArrayLike] = None,
+        angle_unit: str = "rad",
+    ) -> None:
+        from .robots import Robot
+
+        if not isinstance(angle_unit, str):
+            raise TaskError(f"angle_unit: must be \"rad\" or \"deg\", got {angle_unit!r}", field="angle_unit")
+        vp = as_array("via_points", via_points, 2)
+        n_joints = vp.shape[1]
+        vec = lambda name, v: None if v is None else as_array(name, v, 1)  # noqa: E731
+        lim = {k: as_array(k, v, 1) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
+        pos = None if position is None else as_array("position", position, 2, (None, 2))
+        tau = vec("torque", torque)
+        h = vec("intervals", intervals)
+        bnd = {
+            name: vec(name, v)
+            for name, v in (
+                ("start_velocity", start_velocity),
+                ("end_velocity", end_velocity),
+                ("start_acceleration", start_acceleration),
+                ("end_acceleration", end_acceleration),
+            )
+        }
+        if robot is not None and not isinstance(robot, Robot):
+            raise TaskError(f"robot: must be an ocqs.Robot, got {type(robot).__name__}", field="robot")
+        core = _ocqs.Task(
+            vp.tolist(),
+            lim["velocity"].tolist(),
+            lim["acceleration"].tolist(),
+            lim["jerk"].tolist(),
+            None if pos is None else pos.tolist(),
+            None if tau is None else tau.tolist(),
+            None if robot is None else robot._core,
+            None if h is None else h.tolist(),
+            *(None if bnd[k] is None else bnd[k].tolist() for k in bnd),
+            angle_unit,
+        )
+        zero = np.zeros(n_joints)
+        self._core = core
+        self._via_points = readonly(vp)
+        self._limits = Limits(
+            velocity=readonly(lim["velocity"]),
+            acceleration=readonly(lim["acceleration"]),
+            jerk=readonly(lim["jerk"]),
+            position=None if pos is None else readonly(pos),
+            torque=None if tau is None else readonly(tau),
+        )
+        self._robot = robot
+        self._intervals = None if h is None else readonly(h)
+        self._angle_unit = angle_unit
+        self._boundary = {k: readonly(zero.copy() if v is None else v) for k, v in bnd.items()}
+
+    # -- construction from files and the engine --------------------------------------------------
+    @classmethod
+    def _from_core(cls, core: "_ocqs.Task", robot: Optional["Robot"] = None) -> "Task":  # noqa: F821
+        from .robots import Robot
+
+        spec = json.loads(core.spec_json())
+        lim = spec["limits"]
+        b = spec.get("boundary", {})
+        if robot is None and core.robot is not None:
+            robot = Robot._wrap(core.robot, recipe=("spec", spec.get("robot")))
+        return cls(
+            spec["via_points"],
+            velocity=lim["velocity"],
+            acceleration=lim["acceleration"],
+            jerk=lim["jerk"],
+            position=lim.get("position"),
+            torque=lim.get("torque"),
+            robot=robot,
+            intervals=spec.get("intervals"),
+            start_velocity=b.get("start_velocity"),
+            end_velocity=b.get("end_velocity"),
+            start_acceleration=b.get("start_acceleration"),
+            end_acceleration=b.get("end_acceleration"),
+            angle_unit=spec["angle_unit"],
+        )
+
+    @classmethod
+    def from_toml(cls, path: "str | os.PathLike[str]") -> "Task":
+        """Read a TOML task file (schema in the README). Errors name the file, line and key."""
+        return cls._from_core(_ocqs.task_from_toml(os.fspath(path)))
+
+    def to_toml(self) -> str:
+        """The task as a TOML task file (robots given as objects are not written)."""
+        return self._core.to_toml()
+
+    # -- what was given ---------------------------------------------------------------------------
+    @property
+    def via_points(self) -> np.ndarray:
+        """(n, N) via points in ``angle_unit``."""
+        return self._via_points
+
+    @property
+    def limits(self) -> Limits:
+        return self._limits
+
+    @property
+    def robot(self):
+        return self._robot
+
+    @property
+    def intervals(self) -> Optional[np.ndarray]:
+        """(n-1,) seconds, or None when the planner chooses them."""
+        return self._intervals
+
+    @property
+    def angle_unit(self) -> str:
+        return self._angle_unit
+
+    @property
+    def start_velocity(self) -> np.ndarray:
+        return self._boundary["start_velocity"]
+
+    @property
+    def end_velocity(self) -> np.ndarray:
+        return self._boundary["end_velocity"]
+
+    @property
+    def start_acceleration(self) -> np.ndarray:
+        return self._boundary["start_acceleration"]
+
+    @property
+    def end_acceleration(self) -> np.ndarray:
+        return self._boundary["end_acceleration"]
+
+    @property
+    def n_via(self) -> int:
+        return self._via_points.shape[0]
+
+    @property
+    def n_joints(self) -> int:
+        return self._via_points.shape[1]
+
+    def with_intervals(self, intervals: Optional[ArrayLike]) -> "Task":
+        """A copy with other intervals h_i."""
+        kw = self._kwargs()
+        kw["intervals"] = intervals
+        return Task(**kw)
+
+    def _kwargs(self) -> dict:
+        lim = self._limits
+        return dict(
+            via_points=self._via_points,
+            velocity=lim.velocity,
+            acceleration=lim.acceleration,
+            jerk=lim.jerk,
+            position=lim.position,
+            torque=lim.torque,
+            robot=self._robot,
+            intervals=self._intervals,
+            angle_unit=self._angle_unit,
+            **self._boundary,
+        )
+
+    def __reduce__(self):
+        return (_rebuild_task, (self._kwargs(),))
+
+    def __repr__(self) -> str:
+        r = f", robot={self._robot.name}" if self._robot is not None else ""
+        return f"ocqs.Task({self.n_via} via points × {self.n_joints} joints, angle_unit={self._angle_unit!r}{r})"
+
+
+def _rebuild_task(kwargs: dict) -> Task:
+    return Task(**kwargs)
+
+
+def load_task(path: "str | os.PathLike[str]") -> Task:
+    """Read a TOML task file; same as :meth:`Task.from_toml`."""
+    return Task.from_toml(path)
+
+
+__all__ = ["Task", "Limits", "load_task"]

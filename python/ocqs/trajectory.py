@@ -1,0 +1,159 @@
+"""The trajectory type every planner returns: per joint a piecewise polynomial of degree ≤ 3."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, List, NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _ocqs
+from ._convert import as_array
+from ._io import atomic_write_text
+from .errors import TaskError
+
+
+class Sample(NamedTuple):
+    """Samples at a fixed rate: ``t`` (k,), and (k, N) position, velocity, acceleration, jerk."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    qddd: np.ndarray
+
+
+class Trajectory:
+    """A joint trajectory: per joint a piecewise cubic with its own breaks, all on [0, duration].
+
+    Call it to evaluate: ``traj(t, order=0)`` gives position (order 0), velocity (1), acceleration
+    (2) or jerk (3) in the trajectory's ``angle_unit``; a scalar ``t`` gives (N,), an array (k,)
+    gives (k, N). Times outside [0, duration] raise ``ValueError`` (an ``ocqs.TaskError``).
+    """
+
+    __slots__ = ("_core",)
+
+    def __init__(self, core: "_ocqs.Trajectory") -> None:
+        if not isinstance(core, _ocqs.Trajectory):
+            raise TypeError("use Trajectory.from_ppoly / from_json, or get one from ocqs.plan")
+        self._core = core
+
+    # -- shape ------------------------------------------------------------------------------------
+    @property
+    def duration(self) -> float:
+        return self._core.duration
+
+    @property
+    def n_joints(self) -> int:
+        return self._core.n_joints
+
+    @property
+    def angle_unit(self) -> str:
+        return self._core.angle_unit
+
+    @property
+    def via_times(self) -> np.ndarray:
+        """(n, N): when joint j passes via point i (rows equal on a constrained path)."""
+        return self._core.via_times
+
+    # -- evaluation -------------------------------------------------------------------------------
+    def __call__(self, t: Any, order: int = 0) -> np.ndarray:
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
+            raise TaskError(f"order: must be 0, 1, 2 or 3, got {order!r}", field="order")
+        arr = np.asarray(t, dtype=np.float64)
+        if arr.ndim == 0:
+            return self._core.eval(arr.reshape(1), int(order))[0]
+        if arr.ndim != 1:
+            raise TaskError(f"t: must be a number or a 1-D array, got shape {arr.shape}", field="t")
+        return self._core.eval(np.ascontiguousarray(arr), int(order))
+
+    def sample(self, rate: float) -> Sample:
+        """Samples at ``rate`` Hz from 0 to the duration (the end time always included)."""
+        t = self._core.sample_times(float(rate))
+        return Sample(t, *(self._core.eval(t, k) for k in range(4)))
+
+    # -- pieces -----------------------------------------------------------------------------------
+    def to_ppoly(self) -> List[Tuple[np.ndarray, np.ndarray]]:
+        """Per joint ``(breaks (k+1,), coeffs (4, k))`` in scipy.interpolate.PPoly's convention
+        (``coeffs[m, i]`` multiplies ``(t - breaks[i])**(3 - m)``); ``PPoly(c, x)`` reproduces it."""
+        return [(b, np.ascontiguousarray(c[:, ::-1].T)) for b, c in self._core.pieces()]
+
+    @classmethod
+    def from_ppoly(
+        cls,
+        pieces: Sequence[Any],
+        angle_unit: str = "rad",
+        via_times: Optional[Any] = None,
+    ) -> "Trajectory":
+        """Build from per-joint ``(breaks, coeffs)`` pairs in PPoly's convention, or PPoly objects.
+
+        Coefficient arrays of order below 4 are padded; higher orders must have zero leading rows.
+        Every joint must start at 0 and all must end at the same time.
+        """
+        out = []
+        for j, p in enumerate(pieces):
+            if hasattr(p, "x") and hasattr(p, "c"):
+                breaks, coeffs = p.x, p.c
+            else:
+                try:
+                    breaks, coeffs = p
+                except (TypeError, ValueError):
+                    raise TaskError(f"pieces[{j}]: must be (breaks, coeffs) or a PPoly", field="pieces", joint=j) from None
+            b = as_array(f"pieces[{j}].breaks", breaks, 1)
+            c = np.array(coeffs, dtype=np.float64)
+            if c.ndim != 2 or c.shape[1] != b.size - 1:
+                raise TaskError(
+                    f"pieces[{j}].coeffs: expected shape (order, {b.size - 1}), got {c.shape}", field="pieces", joint=j
+                )
+            if c.shape[0] > 4:
+                if np.any(c[: c.shape[0] - 4] != 0):
+                    raise TaskError(f"pieces[{j}]: degree above 3 is not supported", field="pieces", joint=j)
+                c = c[c.shape[0] - 4 :]
+            if c.shape[0] < 4:
+                c = np.vstack([np.zeros((4 - c.shape[0], c.shape[1])), c])
+            asc = c[::-1].T  # (k, 4), ascending powers
+            out.append((b.tolist(), asc.tolist()))
+        vt = None if via_times is None else as_array("via_times", via_times, 2).tolist()
+        return cls(_ocqs.Trajectory.from_pieces(out, angle_unit, vt))
+
+    def to_unit(self, angle_unit: str) -> "Trajectory":
+        """The same motion with angles in ``"rad"`` or ``"deg"``."""
+        return Trajectory(self._core.to_unit(angle_unit))
+
+    # -- files ------------------------------------------------------------------------------------
+    def to_json(self) -> str:
+        """Lossless JSON (every float as its shortest round-trip decimal)."""
+        return self._core.to_json()
+
+    @classmethod
+    def from_json(cls, text: str) -> "Trajectory":
+        return cls(_ocqs.Trajectory.from_json(text))
+
+    def save(self, path: "str | os.PathLike[str]") -> None:
+        """Write :meth:`to_json` to ``path`` atomically (a temp file renamed into place)."""
+        atomic_write_text(path, self.to_json())
+
+    @classmethod
+    def load(cls, path: "str | os.PathLike[str]") -> "Trajectory":
+        try:
+            with open(path, encoding="utf-8") as f:
+                return cls.from_json(f.read())
+        except OSError as exc:
+            raise TaskError(f"{os.fspath(path)}: cannot read trajectory file: {exc.strerror}", field=str(path)) from None
+
+    # -- python protocol --------------------------------------------------------------------------
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Trajectory) and self._core == other._core
+
+    def __reduce__(self):
+        return (Trajectory.from_json, (self.to_json(),))
+
+    def __repr__(self) -> str:
+        pieces = sum(len(b) - 1 for b, _ in self._core.pieces())
+        return (
+            f"ocqs.Trajectory(duration={self.duration:.4f} s, {self.n_joints} joints, "
+            f"{pieces} pieces, angle_unit={self.angle_unit!r})"
+        )
+
+
+__all__ = ["Trajectory", "Sample"]

@@ -1,0 +1,137 @@
+"""The independent verifier and the lower bounds on the time, as Python objects."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, NamedTuple
+
+import numpy as np
+
+from . import _ocqs
+
+QUANTITIES = ("position", "velocity", "acceleration", "jerk", "torque", "via_point", "boundary")
+
+
+class Violation(NamedTuple):
+    """One broken limit: joint (0-based), quantity, time (s), value and limit (task units; N·m)."""
+
+    joint: int
+    quantity: str
+    time: float
+    value: float
+    limit: float
+
+
+@dataclass(frozen=True)
+class Verification:
+    """What a trajectory honours. ``ok`` is True when there is no violation; ``max_ratio`` maps each
+    checked quantity to the max over joints and time of |value| / limit (inf for a jump)."""
+
+    ok: bool
+    violations: List[Violation] = field(default_factory=list)
+    max_ratio: Dict[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def _from_dict(cls, d: dict) -> "Verification":
+        return cls(ok=d["ok"], violations=[Violation(*v) for v in d["violations"]], max_ratio=dict(d["max_ratio"]))
+
+    def __bool__(self) -> bool:  # pragma: no cover - explicit is better; kept for `if v:` readers
+        return self.ok
+
+    def summary(self) -> str:
+        """One line: the verdict and the worst ratios."""
+        worst = ", ".join(f"{q} {_fmt_ratio(r)}" for q, r in self.max_ratio.items())
+        verdict = "all limits honoured" if self.ok else f"{len(self.violations)} violation(s)"
+        return f"{verdict} (max value/limit: {worst})"
+
+    def __str__(self) -> str:
+        lines = ["quantity        max value/limit   verdict"]
+        by_q: Dict[str, List[Violation]] = {}
+        for v in self.violations:
+            by_q.setdefault(v.quantity, []).append(v)
+        for q in QUANTITIES:
+            if q not in self.max_ratio and q not in by_q:
+                continue
+            r = self.max_ratio.get(q, float("nan"))
+            bad = by_q.get(q, [])
+            verdict = "ok" if not bad else f"VIOLATED ({len(bad)}x)"
+            lines.append(f"{q:<15} {_fmt_ratio(r):>15}   {verdict}")
+        if self.violations:
+            lines.append("first violations (joint, quantity, time s, value, limit):")
+            for v in self.violations[:8]:
+                lines.append(f"  J{v.joint + 1} {v.quantity:<12} t={v.time:9.4f}  {v.value:12.6g}  {v.limit:12.6g}")
+            if len(self.violations) > 8:
+                lines.append(f"  ... and {len(self.violations) - 8} more")
+        return "\n".join(lines)
+
+
+def _fmt_ratio(r: float) -> str:
+    return "inf (jump)" if math.isinf(r) else f"{r:.4f}"
+
+
+@dataclass(frozen=True)
+class LowerBound:
+    """Proven floors on the total time (seconds).
+
+    ``velocity_acceleration``: exact floor from velocity and acceleration limits alone.
+    ``jerk``: a floor that includes jerk limits. ``per_joint``: dict of (N,) arrays for both.
+    """
+
+    velocity_acceleration: float
+    jerk: float
+    per_joint: Dict[str, np.ndarray]
+
+    @classmethod
+    def _from_dict(cls, d: dict) -> "LowerBound":
+        return cls(
+            velocity_acceleration=d["velocity_acceleration"],
+            jerk=d["jerk"],
+            per_joint={
+                "velocity_acceleration": np.asarray(d["per_joint_velocity_acceleration"], dtype=float),
+                "jerk": np.asarray(d["per_joint_jerk"], dtype=float),
+            },
+        )
+
+    def gap(self, duration: float) -> float:
+        """How far ``duration`` is above the best floor, in percent."""
+        floor = max(self.velocity_acceleration, self.jerk)
+        return 100.0 * (duration - floor) / floor if floor > 0 else float("nan")
+
+    def __str__(self) -> str:
+        return (
+            f"floor (velocity+acceleration, exact): {self.velocity_acceleration:.3f} s\n"
+            f"floor (with jerk):                    {self.jerk:.3f} s"
+        )
+
+
+def verify(trajectory, task, path: str = "unconstrained", torque_rate: float = 1000.0) -> Verification:
+    """Check ``trajectory`` against every limit of ``task``, exactly on every piece.
+
+    Position range, velocity, acceleration and jerk (an acceleration jump is a jerk violation with
+    value inf), via points passed in order (``path="constrained"``: all joints at via point i at one
+    instant), boundary velocities and accelerations, and torque when the task has a robot and torque
+    limits (sampled at ``torque_rate`` Hz with refinement around peaks).
+    """
+    from .task import Task
+    from .trajectory import Trajectory
+    from .errors import TaskError
+
+    if not isinstance(trajectory, Trajectory):
+        raise TaskError(f"trajectory: must be an ocqs.Trajectory, got {type(trajectory).__name__}", field="trajectory")
+    if not isinstance(task, Task):
+        raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
+    return Verification._from_dict(_ocqs.verify(trajectory._core, task._core, path, float(torque_rate)))
+
+
+def lower_bound(task) -> LowerBound:
+    """Proven lower bounds on the time any trajectory of ``task`` can take (both path modes)."""
+    from .task import Task
+    from .errors import TaskError
+
+    if not isinstance(task, Task):
+        raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
+    return LowerBound._from_dict(_ocqs.lower_bound(task._core))
+
+
+__all__ = ["Violation", "Verification", "LowerBound", "verify", "lower_bound"]
