@@ -304,19 +304,22 @@ impl Trajectory {
         let n = self.joints.len();
         let mut out = vec![0.0; ts.len() * n];
         let sorted = ts.windows(2).all(|w| w[0] <= w[1]);
-        for (j, p) in self.joints.iter().enumerate() {
-            if sorted {
-                let mut k = 0;
-                let last = p.n_pieces() - 1;
-                for (r, &t) in ts.iter().enumerate() {
-                    while k < last && p.breaks[k + 1] <= t {
-                        k += 1;
+        if sorted {
+            // one cursor per joint walks its breaks once; rows are written contiguously
+            let mut cursor = vec![0usize; n];
+            for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
+                for ((slot, p), k) in row.iter_mut().zip(&self.joints).zip(cursor.iter_mut()) {
+                    let last = p.coeffs.len() - 1;
+                    while *k < last && p.breaks[*k + 1] <= t {
+                        *k += 1;
                     }
-                    out[r * n + j] = poly_eval(&p.coeffs[k], t - p.breaks[k], order);
+                    *slot = poly_eval(&p.coeffs[*k], t - p.breaks[*k], order);
                 }
-            } else {
-                for (r, &t) in ts.iter().enumerate() {
-                    out[r * n + j] = p.eval(t, order);
+            }
+        } else {
+            for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
+                for (slot, p) in row.iter_mut().zip(&self.joints) {
+                    *slot = p.eval(t, order);
                 }
             }
         }
