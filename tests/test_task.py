@@ -137,3 +137,13 @@ def test_toml_errors_name_file_line_and_key(tmp_path):
     assert "bad.toml" in msg and "velocty" in msg and "line 4" in msg
     with pytest.raises(ocqs.TaskError, match="cannot read"):
         ocqs.load_task(tmp_path / "missing.toml")
+
+
+def test_example_task_file_is_the_paper_case(puma):
+    import pathlib
+
+    f = ocqs.load_task(pathlib.Path(__file__).parent.parent / "examples" / "puma600.toml")
+    np.testing.assert_array_equal(f.via_points, puma.via_points)
+    for name in ("velocity", "acceleration", "jerk", "torque", "position"):
+        np.testing.assert_array_equal(getattr(f.limits, name), getattr(puma.limits, name))
+    assert f.robot.name == "puma600" and f.angle_unit == "deg"

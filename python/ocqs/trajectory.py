@@ -141,6 +141,32 @@ class Trajectory:
         except OSError as exc:
             raise TaskError(f"{os.fspath(path)}: cannot read trajectory file: {exc.strerror}", field=str(path)) from None
 
+    # -- exports (see ocqs.export) -----------------------------------------------------------------
+    def to_csv(self, path: "str | os.PathLike[str]", rate: float) -> None:
+        """Samples at ``rate`` Hz as CSV (t, q, qd, qdd, qddd per joint; header with units)."""
+        from .export import write_csv
+
+        write_csv(self, path, rate)
+
+    def to_npz(self, path: "str | os.PathLike[str]", rate: float) -> None:
+        """Samples and exact pieces in one .npz."""
+        from .export import write_npz
+
+        write_npz(self, path, rate)
+
+    def to_joint_trajectory(self, rate: float, joint_names: Optional[Sequence[str]] = None) -> dict:
+        """A ROS 2 ``trajectory_msgs/JointTrajectory``-shaped dict sampled at ``rate`` Hz (radians)."""
+        from .export import to_joint_trajectory
+
+        return to_joint_trajectory(self, rate, joint_names)
+
+    def plot(self, task=None, verification=None, **kw):
+        """A matplotlib Figure of position, velocity, acceleration and jerk per joint, with the
+        task's limits drawn and violations marked (needs the ``plot`` extra)."""
+        from .plots import plot_trajectory
+
+        return plot_trajectory(self, task, verification=verification, **kw)
+
     # -- python protocol --------------------------------------------------------------------------
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Trajectory) and self._core == other._core
