@@ -29,7 +29,10 @@ fn bounds_dict<'py>(py: Python<'py>, b: &LowerBound) -> PyResult<Bound<'py, PyDi
     let d = PyDict::new(py);
     d.set_item("velocity_acceleration", b.velocity_acceleration)?;
     d.set_item("jerk", b.jerk)?;
-    d.set_item("per_joint_velocity_acceleration", b.per_joint_velocity_acceleration.clone())?;
+    d.set_item(
+        "per_joint_velocity_acceleration",
+        b.per_joint_velocity_acceleration.clone(),
+    )?;
     d.set_item("per_joint_jerk", b.per_joint_jerk.clone())?;
     Ok(d)
 }
@@ -56,13 +59,28 @@ fn result_dict<'py>(py: Python<'py>, r: PlanResult) -> PyResult<Bound<'py, PyDic
     d.set_item("stages", r.stages.clone())?;
     let hist = PyList::empty(py);
     for s in &r.search_history {
-        hist.append((s.joint, s.phase, s.theta_add, s.candidate_time, s.accepted_time, s.exchanged))?;
+        hist.append((
+            s.joint,
+            s.phase,
+            s.theta_add,
+            s.candidate_time,
+            s.accepted_time,
+            s.exchanged,
+        ))?;
     }
     d.set_item("search_history", hist)?;
     d.set_item("verification", verification_dict(py, &r.verification)?)?;
     d.set_item("bounds", bounds_dict(py, &r.bounds)?)?;
     d.set_item("notes", r.notes.clone())?;
-    d.set_item("trajectory", Py::new(py, PyTrajectory { inner: r.trajectory })?)?;
+    d.set_item(
+        "trajectory",
+        Py::new(
+            py,
+            PyTrajectory {
+                inner: r.trajectory,
+            },
+        )?,
+    )?;
     Ok(d)
 }
 
@@ -108,7 +126,17 @@ pub fn plan<'py>(
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = options(py, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate)?;
+    let opts = options(
+        py,
+        method,
+        path,
+        theta_div,
+        tol,
+        quad_divisions,
+        search,
+        corridor,
+        torque_rate,
+    )?;
     let t: &Task = &task.inner;
     let r = py.detach(|| ocqs_core::plan(t, &opts)).py_err(py)?;
     result_dict(py, r)
@@ -131,7 +159,17 @@ pub fn plan_many<'py>(
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
 ) -> PyResult<Vec<Py<PyAny>>> {
-    let opts = options(py, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate)?;
+    let opts = options(
+        py,
+        method,
+        path,
+        theta_div,
+        tol,
+        quad_divisions,
+        search,
+        corridor,
+        torque_rate,
+    )?;
     let owned: Vec<Task> = tasks.iter().map(|t| t.inner.clone()).collect();
     let results = py.detach(|| ocqs_core::plan_many(&owned, &opts));
     results
@@ -155,7 +193,11 @@ pub fn verify<'py>(
     rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mode = PathMode::parse(path).py_err(py)?;
-    let opts = VerifyOptions { path: mode, torque_rate, rtol: rtol.unwrap_or(VerifyOptions::default().rtol) };
+    let opts = VerifyOptions {
+        path: mode,
+        torque_rate,
+        rtol: rtol.unwrap_or(VerifyOptions::default().rtol),
+    };
     let (tr, t) = (&trajectory.inner, &task.inner);
     let v = py.detach(|| ocqs_core::verify(tr, t, &opts)).py_err(py)?;
     verification_dict(py, &v)

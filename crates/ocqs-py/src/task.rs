@@ -39,12 +39,25 @@ impl PyTask {
             angle_unit,
             via_points,
             intervals,
-            limits: LimitsSpec { velocity, acceleration, jerk, position, torque },
-            boundary: BoundarySpec { start_velocity, end_velocity, start_acceleration, end_acceleration },
+            limits: LimitsSpec {
+                velocity,
+                acceleration,
+                jerk,
+                position,
+                torque,
+            },
+            boundary: BoundarySpec {
+                start_velocity,
+                end_velocity,
+                start_acceleration,
+                end_acceleration,
+            },
             robot: None,
         };
         let robot = robot.map(|r| r.inner.clone());
-        Ok(PyTask { inner: Task::with_robot(spec, robot).py_err(py)? })
+        Ok(PyTask {
+            inner: Task::with_robot(spec, robot).py_err(py)?,
+        })
     }
 
     /// The validated task as the user gave it (their unit), as a TOML string.
@@ -66,7 +79,9 @@ impl PyTask {
 /// Read a task file: returns the validated task.
 #[pyfunction]
 pub fn task_from_toml(py: Python<'_>, path: &str) -> PyResult<PyTask> {
-    let task = py.detach(|| Task::from_toml_file(Path::new(path))).py_err(py)?;
+    let task = py
+        .detach(|| Task::from_toml_file(Path::new(path)))
+        .py_err(py)?;
     Ok(PyTask { inner: task })
 }
 
@@ -78,9 +93,14 @@ pub fn example_task(py: Python<'_>, name: &str) -> PyResult<PyTask> {
         other => {
             return Err(crate::convert::to_pyerr(
                 py,
-                ocqs_core::Error::task(ocqs_core::Location::field("name"), format!("unknown example {other:?}")),
+                ocqs_core::Error::task(
+                    ocqs_core::Location::field("name"),
+                    format!("unknown example {other:?}"),
+                ),
             ))
         }
     };
-    Ok(PyTask { inner: Task::new(spec).py_err(py)? })
+    Ok(PyTask {
+        inner: Task::new(spec).py_err(py)?,
+    })
 }

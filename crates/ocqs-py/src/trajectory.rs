@@ -13,8 +13,15 @@ pub struct PyTrajectory {
     pub inner: Trajectory,
 }
 
-fn matrix<'py>(py: Python<'py>, rows: usize, cols: usize, data: Vec<f64>) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_vec((rows, cols), data).expect("engine returns rows × cols values").into_pyarray(py)
+fn matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_vec((rows, cols), data)
+        .expect("engine returns rows × cols values")
+        .into_pyarray(py)
 }
 
 #[pymethods]
@@ -43,12 +50,16 @@ impl PyTrajectory {
             })
             .collect::<Result<Vec<_>, _>>()
             .py_err(py)?;
-        Ok(PyTrajectory { inner: Trajectory::new(joints, via_times.unwrap_or_default(), unit).py_err(py)? })
+        Ok(PyTrajectory {
+            inner: Trajectory::new(joints, via_times.unwrap_or_default(), unit).py_err(py)?,
+        })
     }
 
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        Ok(PyTrajectory { inner: Trajectory::from_json(text).py_err(py)? })
+        Ok(PyTrajectory {
+            inner: Trajectory::from_json(text).py_err(py)?,
+        })
     }
 
     fn to_json(&self) -> String {
@@ -77,7 +88,12 @@ impl PyTrajectory {
     }
 
     /// Values of the `order`-th derivative at the times `t` (k,) -> (k, N).
-    fn eval<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, order: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        order: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let ts = t.as_array();
         let owned;
         let slice = match ts.as_slice() {
@@ -88,30 +104,43 @@ impl PyTrajectory {
             }
         };
         let k = slice.len();
-        let out = py.detach(|| self.inner.eval_many(slice, order)).py_err(py)?;
+        let out = py
+            .detach(|| self.inner.eval_many(slice, order))
+            .py_err(py)?;
         Ok(matrix(py, k, self.inner.n_joints(), out))
     }
 
     /// Sample times at `rate` Hz, end included.
     fn sample_times<'py>(&self, py: Python<'py>, rate: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_vec(py, self.inner.sample_times(rate).py_err(py)?))
+        Ok(PyArray1::from_vec(
+            py,
+            self.inner.sample_times(rate).py_err(py)?,
+        ))
     }
 
     /// Per joint `(breaks, coeffs)` with coeffs (k, 4) in ascending powers of local time.
-    fn pieces<'py>(&self, py: Python<'py>) -> Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn pieces<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
         self.inner
             .joints()
             .iter()
             .map(|p| {
                 let c: Vec<f64> = p.coeffs().iter().flatten().copied().collect();
-                (PyArray1::from_vec(py, p.breaks().to_vec()), matrix(py, p.n_pieces(), 4, c))
+                (
+                    PyArray1::from_vec(py, p.breaks().to_vec()),
+                    matrix(py, p.n_pieces(), 4, c),
+                )
             })
             .collect()
     }
 
     fn to_unit(&self, py: Python<'_>, unit: &str) -> PyResult<Self> {
         let u = AngleUnit::parse(unit).py_err(py)?;
-        Ok(PyTrajectory { inner: self.inner.to_unit(u) })
+        Ok(PyTrajectory {
+            inner: self.inner.to_unit(u),
+        })
     }
 
     fn __eq__(&self, other: &Self) -> bool {
