@@ -19,6 +19,7 @@ pub mod bounds;
 pub mod dynamics;
 pub mod error;
 pub mod examples;
+pub mod lin1983;
 pub mod ocqs;
 pub mod plan;
 pub mod profile;
