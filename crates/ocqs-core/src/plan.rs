@@ -207,15 +207,8 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     let out = match options.method {
         Method::Paper => crate::ocqs::plan_paper(task, options)?,
         Method::Strict => crate::strict::plan_strict(task, options)?,
-        Method::Lin1983 => {
-            return Err(Error::task(
-                Location::field("method"),
-                format!(
-                    "method {:?} is not available in this build yet",
-                    options.method.as_str()
-                ),
-            ))
-        }
+        // Lin et al. plan one knot time per via point for all joints: always a constrained path
+        Method::Lin1983 => crate::lin1983::plan_lin1983(task)?,
     };
     let trajectory = out.trajectory.to_unit(task.angle_unit());
     let verification = verify(
