@@ -42,7 +42,7 @@ pub fn puma600_spec() -> TaskSpec {
             torque: Some(PUMA600_TORQUE.to_vec()),
         },
         boundary: BoundarySpec::default(),
-        robot: Some(RobotSpec { model: Some("puma600".into()), loaded: Some(true), urdf: None }),
+        robot: Some(RobotSpec { model: Some("puma600".into()), loaded: Some(true), ..Default::default() }),
     }
 }
 

@@ -1,6 +1,24 @@
 //! Manipulator dynamics of paper §III.7 and Appendix D: robots (DH tables, URDF), the recursive
-//! Newton–Euler inverse dynamics (the τ = D θ̈ + h + c of eqs. 51–52), kinematics, and the local
-//! torque scaling K* of eqs. 53–63.
+//! Newton–Euler inverse dynamics (the τ = D θ̈ + h + c of eqs. 51–52), the mass matrix D(θ),
+//! kinematics (forward, Jacobian, the PUMA's closed-form inverse), and torques along a trajectory.
+//! (The local torque scaling K* of eqs. 53–63 sits with the planner that uses it.)
 
+mod dh;
+mod kinematics;
+mod puma_ik;
+mod rnea;
 mod robot;
-pub use robot::{Robot, RobotSpec};
+mod spatial;
+mod torques;
+mod urdf;
+
+#[cfg(test)]
+mod tests;
+
+pub use dh::{
+    puma600_inertia, DhRow, PUMA600_COM_CM, PUMA600_DH, PUMA600_GYRATION_CM2, PUMA600_MASS,
+    PUMA600_RANGE_DEG,
+};
+pub use puma_ik::Configuration;
+pub use rnea::RneaWorkspace;
+pub use robot::{Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY};
