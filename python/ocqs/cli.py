@@ -51,24 +51,101 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _demo(args) -> int:
-    from . import examples, plan
+    from . import examples, lower_bound, plan
+    from .report import PAPER_TIME_AFTER_SEARCH, PAPER_TIME_BEFORE_SEARCH
+    from ._progress import progress
 
     task = examples.puma600()
-    print("ocqs demo — the paper's PUMA 600 case (Tables 1–2, Appendix D)\n")
-    worst_ok = True
-    for method in ("paper", "strict", "lin1983"):
-        for path in ("unconstrained", "constrained"):
-            try:
-                res = plan(task, method=method, path=path)
-            except OcqsError as exc:
-                print(f"[{method}, {path}] not planned: {exc}\n")
-                continue
-            print(res)
-            verdict = "honours every limit" if res.verification.ok else "BREAKS limits (see above)"
-            print(f"=> {method}, {path}: {res.duration:.3f} s, {verdict}\n")
-            if method == "strict":
-                worst_ok &= res.verification.ok
+    bound = lower_bound(task)
+    print("ocqs demo — the paper's PUMA 600 case (Tables 1–2, Appendix D, loaded link 6)\n")
+    print(bound)
+    print()
+    runs = [(m, p) for m in ("paper", "strict", "lin1983") for p in ("unconstrained", "constrained")
+            if not (m == "lin1983" and p == "unconstrained")]
+    results = {}
+    for method, path in progress(runs, desc="planning"):
+        try:
+            results[(method, path)] = plan(task, method=method, path=path)
+        except OcqsError as exc:
+            results[(method, path)] = exc
+    for (method, path), res in results.items():
+        print("=" * 100)
+        if isinstance(res, Exception):
+            print(f"{method}, {path}: not planned: {exc_line(res)}\n")
+            continue
+        print(res)
+        print()
+    print("=" * 100)
+    print("Summary (the paper's own figures are shown for comparison, never as a target):")
+    rows = [("the paper as published (§V)", "—", f"{PAPER_TIME_BEFORE_SEARCH:.3f} / {PAPER_TIME_AFTER_SEARCH:.3f}",
+             "below the floors: cannot be physical")]
+    for (method, path), res in results.items():
+        if isinstance(res, Exception):
+            rows.append((f"ocqs {method}", path, "—", f"not planned: {exc_line(res)}"))
+        else:
+            v = res.verification
+            verdict = "every limit honoured" if v.ok else "breaks: " + ", ".join(
+                sorted({x.quantity for x in v.violations}))
+            rows.append((f"ocqs {method}", path, f"{res.duration:.3f}", verdict))
+    rows.append(("floor, velocity + acceleration (exact)", "both", f"{bound.velocity_acceleration:.3f}", "—"))
+    rows.append(("floor with jerk", "both", f"{bound.jerk:.3f}", "—"))
+    w = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
+    if not args.no_plots:
+        _demo_figures(task, results, args.out)
     return 0
+
+
+def exc_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+def _demo_figures(task, results, out: str) -> None:
+    try:
+        from . import plots
+    except ImportError as exc:  # pragma: no cover - plots import matplotlib lazily
+        print(f"(no figures: {exc})")
+        return
+    try:
+        plots._plt()
+    except ImportError as exc:
+        print(f"(no figures: {exc})")
+        return
+    os.makedirs(out, exist_ok=True)
+    written = []
+    paper = results.get(("paper", "unconstrained"))
+    if paper is not None and not isinstance(paper, Exception):
+        written.append(_fig(plots.plot_search_history(paper, joint=0, path=os.path.join(out, "fig07_search_joint1.png"),
+                                                      title="paper method: search, joint 1 (cf. the paper's figure 7)")))
+        for j in range(task.n_joints):
+            name = os.path.join(out, f"fig{8 + j:02d}_paper_joint{j + 1}.png")
+            written.append(_fig(plots.plot_joint(paper.trajectory, j, task, paper.verification, path=name,
+                                                 title=f"paper method, joint {j + 1} (cf. the paper's figure {8 + j})")))
+        if task.robot is not None:
+            for j, fig in ((0, 14), (2, 15)):
+                name = os.path.join(out, f"fig{fig}_paper_torque_joint{j + 1}.png")
+                written.append(_fig(plots.plot_torque(paper.trajectory, task.robot, task.limits.torque, joints=[j], path=name,
+                                                      title=f"paper method: torque of joint {j + 1} (cf. figure {fig})")))
+    for (method, path), res in results.items():
+        if isinstance(res, Exception):
+            continue
+        name = os.path.join(out, f"{method}_{path}.png")
+        written.append(_fig(plots.plot_trajectory(res.trajectory, task, res.verification, path=name,
+                                                  title=f"{method}, {path}")))
+        res.trajectory.save(os.path.join(out, f"{method}_{path}.json"))
+        if task.robot is not None and task.limits.torque is not None:
+            name = os.path.join(out, f"{method}_{path}_torque.png")
+            written.append(_fig(plots.plot_torque(res.trajectory, task.robot, task.limits.torque, path=name,
+                                                  title=f"{method}, {path}: joint torques")))
+    print(f"\nfigures and trajectories written to {out}/ ({len(written)} figures)")
+
+
+def _fig(fig):
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return fig
 
 
 def _plan(args) -> int:

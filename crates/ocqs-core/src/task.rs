@@ -100,8 +100,51 @@ fn default_unit() -> String {
 impl TaskSpec {
     /// Parse a TOML task file's text. Errors name the line and key (toml's own message).
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::task(Location::field("task file"), e.to_string()))
+        toml::from_str(text).map_err(|e| {
+            Error::task(
+                Location::field("task file"),
+                explain_toml_error(&e.to_string()),
+            )
+        })
     }
+}
+
+/// toml's message, plus a "did you mean" for an unknown key close to a known one.
+fn explain_toml_error(message: &str) -> String {
+    let mut out = message.to_string();
+    if let Some(rest) = message.split("unknown field `").nth(1) {
+        let unknown = rest.split('`').next().unwrap_or("");
+        let expected: Vec<&str> = rest
+            .split("expected")
+            .nth(1)
+            .map(|e| e.split('`').skip(1).step_by(2).collect())
+            .unwrap_or_default();
+        if let Some(best) = expected
+            .iter()
+            .map(|k| (edit_distance(unknown, k), *k))
+            .filter(|(d, k)| *d <= 2.max(k.len() / 3))
+            .min()
+        {
+            out.push_str(&format!(" (did you mean `{}`?)", best.1));
+        }
+    }
+    out
+}
+
+/// Levenshtein distance, for the suggestions of [`explain_toml_error`].
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
 
 /// Validated limits in SI units (radians).
@@ -341,7 +384,7 @@ impl Task {
         let spec = toml::from_str::<TaskSpec>(&text).map_err(|e| {
             Error::task(
                 Location::field(path.display().to_string()),
-                e.to_string().trim_end().to_string(),
+                explain_toml_error(e.to_string().trim_end()),
             )
         })?;
         Self::with_base_dir(spec, path.parent())
@@ -396,5 +439,88 @@ impl Task {
         let mut spec = self.spec.clone();
         spec.intervals = intervals;
         Task::with_robot(spec, self.robot.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn good() -> TaskSpec {
+        TaskSpec {
+            angle_unit: "deg".into(),
+            via_points: vec![vec![0.0, 10.0], vec![20.0, -10.0], vec![5.0, 0.0]],
+            intervals: None,
+            limits: LimitsSpec {
+                velocity: vec![10.0, 20.0],
+                acceleration: vec![5.0, 5.0],
+                jerk: vec![3.0, 3.0],
+                position: Some(vec![[-90.0, 90.0], [-90.0, 90.0]]),
+                torque: None,
+            },
+            boundary: BoundarySpec::default(),
+            robot: None,
+        }
+    }
+
+    fn err_of(f: impl FnOnce(&mut TaskSpec)) -> Location {
+        let mut s = good();
+        f(&mut s);
+        match Task::new(s) {
+            Err(Error::Task { at, .. }) => at,
+            other => panic!("expected a task error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn converts_to_radians_and_keeps_the_spec() {
+        let t = Task::new(good()).unwrap();
+        assert!((t.via_points()[1][0] - 20f64.to_radians()).abs() < 1e-15);
+        assert!((t.limits().velocity[1] - 20f64.to_radians()).abs() < 1e-15);
+        assert_eq!(t.spec().via_points[1][0], 20.0);
+        assert_eq!(t.start_velocity(), &[0.0, 0.0]);
+    }
+
+    #[test]
+    fn every_invalid_case_is_an_error_naming_it() {
+        let at = err_of(|s| s.via_points[1][1] = f64::NAN);
+        assert_eq!(
+            (at.field.as_str(), at.via_point, at.joint),
+            ("via_points", Some(1), Some(1))
+        );
+        let at = err_of(|s| s.via_points.truncate(1));
+        assert_eq!(at.field, "via_points");
+        let at = err_of(|s| s.via_points[2].push(1.0));
+        assert_eq!((at.field.as_str(), at.via_point), ("via_points", Some(2)));
+        let at = err_of(|s| s.limits.jerk[1] = 0.0);
+        assert_eq!((at.field.as_str(), at.joint), ("jerk", Some(1)));
+        let at = err_of(|s| s.limits.velocity.pop().map(|_| ()).unwrap_or(()));
+        assert_eq!(at.field, "velocity");
+        let at = err_of(|s| s.via_points[2][0] = 95.0);
+        assert_eq!(
+            (at.field.as_str(), at.via_point, at.joint),
+            ("via_points", Some(2), Some(0))
+        );
+        let at = err_of(|s| s.limits.position = Some(vec![[1.0, -1.0], [0.0, 1.0]]));
+        assert_eq!((at.field.as_str(), at.joint), ("position", Some(0)));
+        let at = err_of(|s| s.boundary.end_acceleration = Some(vec![0.0, 6.0]));
+        assert_eq!((at.field.as_str(), at.joint), ("end_acceleration", Some(1)));
+        let at = err_of(|s| s.intervals = Some(vec![1.0, -1.0]));
+        assert_eq!((at.field.as_str(), at.via_point), ("intervals", Some(1)));
+        let at = err_of(|s| s.angle_unit = "turns".into());
+        assert_eq!(at.field, "angle_unit");
+        let at = err_of(|s| s.limits.torque = Some(vec![1.0, 1.0]));
+        assert_eq!(at.field, "torque");
+    }
+
+    #[test]
+    fn unknown_keys_get_a_suggestion() {
+        let text = "via_points = [[0.0], [1.0]]\n[limits]\nvelocty = [1.0]\nacceleration = [1.0]\njerk = [1.0]\n";
+        match TaskSpec::from_toml_str(text) {
+            Err(Error::Task { message, .. }) => {
+                assert!(message.contains("did you mean `velocity`?"), "{message}")
+            }
+            other => panic!("expected an error, got {other:?}"),
+        }
     }
 }
