@@ -1,0 +1,106 @@
+"""The CLI driven as a user would: subprocess, exit codes, one-line errors, files written."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ocqs
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PUMA = ROOT / "examples" / "puma600.toml"
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "ocqs", *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def test_help_for_every_command():
+    r = run("--help")
+    assert r.returncode == 0 and "demo" in r.stdout and "plan" in r.stdout
+    for cmd in ("demo", "plan", "verify", "bound"):
+        r = run(cmd, "--help")
+        assert r.returncode == 0, r.stderr
+        assert "usage" in r.stdout.lower()
+
+
+def test_bound_prints_the_floors():
+    r = run("bound", PUMA)
+    assert r.returncode == 0, r.stderr
+    assert "floor" in r.stdout
+
+
+def _not_blank_png(path: pathlib.Path):
+    import matplotlib.image as mpimg
+
+    assert path.stat().st_size > 10_000, f"{path.name} is suspiciously small"
+    img = mpimg.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
+    assert float(np.std(img[..., :3])) > 0.02, f"{path.name} looks blank"
+
+
+def test_demo_writes_figures(tmp_path):
+    r = run("demo", "--out", tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    assert "Table 3" in r.stdout and "7.167" in r.stdout and "14.215" in r.stdout
+    assert "floor" in r.stdout
+    pngs = sorted((tmp_path / "out").glob("*.png"))
+    names = {p.name for p in pngs}
+    assert "fig07_search_joint1.png" in names
+    assert all(f"fig{8 + j:02d}_paper_joint{j + 1}.png" in names for j in range(6))
+    for p in pngs[:4] + pngs[-2:]:
+        _not_blank_png(p)
+
+
+def test_plan_then_verify_round_trip(tmp_path):
+    out, csv, fig = tmp_path / "t.json", tmp_path / "s.csv", tmp_path / "f.png"
+    r = run("plan", PUMA, "--method", "lin1983", "--path", "constrained", "--out", out, "--csv", csv, "--rate", "50",
+            "--plot", fig)
+    assert r.returncode in (0, 1), r.stderr
+    traj = ocqs.Trajectory.load(out)
+    assert traj.n_joints == 6 and traj.angle_unit == "deg"
+    header, data = ocqs.export.read_csv(csv)
+    s = traj.sample(50.0)
+    np.testing.assert_allclose(data[:, 0], s.t)
+    np.testing.assert_allclose(data[:, 1:7], s.q, rtol=1e-15, atol=1e-12)
+    _not_blank_png(fig)
+    v = run("verify", out, PUMA, "--path", "constrained")
+    assert v.returncode == r.returncode, v.stdout + v.stderr
+    res = ocqs.plan(ocqs.load_task(PUMA), method="lin1983", path="constrained")
+    assert (v.returncode == 0) == res.verification.ok
+
+
+def _one_line_error(r):
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    assert lines and lines[-1].startswith("ocqs: error:")
+    return lines[-1]
+
+
+def test_bad_inputs_exit_2_with_one_line(tmp_path):
+    _one_line_error(run("plan", tmp_path / "missing.toml"))
+    bad = tmp_path / "bad.toml"
+    bad.write_text("this is = = not toml")
+    _one_line_error(run("plan", bad))
+    bad.write_text('title = "a TOML file, but not a task"\n')
+    _one_line_error(run("bound", bad))
+    bad.write_text(PUMA.read_text().replace("velocity     =", "velocty =", 1))
+    msg = _one_line_error(run("bound", bad))
+    assert "did you mean `velocity`" in msg
+    bad.write_text(PUMA.read_text().replace('angle_unit = "deg"', "angle_unit = 5"))
+    _one_line_error(run("bound", bad))
+    bad.write_text(PUMA.read_text().replace("[ 10,  15,  45", "[ 10,  15,  300", 1))
+    msg = _one_line_error(run("bound", bad))
+    assert "via point 0" in msg and "joint 2" in msg
+    bad.write_text(PUMA.read_text().replace('model = "puma600"\nloaded = true', 'urdf = "nowhere.urdf"'))
+    _one_line_error(run("bound", bad))
+    _one_line_error(run("plan", PUMA, "--method", "nonsense"))
+    _one_line_error(run("verify", tmp_path / "missing.json", PUMA))
+    (tmp_path / "garbage.json").write_text("{not json")
+    _one_line_error(run("verify", tmp_path / "garbage.json", PUMA))
