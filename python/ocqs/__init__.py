@@ -11,7 +11,7 @@ lower bounds on the time, and a strict planner whose every trajectory honours ev
 """
 
 from . import _ocqs
-from . import examples, robots
+from . import examples, robots, spline
 from .errors import InfeasibleError, OcqsError, TaskError
 from .planning import PlanResult, SearchStep, plan, plan_many
 from .robots import Robot

@@ -4,6 +4,7 @@
 mod convert;
 mod planning;
 mod robot;
+mod spline;
 mod task;
 mod trajectory;
 
@@ -20,6 +21,8 @@ fn _ocqs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planning::lower_bound, m)?)?;
     m.add_function(wrap_pyfunction!(task::task_from_toml, m)?)?;
     m.add_function(wrap_pyfunction!(task::example_task, m)?)?;
+    m.add_function(wrap_pyfunction!(spline::clamped_cubic, m)?)?;
+    m.add_function(wrap_pyfunction!(spline::hermite_equal_interval, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
