@@ -6,7 +6,8 @@ except :meth:`Robot.torques`, which reads a trajectory in its own angle unit.
 
 from __future__ import annotations
 
-from typing import Any, Optional, Tuple
+import os
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -30,6 +31,7 @@ class Robot:
         self._recipe = recipe
         return self
 
+    # -- description ----------------------------------------------------------------------------
     @property
     def name(self) -> str:
         return self._core.name
@@ -38,53 +40,86 @@ class Robot:
     def n_joints(self) -> int:
         return self._core.n_joints
 
+    @property
+    def joint_names(self) -> List[str]:
+        return self._core.joint_names
+
+    @property
+    def joint_limits(self) -> dict:
+        """Limits the model carries (URDF ``<limit>``, PUMA ranges): ``position`` (N, 2),
+        ``velocity`` (N,), ``effort`` (N,); NaN where a joint has none."""
+        lims = self._core.joint_limits
+        pos = np.array([p if p is not None else (np.nan, np.nan) for p, _, _ in lims], dtype=float).reshape(-1, 2)
+        vel = np.array([np.nan if v is None else v for _, v, _ in lims], dtype=float)
+        eff = np.array([np.nan if e is None else e for _, _, e in lims], dtype=float)
+        return dict(position=pos, velocity=vel, effort=eff)
+
+    # -- dynamics -------------------------------------------------------------------------------
     def _states(self, *arrays: Tuple[str, Any]):
         n = self.n_joints
         out = []
         single = None
         for name, a in arrays:
-            arr = np.asarray(a, dtype=np.float64)
+            try:
+                arr = np.array(a, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise TaskError(f"{name}: must be numbers", field=name) from None
             if arr.ndim == 1:
-                arr = arr[None, :]
-                s = True
+                arr, s = arr[None, :], True
             elif arr.ndim == 2:
                 s = False
             else:
                 raise TaskError(f"{name}: must be (N,) or (k, N), got shape {arr.shape}", field=name)
             if arr.shape[1] != n:
-                raise TaskError(f"{name}: needs {n} joints, got shape {np.asarray(a).shape}", field=name)
+                raise TaskError(f"{name}: needs {n} joints per row, got shape {np.shape(a)}", field=name)
             if not np.all(np.isfinite(arr)):
                 raise TaskError(f"{name}: must be finite", field=name)
             single = s if single is None else single
-            out.append(arr)
-        k = {a.shape[0] for a in out}
-        if len(k) != 1:
-            raise TaskError("q, qd, qdd: must have the same number of rows", field=arrays[0][0])
+            out.append(np.ascontiguousarray(arr))
+        if len({a.shape[0] for a in out}) != 1:
+            raise TaskError(f"{', '.join(n for n, _ in arrays)}: must have the same number of rows", field=arrays[0][0])
         return out, single
 
     def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
         """τ = D(q) q̈ + h(q, q̇) + c(q) (paper eq. 52) by recursive Newton–Euler; (N,) or (k, N)."""
         (q, qd, qdd), single = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        tau = self._core.inverse_dynamics(q.tolist(), qd.tolist(), qdd.tolist())
+        tau = self._core.inverse_dynamics(q, qd, qdd)
         return tau[0] if single else tau
 
     def gravity(self, q: Any) -> np.ndarray:
-        """c(q) of eq. 52: the torque that holds the arm still."""
+        """c(q) of eq. 52: the torque that holds the arm still; (N,) or (k, N)."""
         (q,), single = self._states(("q", q))
         z = np.zeros_like(q)
-        tau = self._core.inverse_dynamics(q.tolist(), z.tolist(), z.tolist())
+        tau = self._core.inverse_dynamics(q, z, z)
         return tau[0] if single else tau
 
-    def fk(self, q: Any) -> np.ndarray:
-        """4×4 homogeneous end-effector pose (metres)."""
-        qv = as_array("q", q, 1, (self.n_joints,))
-        return self._core.fk(qv.tolist())
+    def mass_matrix(self, q: Any) -> np.ndarray:
+        """D(q) of eq. 52, (N, N)."""
+        return self._core.mass_matrix(as_array("q", q, 1, (self.n_joints,)))
 
     def torques(self, trajectory, rate: float = 1000.0):
-        """``(t, tau)``: torque (k, N) in N·m along ``trajectory`` sampled at ``rate`` Hz."""
-        s = trajectory.sample(rate)
-        k = np.pi / 180.0 if trajectory.angle_unit == "deg" else 1.0
-        return s.t, self.inverse_dynamics(s.q * k, s.qd * k, s.qdd * k)
+        """``(t, tau)``: torque (k, N) in N·m along ``trajectory`` sampled at ``rate`` Hz (the end
+        included; the trajectory's angles are read in its own unit)."""
+        t = trajectory._core.sample_times(float(rate))
+        return t, self._core.torques_along(trajectory._core, t)
+
+    # -- kinematics -----------------------------------------------------------------------------
+    def fk(self, q: Any) -> np.ndarray:
+        """4×4 homogeneous end-effector pose (metres)."""
+        return self._core.fk(as_array("q", q, 1, (self.n_joints,)))
+
+    def ik(self, pose: Any) -> np.ndarray:
+        """Every closed-form solution of a 4×4 pose, (k, N) (PUMA: up to 8 arm/elbow/wrist
+        configurations). An unreachable pose raises :class:`ocqs.InfeasibleError`."""
+        return self._core.ik(as_array("pose", pose, 2, (4, 4)))
+
+    def ik_near(self, pose: Any, reference: Any) -> np.ndarray:
+        """The IK solution closest to ``reference`` (N,)."""
+        return self._core.ik_near(as_array("pose", pose, 2, (4, 4)), as_array("reference", reference, 1, (self.n_joints,)))
+
+    def configuration_of(self, q: Any) -> Tuple[int, int, int]:
+        """The (arm, elbow, wrist) signs of a PUMA joint vector (±1; 0 on a singular boundary)."""
+        return self._core.configuration_of(as_array("q", q, 1, (self.n_joints,)))
 
     def __reduce__(self):
         return (_rebuild_robot, (self._recipe,))
@@ -97,10 +132,18 @@ def _rebuild_robot(recipe: Tuple) -> Robot:
     kind = recipe[0]
     if kind == "puma600":
         return puma600(loaded=recipe[1])
+    if kind == "urdf":
+        return from_urdf(*recipe[1:])
+    if kind == "urdf_string":
+        return from_urdf_string(*recipe[1:])
+    if kind == "dh":
+        return from_dh(**recipe[1])
     if kind == "spec":
         spec = recipe[1] or {}
         if spec.get("model") == "puma600":
             return puma600(loaded=spec.get("loaded", True))
+        if spec.get("urdf"):
+            return from_urdf(spec["urdf"], spec.get("base_link"), spec.get("tip_link"))
     raise TaskError(f"robot: cannot rebuild {recipe!r}", field="robot")
 
 
@@ -109,4 +152,44 @@ def puma600(loaded: bool = True) -> Robot:
     return Robot._wrap(_ocqs.Robot.puma600(bool(loaded)), ("puma600", bool(loaded)))
 
 
-__all__ = ["Robot", "puma600"]
+def from_dh(rows: Sequence[Sequence[Any]], masses: Sequence[float], coms: Any, inertias: Any,
+            name: Optional[str] = None) -> Robot:
+    """A robot from a standard DH table (T_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i); radians, metres).
+
+    ``rows``: per joint ``(theta_offset, d, a, alpha)`` for a revolute joint, or
+    ``("prismatic", theta, d_offset, a, alpha)``; ``masses`` (N,) kg; ``coms`` (N, 3) m in link
+    frame i; ``inertias`` (N, 3, 3) kg·m² about the centre of mass, link-frame axes.
+    """
+    parsed = []
+    for i, r in enumerate(rows):
+        r = list(r)
+        kind = "revolute"
+        if r and isinstance(r[0], str):
+            kind, r = r[0], r[1:]
+        if len(r) != 4:
+            raise TaskError(f"rows[{i}]: expected (theta, d, a, alpha), got {rows[i]!r}", field="rows", joint=i)
+        parsed.append((kind, *map(float, r)))
+    m = as_array("masses", masses, 1)
+    c = as_array("coms", coms, 2, (None, 3))
+    inert = np.asarray(inertias, dtype=float)
+    if inert.ndim != 3 or inert.shape[1:] != (3, 3):
+        raise TaskError(f"inertias: expected shape (N, 3, 3), got {inert.shape}", field="inertias")
+    core = _ocqs.Robot.from_dh(parsed, m.tolist(), c.tolist(), inert.tolist(), name)
+    recipe = ("dh", dict(rows=[tuple(r) for r in rows], masses=m.tolist(), coms=c.tolist(), inertias=inert.tolist(), name=name))
+    return Robot._wrap(core, recipe)
+
+
+def from_urdf(path: "str | os.PathLike[str]", base_link: Optional[str] = None, tip_link: Optional[str] = None) -> Robot:
+    """A serial chain read from a URDF file (fixed joints merged; limits read from ``<limit>``).
+    A missing, malformed or branching file (without ``tip_link``) raises :class:`ocqs.TaskError`
+    naming the file and element."""
+    p = os.fspath(path)
+    return Robot._wrap(_ocqs.Robot.from_urdf(p, base_link, tip_link), ("urdf", p, base_link, tip_link))
+
+
+def from_urdf_string(xml: str, base_link: Optional[str] = None, tip_link: Optional[str] = None) -> Robot:
+    """As :func:`from_urdf`, from the XML text."""
+    return Robot._wrap(_ocqs.Robot.from_urdf_string(xml, base_link, tip_link), ("urdf_string", xml, base_link, tip_link))
+
+
+__all__ = ["Robot", "puma600", "from_dh", "from_urdf", "from_urdf_string"]

@@ -32,6 +32,8 @@ pub mod verify;
 pub use bounds::{lower_bound, LowerBound};
 pub use dynamics::{Robot, RobotSpec};
 pub use error::{Error, Location, Result};
+/// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).
+pub use nalgebra;
 pub use plan::{plan, plan_many, JointRow, Method, PathMode, PlanOptions, PlanResult};
 pub use task::{AngleUnit, Limits, Task, TaskSpec};
 pub use trajectory::{Piecewise, Trajectory};
