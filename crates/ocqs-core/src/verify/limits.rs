@@ -1,0 +1,130 @@
+//! Kinematic limits (paper §II, eqs. 4–7) in closed form per piece, continuity at the breaks, and
+//! the boundary values at both ends.
+
+use super::{Collector, Context, Quantity, Violation};
+use crate::trajectory::poly_eval;
+
+/// Eqs. 5–7: |θ̇| ≤ θ̇limit, |θ̈| ≤ θ̈limit, |θ⃛| ≤ θ⃛limit, and eq. 4: θlimit⁻ ≤ θ ≤ θlimit⁺,
+/// everywhere, not only at the knots t_i the paper writes them at: the extremum of each
+/// derivative on each piece is exact (`Piecewise::extremum`: piece ends and roots of the next
+/// derivative), so nothing between samples can hide.
+pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
+    for q in [Quantity::Velocity, Quantity::Acceleration, Quantity::Jerk] {
+        col.checked(q);
+    }
+    if ctx.position.is_some() {
+        col.checked(Quantity::Position);
+    }
+    let spec = &ctx.task.spec().limits;
+    for (j, p) in ctx.traj.joints().iter().enumerate() {
+        for k in 0..p.n_pieces() {
+            for order in 1..=3 {
+                let q = Quantity::of_order(order).unwrap_or(Quantity::Jerk);
+                let e = p.extremum(k, order);
+                let ratio = e.max_abs / ctx.limit(order, j);
+                if ctx.over(ratio) {
+                    let limit = match order {
+                        1 => spec.velocity[j],
+                        2 => spec.acceleration[j],
+                        _ => spec.jerk[j],
+                    };
+                    let v = Violation::new(j, q, e.time, e.value * ctx.to_task, limit);
+                    col.violate(k, ratio, v);
+                } else {
+                    col.ratio(q, j, e.time, ratio);
+                }
+            }
+            if let (Some(range), Some(given)) = (&ctx.position, &spec.position) {
+                let [lo, hi] = range[j];
+                // the range as a ball: centre c, radius r, so that ratio 1 is on either bound
+                let (c, r) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+                let e = p.extremum(k, 0);
+                let bounds = [
+                    (e.min, e.t_min, given[j][0], true),
+                    (e.max, e.t_max, given[j][1], false),
+                ];
+                for (value, time, limit, lower) in bounds {
+                    let ratio = (value - c).abs() / r;
+                    // the minimum can only cross the lower bound, the maximum the upper one
+                    let beyond = if lower { value < c } else { value > c };
+                    if beyond && ctx.over(ratio) {
+                        let v =
+                            Violation::new(j, Quantity::Position, time, value * ctx.to_task, limit);
+                        col.violate(k, ratio, v);
+                    } else {
+                        col.ratio(Quantity::Position, j, time, ratio);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Continuity of θ, θ̇ and θ̈ at every interior break of every joint: a step in derivative d is
+/// an infinite derivative d + 1 (an acceleration jump is a jerk violation of value inf). The
+/// tolerance is `rtol` relative to the larger of the quantity's scale (limit, or the joint's
+/// range for θ) and the values themselves, which covers the rounding of `c0 + c1 h + c2 h² +
+/// c3 h³` at the left end of a piece.
+pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
+    for (j, p) in ctx.traj.joints().iter().enumerate() {
+        let (b, c) = (p.breaks(), p.coeffs());
+        for k in 1..p.n_pieces() {
+            let h = b[k] - b[k - 1];
+            for order in 0..=2 {
+                let left = poly_eval(&c[k - 1], h, order);
+                let right = poly_eval(&c[k], 0.0, order);
+                let scale = if order == 0 {
+                    ctx.range_scale[j]
+                } else {
+                    ctx.limit(order, j)
+                };
+                let tol = ctx.opts.rtol * scale.max(left.abs()).max(right.abs());
+                if (right - left).abs() > tol || !(right - left).is_finite() {
+                    let q = Quantity::of_order(order + 1).unwrap_or(Quantity::Jerk);
+                    let limit = {
+                        let l = &ctx.task.spec().limits;
+                        [l.velocity[j], l.acceleration[j], l.jerk[j]][order]
+                    };
+                    let mut v = Violation::new(j, q, b[k], f64::INFINITY, limit);
+                    v.of = Quantity::of_order(order);
+                    v.jump = Some((right - left) * ctx.to_task);
+                    col.violate(k, f64::INFINITY, v);
+                }
+            }
+        }
+    }
+}
+
+/// θ̇ and θ̈ at t = 0 and t = duration equal the task's start and end values (Appendix A presets
+/// them; zero by default). Tolerance `rtol` relative to the velocity or acceleration limit; the
+/// ratio recorded is |error| / limit.
+pub(super) fn check_boundary(ctx: &Context, col: &mut Collector) {
+    col.checked(Quantity::Boundary);
+    let spec = &ctx.task.spec().boundary;
+    let given = |v: &Option<Vec<f64>>, j: usize| v.as_ref().map_or(0.0, |v| v[j]);
+    for (j, p) in ctx.traj.joints().iter().enumerate() {
+        let (b, c) = (p.breaks(), p.coeffs());
+        let last = p.n_pieces() - 1;
+        let h = b[last + 1] - b[last];
+        let ends = [
+            (0, b[0], &c[0], 0.0, 1, &spec.start_velocity),
+            (1, b[0], &c[0], 0.0, 2, &spec.start_acceleration),
+            (2, p.end(), &c[last], h, 1, &spec.end_velocity),
+            (3, p.end(), &c[last], h, 2, &spec.end_acceleration),
+        ];
+        for (index, time, coeffs, s, order, wanted) in ends {
+            let value = poly_eval(coeffs, s, order);
+            let required = given(wanted, j);
+            // the user's number in the trajectory's unit (`to_task` is exactly 1 when they agree)
+            let ratio = (value - required / ctx.to_task).abs() / ctx.limit(order, j);
+            if ratio > ctx.opts.rtol || ratio.is_nan() {
+                let mut v =
+                    Violation::new(j, Quantity::Boundary, time, value * ctx.to_task, required);
+                v.of = Quantity::of_order(order);
+                col.violate(index, ratio, v);
+            } else {
+                col.ratio(Quantity::Boundary, j, time, ratio);
+            }
+        }
+    }
+}

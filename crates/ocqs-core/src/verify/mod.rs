@@ -1,0 +1,563 @@
+//! The independent verifier: what a trajectory honours, checked exactly on every piece.
+//!
+//! [`verify`] reads nothing but the [`Trajectory`] and the [`Task`]: no planner state. It checks
+//!
+//! * the limits of paper §II, eqs. 4–7 (position range, |velocity|, |acceleration|, |jerk|) in
+//!   closed form on every piece ([`limits`]), and continuity of position, velocity and
+//!   acceleration at every break;
+//! * the via points of eq. 1, each joint passing its values in order, or (constrained path,
+//!   §III.4.1) all joints together ([`via`]);
+//! * the boundary velocities and accelerations at t = 0 and t = duration ([`limits`]);
+//! * the torque limits of eq. 8 through the robot's inverse dynamics (eq. 52), sampled and refined
+//!   around every peak ([`torque`]).
+//!
+//! Tolerances are relative (see [`VerifyOptions::rtol`] and `docs/notes-verify.md`): a limit is
+//! broken when |value| > limit · (1 + rtol).
+
+mod limits;
+mod torque;
+mod via;
+
+use crate::error::{Error, Location, Result};
+use crate::plan::PathMode;
+use crate::task::{AngleUnit, Task};
+use crate::trajectory::Trajectory;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// What a violation is of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    Position,
+    Velocity,
+    Acceleration,
+    Jerk,
+    Torque,
+    ViaPoint,
+    Boundary,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 7] = [
+        Quantity::Position,
+        Quantity::Velocity,
+        Quantity::Acceleration,
+        Quantity::Jerk,
+        Quantity::Torque,
+        Quantity::ViaPoint,
+        Quantity::Boundary,
+    ];
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Quantity::Position => "position",
+            Quantity::Velocity => "velocity",
+            Quantity::Acceleration => "acceleration",
+            Quantity::Jerk => "jerk",
+            Quantity::Torque => "torque",
+            Quantity::ViaPoint => "via_point",
+            Quantity::Boundary => "boundary",
+        }
+    }
+
+    /// The time derivative of the angle this quantity is (0 position … 3 jerk), if it is one.
+    pub fn order(self) -> Option<usize> {
+        match self {
+            Quantity::Position => Some(0),
+            Quantity::Velocity => Some(1),
+            Quantity::Acceleration => Some(2),
+            Quantity::Jerk => Some(3),
+            _ => None,
+        }
+    }
+
+    /// The quantity that is the `order`-th derivative of the angle (0..=3).
+    pub fn of_order(order: usize) -> Option<Quantity> {
+        match order {
+            0 => Some(Quantity::Position),
+            1 => Some(Quantity::Velocity),
+            2 => Some(Quantity::Acceleration),
+            3 => Some(Quantity::Jerk),
+            _ => None,
+        }
+    }
+
+    /// Unit of this quantity when angles are in `unit` (torque in N·m; via points are angles).
+    pub fn unit(self, unit: AngleUnit) -> String {
+        let a = unit.as_str();
+        match self {
+            Quantity::Position | Quantity::ViaPoint => a.to_string(),
+            Quantity::Velocity => format!("{a}/s"),
+            Quantity::Acceleration => format!("{a}/s²"),
+            Quantity::Jerk => format!("{a}/s³"),
+            Quantity::Torque => "N·m".to_string(),
+            // a boundary value's unit is that of the quantity in `Violation::of`
+            Quantity::Boundary => String::new(),
+        }
+    }
+}
+
+/// One broken limit: values and limits in the task's angle unit (torque in N·m).
+///
+/// Conventions (see `docs/notes-verify.md`):
+/// * a limit (`Position`, `Velocity`, `Acceleration`, `Jerk`, `Torque`): `time` and signed `value`
+///   of the worst point on the piece; `limit` is the bound (for `Position` the end of the range
+///   that is crossed);
+/// * a discontinuity at a break: a jump of derivative d is reported as derivative d + 1 with
+///   `value = inf` (an acceleration jump is infinite jerk, a velocity jump infinite acceleration,
+///   a position jump infinite velocity); `of` names the quantity that jumps and `jump` its step
+///   (right − left);
+/// * `ViaPoint`: `via_point` says which; `limit` is the via value θ_ij, `value` the closest
+///   approach (unconstrained path) or the joint's angle at the common instant (constrained path),
+///   `time` when that is;
+/// * `Boundary`: `of` says velocity or acceleration; `value` is the trajectory's, `limit` the
+///   value the task requires.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Violation {
+    pub joint: usize,
+    pub quantity: Quantity,
+    pub time: f64,
+    pub value: f64,
+    pub limit: f64,
+    /// For `ViaPoint`: the via point (0-based).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub via_point: Option<usize>,
+    /// For `Boundary`: the quantity whose boundary value is wrong; for a discontinuity: the
+    /// quantity that jumps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub of: Option<Quantity>,
+    /// For a discontinuity: right minus left value of `of` at the break (task unit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jump: Option<f64>,
+}
+
+impl Violation {
+    fn new(joint: usize, quantity: Quantity, time: f64, value: f64, limit: f64) -> Self {
+        Violation {
+            joint,
+            quantity,
+            time,
+            value,
+            limit,
+            via_point: None,
+            of: None,
+            jump: None,
+        }
+    }
+}
+
+/// Options of [`verify`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct VerifyOptions {
+    pub path: PathMode,
+    /// Torque is checked at this rate (Hz) plus every break, with local refinement around peaks.
+    pub torque_rate: f64,
+    /// Relative tolerance: a value within `rtol` of its limit counts as on it. Via points and
+    /// continuity use `rtol` relative to the joint's range (or to the limit of the quantity).
+    pub rtol: f64,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        VerifyOptions {
+            path: PathMode::Unconstrained,
+            torque_rate: 1000.0,
+            rtol: 1e-9,
+        }
+    }
+}
+
+/// Where the largest ratio of one quantity is.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Worst {
+    pub ratio: f64,
+    pub joint: usize,
+    pub time: f64,
+}
+
+/// The verdict.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Verification {
+    pub ok: bool,
+    /// At most one per (joint, quantity, piece) — per (joint, via point) for `ViaPoint` — sorted by
+    /// time.
+    pub violations: Vec<Violation>,
+    /// max over joints and time of |value| / limit, per quantity checked. For `Position` the ratio
+    /// is |q − centre| / half-width of the range (1 on a bound); for `ViaPoint` the miss
+    /// |q − θ_ij| / joint range and for `Boundary` |error| / limit of that quantity (feasible
+    /// while ≤ rtol); a jump gives inf.
+    pub max_ratio: BTreeMap<Quantity, f64>,
+    /// Where each `max_ratio` is attained.
+    pub worst: BTreeMap<Quantity, Worst>,
+    /// `per_joint[j][q]`: the ratio of `max_ratio` restricted to joint j.
+    pub per_joint: Vec<BTreeMap<Quantity, f64>>,
+    /// `passages[i][j]`: the instant the verifier found joint j passing via point i (for a missed
+    /// via point, the instant reported in its violation). Independent of `Trajectory::via_times`.
+    pub passages: Vec<Vec<f64>>,
+    /// The unit of the values in `violations` (the task's).
+    pub angle_unit: AngleUnit,
+    /// Inverse-dynamics evaluations spent on the torque check (0 when there is none).
+    pub torque_evaluations: usize,
+}
+
+impl Verification {
+    /// The verdict on one quantity: checked and without violations.
+    pub fn passed(&self, q: Quantity) -> Option<bool> {
+        self.max_ratio
+            .get(&q)
+            .map(|_| !self.violations.iter().any(|v| v.quantity == q))
+    }
+}
+
+/// What every check reads: the trajectory, the task's limits converted to the trajectory's unit,
+/// and the tolerances. Reported numbers go back to the task's unit through `to_task`.
+struct Context<'a> {
+    traj: &'a Trajectory,
+    task: &'a Task,
+    opts: &'a VerifyOptions,
+    n_joints: usize,
+    /// Multiply an angle (or derivative) in the trajectory's unit by this for the task's unit.
+    to_task: f64,
+    /// Multiply an angle in the trajectory's unit by this for radians (dynamics).
+    to_rad: f64,
+    /// Limits in the trajectory's unit, per joint.
+    velocity: Vec<f64>,
+    acceleration: Vec<f64>,
+    jerk: Vec<f64>,
+    position: Option<Vec<[f64; 2]>>,
+    /// `via[i][j]` in the trajectory's unit.
+    via: Vec<Vec<f64>>,
+    /// The joint's range (trajectory unit): tolerance scale of via points and position jumps.
+    range_scale: Vec<f64>,
+}
+
+impl<'a> Context<'a> {
+    fn new(traj: &'a Trajectory, task: &'a Task, opts: &'a VerifyOptions) -> Result<Self> {
+        let n_joints = task.n_joints();
+        if traj.n_joints() != n_joints {
+            return Err(Error::task(
+                Location::field("trajectory"),
+                format!("has {} joints but the task has {n_joints}", traj.n_joints()),
+            ));
+        }
+        if !traj.via_times().is_empty() && traj.via_times().len() != task.n_via() {
+            return Err(Error::task(
+                Location::field("via_times"),
+                format!(
+                    "has {} rows but the task has {} via points",
+                    traj.via_times().len(),
+                    task.n_via()
+                ),
+            ));
+        }
+        if !(opts.rtol.is_finite() && opts.rtol >= 0.0) {
+            return Err(Error::task(
+                Location::field("rtol"),
+                format!("must be finite and ≥ 0, got {}", opts.rtol),
+            ));
+        }
+        if !(opts.torque_rate.is_finite() && opts.torque_rate > 0.0) {
+            return Err(Error::task(
+                Location::field("torque_rate"),
+                format!("must be > 0 Hz, got {}", opts.torque_rate),
+            ));
+        }
+        // The user's own numbers (task unit) scaled once; the factor is exactly 1 when the units
+        // agree, so a trajectory in the task's unit is compared with the very numbers given.
+        let (traj_k, task_k) = (traj.angle_unit().to_rad(), task.angle_unit().to_rad());
+        let to_traj = task_k / traj_k;
+        let spec = task.spec();
+        let conv = |v: &[f64]| v.iter().map(|x| x * to_traj).collect::<Vec<_>>();
+        let position = spec
+            .limits
+            .position
+            .as_ref()
+            .map(|p| p.iter().map(|&[a, b]| [a * to_traj, b * to_traj]).collect());
+        let via: Vec<Vec<f64>> = spec.via_points.iter().map(|r| conv(r)).collect();
+        let range_scale = (0..n_joints)
+            .map(|j| {
+                let (lo, hi) = via.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                    (a.0.min(r[j]), a.1.max(r[j]))
+                });
+                let width = position
+                    .as_ref()
+                    .map_or(0.0, |p: &Vec<[f64; 2]>| p[j][1] - p[j][0]);
+                // rounding scales with |θ| too; 1 rad floors it for a joint that does not move
+                (hi - lo)
+                    .max(width)
+                    .max(lo.abs())
+                    .max(hi.abs())
+                    .max(1.0 / traj_k)
+            })
+            .collect();
+        Ok(Context {
+            traj,
+            task,
+            opts,
+            n_joints,
+            to_task: traj_k / task_k,
+            to_rad: traj_k,
+            velocity: conv(&spec.limits.velocity),
+            acceleration: conv(&spec.limits.acceleration),
+            jerk: conv(&spec.limits.jerk),
+            position,
+            via,
+            range_scale,
+        })
+    }
+
+    /// The limit on the `order`-th derivative (1..=3) of joint j, trajectory unit.
+    fn limit(&self, order: usize, j: usize) -> f64 {
+        match order {
+            1 => self.velocity[j],
+            2 => self.acceleration[j],
+            _ => self.jerk[j],
+        }
+    }
+
+    /// Tolerance of "equal angles" for joint j (trajectory unit).
+    fn angle_tol(&self, j: usize) -> f64 {
+        self.opts.rtol * self.range_scale[j]
+    }
+
+    /// Is a ratio over its limit of 1?
+    fn over(&self, ratio: f64) -> bool {
+        !(ratio <= 1.0 + self.opts.rtol)
+    }
+}
+
+/// Key that keeps at most one violation per (joint, quantity, piece or via point).
+type Key = (usize, Quantity, usize);
+
+/// Gathers ratios and violations; keeps the worst violation per [`Key`].
+struct Collector {
+    worst: BTreeMap<Quantity, Worst>,
+    per_joint: Vec<BTreeMap<Quantity, f64>>,
+    violations: BTreeMap<Key, (f64, Violation)>,
+}
+
+/// NaN (a broken model or input) counts as the worst possible ratio, never as fine.
+fn sane(ratio: f64) -> f64 {
+    if ratio.is_nan() {
+        f64::INFINITY
+    } else {
+        ratio
+    }
+}
+
+impl Collector {
+    fn new(n_joints: usize) -> Self {
+        Collector {
+            worst: BTreeMap::new(),
+            per_joint: vec![BTreeMap::new(); n_joints],
+            violations: BTreeMap::new(),
+        }
+    }
+
+    /// Declare a quantity checked (ratio 0 until something larger is seen).
+    fn checked(&mut self, q: Quantity) {
+        self.worst.entry(q).or_default();
+        for m in &mut self.per_joint {
+            m.entry(q).or_insert(0.0);
+        }
+    }
+
+    fn ratio(&mut self, q: Quantity, joint: usize, time: f64, ratio: f64) {
+        let ratio = sane(ratio);
+        let w = self.worst.entry(q).or_default();
+        if ratio > w.ratio {
+            *w = Worst { ratio, joint, time };
+        }
+        let p = self.per_joint[joint].entry(q).or_insert(0.0);
+        if ratio > *p {
+            *p = ratio;
+        }
+    }
+
+    /// Record a violation under `key`, keeping the worse one of a pair.
+    fn violate(&mut self, index: usize, ratio: f64, v: Violation) {
+        let ratio = sane(ratio);
+        self.ratio(v.quantity, v.joint, v.time, ratio);
+        let key = (v.joint, v.quantity, index);
+        match self.violations.get(&key) {
+            Some((r, _)) if *r >= ratio => {}
+            _ => {
+                self.violations.insert(key, (ratio, v));
+            }
+        }
+    }
+
+    fn has(&self, joint: usize, q: Quantity, index: usize) -> bool {
+        self.violations.contains_key(&(joint, q, index))
+    }
+
+    fn finish(
+        self,
+        passages: Vec<Vec<f64>>,
+        unit: AngleUnit,
+        torque_evaluations: usize,
+    ) -> Verification {
+        let mut violations: Vec<Violation> =
+            self.violations.into_values().map(|(_, v)| v).collect();
+        violations.sort_by(|a, b| {
+            a.time
+                .total_cmp(&b.time)
+                .then(a.joint.cmp(&b.joint))
+                .then(a.quantity.cmp(&b.quantity))
+                .then(a.via_point.cmp(&b.via_point))
+        });
+        Verification {
+            ok: violations.is_empty(),
+            violations,
+            max_ratio: self.worst.iter().map(|(q, w)| (*q, w.ratio)).collect(),
+            worst: self.worst,
+            per_joint: self.per_joint,
+            passages,
+            angle_unit: unit,
+            torque_evaluations,
+        }
+    }
+}
+
+/// Verify `traj` against `task`: limits (eqs. 4–7) exactly per piece, continuity, via points
+/// (eq. 1) in order or together (`opts.path`), boundary values, and torque (eq. 8) when the task
+/// has a robot and torque limits. The trajectory may be in either angle unit; violations are
+/// reported in the task's.
+pub fn verify(traj: &Trajectory, task: &Task, opts: &VerifyOptions) -> Result<Verification> {
+    let ctx = Context::new(traj, task, opts)?;
+    let mut col = Collector::new(ctx.n_joints);
+    limits::check_limits(&ctx, &mut col);
+    limits::check_continuity(&ctx, &mut col);
+    limits::check_boundary(&ctx, &mut col);
+    let passages = via::check_via_points(&ctx, &mut col);
+    let evaluations = torque::check_torque(&ctx, &mut col)?;
+    Ok(col.finish(passages, task.angle_unit(), evaluations))
+}
+
+/// A ratio as a person reads it: 4 decimals near 1, scientific when tiny, `inf` for a jump.
+fn fmt_ratio(r: f64) -> String {
+    if r.is_infinite() {
+        "inf".to_string()
+    } else if r == 0.0 || (1e-3..1e6).contains(&r) {
+        format!("{r:.4}")
+    } else {
+        format!("{r:.2e}")
+    }
+}
+
+/// A number with up to 6 significant digits.
+fn fmt_num(x: f64) -> String {
+    if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.to_string()
+    } else if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s.to_string()
+        }
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// How many violations the summary lists before "… and N more".
+const SHOWN_VIOLATIONS: usize = 5;
+
+impl Violation {
+    /// One line, in `unit` (the task's angle unit).
+    pub fn describe(&self, unit: AngleUnit) -> String {
+        let head = format!("t = {} s  joint {}", fmt_num(self.time), self.joint);
+        let q = self.quantity;
+        match (q, self.of, self.jump) {
+            (_, Some(of), Some(jump)) => format!(
+                "{head}  {}: {} jumps by {} {}",
+                q.as_str(),
+                of.as_str(),
+                fmt_num(jump),
+                of.unit(unit)
+            ),
+            (Quantity::ViaPoint, ..) => format!(
+                "{head}  via point {} missed: at {} instead of {} {}",
+                self.via_point.map_or("?".to_string(), |i| i.to_string()),
+                fmt_num(self.value),
+                fmt_num(self.limit),
+                unit.as_str()
+            ),
+            (Quantity::Boundary, of, _) => {
+                let of = of.unwrap_or(Quantity::Velocity);
+                format!(
+                    "{head}  boundary {} {} instead of {} {}",
+                    of.as_str(),
+                    fmt_num(self.value),
+                    fmt_num(self.limit),
+                    of.unit(unit)
+                )
+            }
+            (Quantity::Position, ..) => format!(
+                "{head}  position {} beyond {} {}",
+                fmt_num(self.value),
+                fmt_num(self.limit),
+                unit.as_str()
+            ),
+            _ => format!(
+                "{head}  |{}| {} > {} {} (×{})",
+                q.as_str(),
+                fmt_num(self.value.abs()),
+                fmt_num(self.limit),
+                q.unit(unit),
+                fmt_ratio(self.value.abs() / self.limit)
+            ),
+        }
+    }
+}
+
+impl fmt::Display for Verification {
+    /// A table read at a glance: per quantity the worst ratio, where it is, and the verdict; then
+    /// the first few violations.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.ok {
+            writeln!(f, "verification ✓ every check passed")?;
+        } else {
+            writeln!(
+                f,
+                "verification ✗ {} violation{}",
+                self.violations.len(),
+                if self.violations.len() == 1 { "" } else { "s" }
+            )?;
+        }
+        writeln!(
+            f,
+            "  {:<13} {:>11} {:>6} {:>12}",
+            "quantity", "worst ratio", "joint", "time (s)"
+        )?;
+        for (q, w) in &self.worst {
+            let verdict = if self.passed(*q) == Some(true) {
+                "✓"
+            } else {
+                "✗"
+            };
+            writeln!(
+                f,
+                "  {:<13} {:>11} {:>6} {:>12}  {verdict}",
+                q.as_str(),
+                fmt_ratio(w.ratio),
+                w.joint,
+                fmt_num(w.time)
+            )?;
+        }
+        for v in self.violations.iter().take(SHOWN_VIOLATIONS) {
+            writeln!(f, "  {}", v.describe(self.angle_unit))?;
+        }
+        if self.violations.len() > SHOWN_VIOLATIONS {
+            writeln!(
+                f,
+                "  … and {} more",
+                self.violations.len() - SHOWN_VIOLATIONS
+            )?;
+        }
+        Ok(())
+    }
+}
