@@ -11,9 +11,11 @@ use super::scaling::CubicPiece;
 use crate::error::{Error, Location, Result};
 use crate::spline::equal_interval_hermite;
 
-/// Smallest interval treated as a quadratic; below it the quadratic is dropped if its ends
-/// coincide, and refused otherwise (it would need an unbounded velocity).
-pub const MIN_QUAD_INTERVAL: f64 = 1e-12;
+/// Smallest interval (seconds) treated as a quadratic. Eq. 29 gives exactly zero whenever the
+/// windows on both sides end at the same velocity (rounding leaves ~1e-16 s); below this the
+/// quadratic is dropped if its ends coincide, and refused otherwise, since covering a finite gap in
+/// no time needs an unbounded velocity.
+pub const MIN_QUAD_INTERVAL: f64 = 1e-9;
 
 /// Eqs. 36–41: the l pieces (each h_quad / l long) approximating the quadratic from
 /// (θ_0, θ̇_0) to (θ_1, θ̇_1) in h_quad. `joint` and `quad` (0-based, between segments quad and
@@ -40,8 +42,9 @@ pub fn approximate_quadratic(
         return Err(Error::infeasible(
             at(),
             format!(
-                "quadratic {quad} (between two-cubic segments {quad} and {}) must cover {} rad in \
-                 an interval of {h_quad} s",
+                "quadratic {quad} (between two-cubic segments {quad} and {}) must cover {} rad but \
+                 its interval is {h_quad:.3e} s (eq. 29 with equal window velocities, and no time \
+                 added by the compensation)",
                 quad + 1,
                 p1 - p0
             ),
