@@ -8,6 +8,7 @@
 
 use crate::error::{Error, Location, Result};
 use crate::spline::tridiagonal::solve_tridiagonal;
+use crate::trajectory::Piecewise;
 
 /// Preset end conditions of Appendix A: θ̇_1, θ̈_1 (A.9) at the start and θ̇_m, θ̈_m (A.12) at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -53,6 +54,15 @@ impl CubicSpline {
         (0..self.times.len() - 1)
             .map(|i| (self.times[i + 1] - self.times[i], self.piece(i)))
             .collect()
+    }
+
+    /// The spline as a [`Piecewise`] with the knot times as breaks.
+    pub fn to_piecewise(&self) -> Result<Piecewise> {
+        let m = self.times.len();
+        Piecewise::new(
+            self.times.clone(),
+            (0..m - 1).map(|i| self.piece(i)).collect(),
+        )
     }
 
     /// Knot velocities (eq. A.5 at each knot; the last one at the right end of the last piece).
@@ -343,6 +353,16 @@ mod tests {
             end_acceleration: poly_eval(&q, 3.0, 2),
         };
         let s = clamped_cubic_spline(&t, &p, &b).unwrap();
+        let pw = s.to_piecewise().unwrap();
+        for i in 0..=60 {
+            let x = 3.0 * i as f64 / 60.0;
+            for order in 0..4 {
+                assert!(
+                    (pw.eval(x, order) - poly_eval(&q, x, order)).abs() < 1e-9,
+                    "order {order} at {x}"
+                );
+            }
+        }
         for (i, &x) in t.iter().enumerate() {
             assert!((s.accelerations[i] - poly_eval(&q, x, 2)).abs() < 1e-10);
             assert!((s.positions[i] - p[i]).abs() < 1e-12);
