@@ -85,8 +85,8 @@ impl TwoCubicSegment {
 /// §III.3: contract a scaled segment (see the module doc for which side is kept).
 pub fn contract(index: usize, via: ViaPlace, cubics: [CubicPiece; 2], k: f64) -> TwoCubicSegment {
     let [a, b] = cubics;
-    // the peak of |θ̇| closest to the via point wins ties, so the kept part is as long as possible
-    // only when the speed really keeps rising; `speed_peak` returns the earliest maximiser
+    // `speed_peak` is exact and breaks ties by the earliest maximiser, so the result is
+    // deterministic; a peak at the via end makes that cubic vanish (the speed only falls towards it)
     let (_, pa) = a.speed_peak();
     let (_, pb) = b.speed_peak();
     let kept = match via {

@@ -77,8 +77,12 @@ fn check_trajectory(
                             * (p.max(1) as f64).powi(order as i32)
                     })
                     .sum();
+                // and the break times are absolute: b[k+1] − b[k] differs from the piece's own
+                // length by a few ulps of b[k+1], which the next derivative turns into a jump
+                let dh = 8.0 * f64::EPSILON * b[k + 1].abs();
+                let slope = poly_eval(&c[k], h, order + 1).abs();
                 prop_assert!(
-                    (l - r).abs() < 1e-9 * (1.0 + terms) * scale,
+                    (l - r).abs() < 1e-9 * (1.0 + terms) * scale + slope * dh,
                     "joint {j} order {order} at break {k}: {l} vs {r} (h {h}, {:?})",
                     c[k]
                 );
