@@ -161,6 +161,35 @@ fn puma_both_modes_hold_the_invariants_and_report() {
     assert!(totals[1] <= totals[0] && totals[3] <= totals[2] + 1e-12);
 }
 
+/// §III.5: every quadratic becomes exactly l = `quad_divisions` pieces of h_quad / l each.
+#[test]
+fn each_quadratic_becomes_l_pieces() {
+    let task = puma();
+    for l in [2, 5, 8] {
+        let o = PlanOptions {
+            quad_divisions: l,
+            ..opts(PathMode::Constrained)
+        };
+        let p = plan_stages(&task, &o).unwrap();
+        for jp in &p.joints {
+            let (pw, _) = assemble_joint(jp, l).unwrap();
+            let windows: usize = jp
+                .segments
+                .iter()
+                .map(|s| s.window.iter().filter(|c| c.h >= 1e-12).count())
+                .sum();
+            assert_eq!(pw.n_pieces(), windows + l * jp.quads.len());
+            // the pieces of quadratic 0 start right after window 0
+            let w0 = jp.segments[0].window.len();
+            let b = pw.breaks();
+            for k in 0..l {
+                let h = b[w0 + k + 1] - b[w0 + k];
+                assert!((h - jp.quads[0].h_quad / l as f64).abs() < 1e-12);
+            }
+        }
+    }
+}
+
 #[test]
 fn deterministic_bit_for_bit() {
     let task = puma();
@@ -282,6 +311,26 @@ fn compensation_equalises() {
         p.t_add.iter().any(|&t| t == 0.0),
         "the slowest joint gets nothing"
     );
+    // eq. 35: the shares are proportional to h_diff = h* − h_quad (eqs. 32–33) where positive
+    for (jp, &t) in p.joints.iter().zip(&p.t_add) {
+        let mut h_diff = Vec::new();
+        for (i, q) in jp.quads.iter().enumerate() {
+            let (a, b) = (&jp.segments[i], &jp.segments[i + 1]);
+            let hs = crate::spline::quadratic_interval(
+                a.end_position,
+                b.start_position,
+                a.end_velocity,
+                b.start_velocity,
+            );
+            h_diff.push(hs.map_or(0.0, |h| (h - q.h_eq29).max(0.0)));
+        }
+        let sum: f64 = h_diff.iter().sum();
+        if t > 0.0 && sum > 0.0 {
+            for (q, d) in jp.quads.iter().zip(&h_diff) {
+                assert!((q.h_quad - q.h_eq29 - d / sum * t).abs() < 1e-12);
+            }
+        }
+    }
 }
 
 #[test]
@@ -580,7 +629,13 @@ fn two_via_points_and_one_joint() {
     }
 }
 
-fn random_task(n: usize, joints: usize, seed: &[f64], with_intervals: bool) -> Task {
+fn random_task(
+    n: usize,
+    joints: usize,
+    seed: &[f64],
+    with_intervals: bool,
+    boundary: bool,
+) -> Task {
     let via: Vec<Vec<f64>> = (0..n)
         .map(|i| {
             (0..joints)
@@ -608,6 +663,26 @@ fn random_task(n: usize, joints: usize, seed: &[f64], with_intervals: bool) -> T
             position: Some(vec![[-3.0, 3.0]; joints]),
             torque: None,
         },
+        // boundary values within a sixth of their limits (the limits are ≥ base)
+        boundary: if boundary {
+            let part = |base: f64, off: usize, sd: usize| -> Option<Vec<f64>> {
+                Some(
+                    lim(base, off)
+                        .iter()
+                        .enumerate()
+                        .map(|(j, x)| x * seed[(j + sd) % 64] / 2.0)
+                        .collect(),
+                )
+            };
+            crate::task::BoundarySpec {
+                start_velocity: part(0.3, 11, 5),
+                end_velocity: part(0.3, 11, 9),
+                start_acceleration: part(0.24, 23, 13),
+                end_acceleration: part(0.24, 23, 17),
+            }
+        } else {
+            crate::task::BoundarySpec::default()
+        },
         ..TaskSpec::default()
     };
     Task::new(spec).unwrap()
@@ -626,8 +701,9 @@ proptest! {
         seed in prop::collection::vec(-1.0f64..1.0, 64),
         with_intervals in any::<bool>(),
         search in any::<bool>(),
+        boundary in any::<bool>(),
     ) {
-        let task = random_task(n, joints, &seed, with_intervals);
+        let task = random_task(n, joints, &seed, with_intervals, boundary);
         let mut totals = [None, None];
         for (m, path) in [PathMode::Unconstrained, PathMode::Constrained].into_iter().enumerate() {
             let o = PlanOptions { search, ..opts(path) };
