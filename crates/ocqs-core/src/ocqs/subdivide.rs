@@ -27,8 +27,7 @@ pub fn knot_times(intervals: &[f64]) -> Vec<f64> {
     let p = parts(intervals.len() + 1);
     let mut t = vec![0.0];
     let mut start = 0.0;
-    for (i, (&h, &k)) in intervals.iter().zip(&p).enumerate() {
-        let _ = i;
+    for (&h, &k) in intervals.iter().zip(&p) {
         for w in 1..k {
             t.push(start + h * w as f64 / k as f64);
         }
