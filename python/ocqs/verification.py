@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, NamedTuple
+from typing import Dict, List, NamedTuple, Optional
 
 import numpy as np
 
@@ -21,6 +21,8 @@ class Violation(NamedTuple):
     time: float
     value: float
     limit: float
+    #: the via point a ``via_point`` violation concerns (None for the others)
+    via_point: Optional[int] = None
 
 
 @dataclass(frozen=True)
@@ -31,10 +33,14 @@ class Verification:
     ok: bool
     violations: List[Violation] = field(default_factory=list)
     max_ratio: Dict[str, float] = field(default_factory=dict)
+    #: (n, N) instants at which each joint was found passing each via point (NaN where it never did)
+    passages: Optional[np.ndarray] = None
+    _text: str = field(default="", repr=False)
 
     @classmethod
     def _from_dict(cls, d: dict) -> "Verification":
-        return cls(ok=d["ok"], violations=[Violation(*v) for v in d["violations"]], max_ratio=dict(d["max_ratio"]))
+        return cls(ok=d["ok"], violations=[Violation(*v) for v in d["violations"]], max_ratio=dict(d["max_ratio"]),
+                   passages=np.array(d["passages"], dtype=float), _text=d.get("text", ""))
 
     def __bool__(self) -> bool:  # pragma: no cover - explicit is better; kept for `if v:` readers
         return self.ok
@@ -46,24 +52,9 @@ class Verification:
         return f"{verdict} (max value/limit: {worst})"
 
     def __str__(self) -> str:
-        lines = ["quantity        max value/limit   verdict"]
-        by_q: Dict[str, List[Violation]] = {}
-        for v in self.violations:
-            by_q.setdefault(v.quantity, []).append(v)
-        for q in QUANTITIES:
-            if q not in self.max_ratio and q not in by_q:
-                continue
-            r = self.max_ratio.get(q, float("nan"))
-            bad = by_q.get(q, [])
-            verdict = "ok" if not bad else f"VIOLATED ({len(bad)}x)"
-            lines.append(f"{q:<15} {_fmt_ratio(r):>15}   {verdict}")
-        if self.violations:
-            lines.append("first violations (joint, quantity, time s, value, limit):")
-            for v in self.violations[:8]:
-                lines.append(f"  J{v.joint + 1} {v.quantity:<12} t={v.time:9.4f}  {v.value:12.6g}  {v.limit:12.6g}")
-            if len(self.violations) > 8:
-                lines.append(f"  ... and {len(self.violations) - 8} more")
-        return "\n".join(lines)
+        """The engine's table: per quantity the worst ratio, where, and the verdict; then the first
+        violations."""
+        return self._text or self.summary()
 
 
 def _fmt_ratio(r: float) -> str:

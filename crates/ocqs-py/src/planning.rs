@@ -14,7 +14,7 @@ fn verification_dict<'py>(py: Python<'py>, v: &Verification) -> PyResult<Bound<'
     d.set_item("ok", v.ok)?;
     let viol = PyList::empty(py);
     for x in &v.violations {
-        viol.append((x.joint, x.quantity.as_str(), x.time, x.value, x.limit))?;
+        viol.append((x.joint, x.quantity.as_str(), x.time, x.value, x.limit, x.via_point))?;
     }
     d.set_item("violations", viol)?;
     let ratios = PyDict::new(py);
@@ -22,6 +22,8 @@ fn verification_dict<'py>(py: Python<'py>, v: &Verification) -> PyResult<Bound<'
         ratios.set_item(q.as_str(), *r)?;
     }
     d.set_item("max_ratio", ratios)?;
+    d.set_item("passages", v.passages.clone())?;
+    d.set_item("text", v.to_string())?;
     Ok(d)
 }
 
