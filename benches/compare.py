@@ -199,7 +199,10 @@ def _figures(case_rows, suite_rows, floor, out: pathlib.Path) -> None:
             data.append(g)
             names.append(key.replace("|", "\n"))
     if data:
-        ax.boxplot(data, labels=names, vert=False)
+        try:
+            ax.boxplot(data, tick_labels=names, vert=False)
+        except TypeError:  # matplotlib < 3.9
+            ax.boxplot(data, labels=names, vert=False)
         ax.set_xlabel("gap to the floor [%] (verified trajectories only)")
         ax.set_title("random suite")
         fig.tight_layout()

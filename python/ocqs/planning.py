@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -219,7 +220,7 @@ def plan_many(
     if not tasks:
         return []
     if executor is not None:
-        chunks = _chunks(len(tasks), max(1, getattr(executor, "_max_workers", 2) or 2))
+        chunks = _chunks(len(tasks), 4 * _workers(executor))
         futures = [executor.submit(plan_many, tasks[a:b], method, path, errors="return", **options) for a, b in chunks]
         results: List[Any] = []
         for f in futures:
@@ -246,6 +247,17 @@ def _opt_args(options: Dict[str, Any]) -> Dict[str, Any]:
         if k not in known:
             raise TaskError(f"{k}: unknown option; expected one of {', '.join(known)}", field=k)
     return {k: options.get(k) for k in known}
+
+
+def _workers(executor: Any) -> int:
+    """How many workers an executor has: concurrent.futures pools and dask Clients both answer."""
+    n = getattr(executor, "_max_workers", None)
+    if not n and hasattr(executor, "nthreads"):
+        try:
+            n = sum(executor.nthreads().values())
+        except Exception:  # pragma: no cover - a client that cannot answer
+            n = None
+    return max(1, int(n or os.cpu_count() or 1))
 
 
 def _chunks(n: int, parts: int) -> List[Tuple[int, int]]:
