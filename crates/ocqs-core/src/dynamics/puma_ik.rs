@@ -95,7 +95,7 @@ impl Robot {
             Error::task(
                 Location::field("robot"),
                 format!(
-                    "closed-form inverse kinematics exists for PUMA-type arms only; {:?} is not one",
+                    "closed-form inverse kinematics exists for PUMA-type arms only; {:?} is not one (ik_near(pose, reference) solves numerically)",
                     self.name()
                 ),
             )
@@ -278,9 +278,13 @@ impl Robot {
 
     /// The solution of [`Robot::ik`] nearest `reference` (smallest Σ(θ_j − ref_j)², each angle the
     /// in-range representative nearest ref_j): the way to follow one branch along a sequence of
-    /// poses. Errors as [`Robot::ik`], and `Error::task` on `reference`.
+    /// poses. Errors as [`Robot::ik`], and `Error::task` on `reference`. For a robot without the
+    /// closed form, a numeric solve started at `reference` (see `ik_numeric`).
     pub fn ik_near(&self, pose: &Matrix4<f64>, reference: &[f64]) -> Result<Vec<f64>> {
         self.check_vector("reference", reference)?;
+        if self.puma.is_none() {
+            return self.ik_numeric(pose, reference);
+        }
         let raw = self.puma_solutions(pose)?;
         raw.iter()
             .filter_map(|q| {
@@ -304,6 +308,88 @@ impl Robot {
                     "all inverse-kinematics solutions lie outside the joint ranges",
                 )
             })
+    }
+
+    /// Numeric inverse kinematics for any robot: damped least squares on the 6-D pose residual
+    /// (Δq = Jᵀ(JJᵀ + λ²1)⁻¹e, steps capped at 0.5 rad or m), started at `reference`; it finds the
+    /// solution the iteration reaches from there, typically the nearest one. Converged when the
+    /// residual is below 1e-10. Position limits are then checked (revolute angles shifted by 2πk
+    /// into range when possible). `Error::infeasible` on `pose` when it does not converge (out of
+    /// reach, or fewer than 6 joints for a general pose) or lands outside the limits.
+    fn ik_numeric(&self, pose: &Matrix4<f64>, reference: &[f64]) -> Result<Vec<f64>> {
+        let (r, p) = Self::split_pose(pose)?;
+        let n = self.n_joints();
+        let mut q = reference.to_vec();
+        let mut e = pose_error(self, &q, &r, &p);
+        let mut lambda = 1e-3;
+        for _ in 0..500 {
+            if e.norm() < 1e-10 {
+                break;
+            }
+            let jac = self.jacobian_unchecked(&q);
+            let mut jjt = SMatrix::<f64, 6, 6>::identity() * (lambda * lambda);
+            for a in 0..6 {
+                for b in 0..6 {
+                    jjt[(a, b)] += (0..n).map(|k| jac[a * n + k] * jac[b * n + k]).sum::<f64>();
+                }
+            }
+            let Some(y) = jjt.lu().solve(&e) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut dq: Vec<f64> = (0..n)
+                .map(|k| (0..6).map(|a| jac[a * n + k] * y[a]).sum())
+                .collect();
+            let big = dq.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+            if big > 0.5 {
+                dq.iter_mut().for_each(|d| *d *= 0.5 / big);
+            }
+            let trial: Vec<f64> = q.iter().zip(&dq).map(|(a, b)| a + b).collect();
+            let et = pose_error(self, &trial, &r, &p);
+            if et.norm() < e.norm() {
+                q = trial;
+                e = et;
+                lambda = (lambda * 0.3).max(1e-9);
+            } else {
+                lambda *= 10.0;
+                if lambda > 1e6 {
+                    break;
+                }
+            }
+        }
+        if !(e.norm() < 1e-10) {
+            return Err(Error::infeasible(
+                Location::field("pose"),
+                format!(
+                    "numeric inverse kinematics did not reach the pose from the reference (residual {:.3e})",
+                    e.norm()
+                ),
+            ));
+        }
+        for j in 0..n {
+            let revolute = self.joints()[j].joint_type == super::robot::JointType::Revolute;
+            let fitted = if revolute {
+                self.in_range(j, q[j], reference[j])
+            } else {
+                match self.joints()[j].limits.position {
+                    Some([lo, hi]) if q[j] < lo - 1e-9 || q[j] > hi + 1e-9 => None,
+                    _ => Some(q[j]),
+                }
+            };
+            match fitted {
+                Some(t) => q[j] = t,
+                None => {
+                    return Err(Error::infeasible(
+                        Location::field("pose").joint(j),
+                        format!(
+                            "the numeric solution puts joint {j} at {} outside its range",
+                            q[j]
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(q)
     }
 
     /// The branch signs (arm, elbow, wrist) of the PUMA-type joint vector q; see

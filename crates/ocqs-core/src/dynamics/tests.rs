@@ -512,6 +512,33 @@ fn puma_ik_at_a_singular_wrist() {
     assert!((d - 2.0 * PI * (d / (2.0 * PI)).round()).abs() < 1e-9);
 }
 
+#[test]
+fn numeric_ik_for_other_robots_reaches_the_pose() {
+    let mut reached = 0;
+    for seed in 1..40u64 {
+        let r = random_robot(seed);
+        let n = r.n_joints();
+        let mut rng = Rng(seed ^ 0xFEED);
+        let q0 = random_state(&mut rng, n, PI);
+        let h = r.fk(&q0);
+        let start: Vec<f64> = q0.iter().map(|x| x + rng.uniform(-0.1, 0.1)).collect();
+        // The pose is reachable (by q0) and the start is near: the iteration must get there.
+        let q = r.ik_near(&h, &start).unwrap();
+        assert!((r.fk(&q) - h).abs().max() < 1e-9);
+        reached += 1;
+    }
+    assert_eq!(reached, 39);
+    // The plain call still says the closed form is for PUMA-type arms.
+    assert!(random_robot(2).ik(&Matrix4::identity()).is_err());
+    let mut far = Matrix4::identity();
+    far[(0, 3)] = 100.0;
+    let r = random_robot(4);
+    assert!(matches!(
+        r.ik_near(&far, &vec![0.0; r.n_joints()]),
+        Err(Error::Infeasible { .. })
+    ));
+}
+
 // ---------------------------------------------------------------- checks and errors
 
 #[test]
