@@ -189,10 +189,14 @@ pub const PUMA600_GYRATION_CM2: [[f64; 3]; 7] = [
     [92.40, 92.40, 6.109],
 ];
 
+/// Per-link masses (kg), centres of mass (m) and inertias about the centre of mass (kg·m²), as
+/// [`Robot::from_dh`] takes them.
+pub type LinkData = (Vec<f64>, Vec<[f64; 3]>, Vec<[[f64; 3]; 3]>);
+
 /// Masses, centres of mass (m) and inertias about the centre of mass (kg·m²) of the six links:
 /// I_origin = m·diag(k²) (already carrying the parallel-axis term), so
 /// I_com = I_origin − m(|c|²·1 − c cᵀ).
-pub fn puma600_inertia(loaded: bool) -> (Vec<f64>, Vec<[f64; 3]>, Vec<[[f64; 3]; 3]>) {
+pub fn puma600_inertia(loaded: bool) -> LinkData {
     let pick: [usize; 6] = [0, 1, 2, 3, 4, if loaded { 6 } else { 5 }];
     let mut masses = Vec::new();
     let mut coms = Vec::new();

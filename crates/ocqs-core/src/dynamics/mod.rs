@@ -16,8 +16,8 @@ mod urdf;
 mod tests;
 
 pub use dh::{
-    puma600_inertia, DhRow, PUMA600_COM_CM, PUMA600_DH, PUMA600_GYRATION_CM2, PUMA600_MASS,
-    PUMA600_RANGE_DEG,
+    puma600_inertia, DhRow, LinkData, PUMA600_COM_CM, PUMA600_DH, PUMA600_GYRATION_CM2,
+    PUMA600_MASS, PUMA600_RANGE_DEG,
 };
 pub use puma_ik::Configuration;
 pub use rnea::RneaWorkspace;

@@ -220,7 +220,7 @@ impl Robot {
                 *t += d;
             }
             let et = pose_error(self, &trial, r, p);
-            if !(et.norm() < e.norm()) {
+            if et.norm().is_nan() || et.norm() >= e.norm() {
                 return;
             }
             *q = trial;
@@ -357,7 +357,7 @@ impl Robot {
                 }
             }
         }
-        if !(e.norm() < 1e-10) {
+        if e.norm().is_nan() || e.norm() >= 1e-10 {
             return Err(Error::infeasible(
                 Location::field("pose"),
                 format!(

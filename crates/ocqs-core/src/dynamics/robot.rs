@@ -210,7 +210,7 @@ impl Robot {
             }
             for (field, v) in [("velocity", l.velocity), ("effort", l.effort)] {
                 if let Some(v) = v {
-                    if !(v > 0.0) {
+                    if v.is_nan() || v <= 0.0 {
                         return Err(Error::task(
                             Location::field(field).joint(j),
                             format!("limit must be > 0, got {v}"),

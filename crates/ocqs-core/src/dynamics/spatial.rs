@@ -54,7 +54,7 @@ impl Body {
     }
 
     /// Centre of mass and inertia about it (the origin for a massless body).
-    pub fn to_com(&self) -> (Vector3<f64>, Matrix3<f64>) {
+    pub fn to_com(self) -> (Vector3<f64>, Matrix3<f64>) {
         if self.m > 0.0 {
             let c = self.h / self.m;
             (c, self.io - parallel_axis(&c) * self.m)
@@ -73,7 +73,7 @@ impl Body {
     /// (Xᵀ I X): m unchanged, h' = R h + m p, and
     /// I_o' = R I_o Rᵀ + m S(p) + 2 (p·R h) 1 − p (R h)ᵀ − (R h) pᵀ.
     #[inline(always)]
-    pub fn to_parent(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> Body {
+    pub fn to_parent(self, r: &Matrix3<f64>, p: &Vector3<f64>) -> Body {
         let rh = r * self.h;
         let io = r * self.io * r.transpose()
             + parallel_axis(p) * self.m
