@@ -1,19 +1,278 @@
-//! Proven lower bounds on the total time of a task.
+//! Proven lower bounds on the total time of a task (independent of the paper's procedure).
+//!
+//! Both floors decompose each joint's via sequence at its *turns* (local extrema of the sequence
+//! with consecutive repeats merged). A joint must stop (v = 0) at or beyond every turn value, so
+//! between two consecutive stops it makes a rest-to-rest motion (in velocity) over at least the
+//! distance between the two turn values; the time of such a motion only grows with the distance.
+//! Summing the least time of each *run* gives a floor for the joint, and the slowest joint binds
+//! (every joint starts and ends together, in either path mode). Proofs: `docs/notes-strict.md` §2.
+//!
+//! - [`LowerBound::velocity_acceleration`]: each run is a bang-bang motion under `|v| ≤ V`,
+//!   `|a| ≤ A` (`T = D/V + V/A` if `D ≥ V²/A`, else `2√(D/A)` from rest to rest). Exact in the
+//!   unconstrained mode with zero boundary velocities (the joints that are not the slowest one can
+//!   be slowed down to it), a floor otherwise.
+//! - [`LowerBound::jerk`]: each run is the time-optimal jerk-limited motion with the accelerations
+//!   at interior turns relaxed (free in `[−A, A]`, independently at each end of each run) and the
+//!   task's boundary values at the global start and end; solved exactly by
+//!   [`crate::profile::min_time_run`].
 
+use crate::profile::{min_time_run, run_min_distance, KinLimits, Side};
 use crate::task::Task;
 
 /// Floors on the total time (seconds).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LowerBound {
-    /// Exact floor from velocity and acceleration limits alone.
+    /// Floor from velocity and acceleration limits alone (exact for zero boundary velocities in
+    /// the unconstrained mode).
     pub velocity_acceleration: f64,
-    /// Floor with jerk limits too.
+    /// Floor with jerk limits too (accelerations at turns relaxed).
     pub jerk: f64,
     pub per_joint_velocity_acceleration: Vec<f64>,
     pub per_joint_jerk: Vec<f64>,
+    /// 0-based index of the joint that binds the jerk floor.
+    pub binding_joint: usize,
 }
 
-/// Floors of `task` (placeholder until the bounds land).
-pub fn lower_bound(_task: &Task) -> LowerBound {
-    LowerBound::default()
+/// A joint's via sequence cut at its turns: the runs between consecutive stops.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointRuns {
+    /// For each via point, its index in the deduplicated sequence (repeats share one).
+    pub dedup_of_via: Vec<usize>,
+    /// The deduplicated values `u_0..u_m`.
+    pub values: Vec<f64>,
+    /// Indices into `values` of the stops: 0, every turn, m (only when m > 0).
+    pub stops: Vec<usize>,
+}
+
+impl JointRuns {
+    /// Cut the via values `q` of one joint.
+    pub fn new(q: &[f64]) -> JointRuns {
+        let mut values: Vec<f64> = Vec::with_capacity(q.len());
+        let mut dedup_of_via = Vec::with_capacity(q.len());
+        for &x in q {
+            if values.last() != Some(&x) {
+                values.push(x);
+            }
+            dedup_of_via.push(values.len() - 1);
+        }
+        let m = values.len() - 1;
+        let mut stops = vec![0];
+        for k in 1..m {
+            if (values[k] - values[k - 1]) * (values[k + 1] - values[k]) < 0.0 {
+                stops.push(k);
+            }
+        }
+        if m > 0 {
+            stops.push(m);
+        }
+        JointRuns {
+            dedup_of_via,
+            values,
+            stops,
+        }
+    }
+    /// Number of runs (0 when the joint never moves between via values).
+    pub fn n_runs(&self) -> usize {
+        self.stops.len().saturating_sub(1)
+    }
+    /// Start value, end value, direction (±1) and distance of run r.
+    pub fn run(&self, r: usize) -> (f64, f64, f64, f64) {
+        let (a, b) = (self.values[self.stops[r]], self.values[self.stops[r + 1]]);
+        ((a), (b), (b - a).signum(), (b - a).abs())
+    }
+}
+
+/// Least time of a monotone motion under `|v| ≤ V`, `|a| ≤ A` over `d` from velocity `va` to `vb`
+/// (both toward the motion, ≥ 0): accelerate at A to the peak `v_p`, cruise, decelerate at A.
+/// When `d` is too short for the velocity change the trajectory must overshoot; the time to change
+/// the velocity, `|vb − va|/A`, is then still a floor.
+pub fn va_run_time(d: f64, va: f64, vb: f64, v: f64, a: f64) -> f64 {
+    let need = (va * va - vb * vb).abs() / (2.0 * a);
+    if d < need {
+        return (va - vb).abs() / a;
+    }
+    let vp = (a * d + 0.5 * (va * va + vb * vb)).sqrt().min(v);
+    let ramps = (2.0 * vp * vp - va * va - vb * vb) / (2.0 * a);
+    let cruise = if vp > 0.0 {
+        (d - ramps).max(0.0) / vp
+    } else {
+        0.0
+    };
+    (vp - va) / a + (vp - vb) / a + cruise
+}
+
+/// Boundary of a run at the global start or end, in run coordinates (`v` toward the motion; `a`
+/// as the run sees it at that side: actual at the start, mirrored `−a(T)` at the end).
+#[derive(Debug, Clone, Copy)]
+struct BoundarySide {
+    v: f64,
+    a: f64,
+}
+
+/// Jerk floor of one run: sides relaxed where the task leaves them free, and wherever the fixed
+/// boundary state does not admit a monotone run (a relaxation only lowers the time).
+fn jerk_run_time(
+    d: f64,
+    start: Option<BoundarySide>,
+    end: Option<BoundarySide>,
+    lim: &KinLimits,
+) -> f64 {
+    // a boundary moving away from the run must first stop: at least |v|/A, and the run then
+    // starts from rest with a free acceleration over at least d
+    let mut extra = 0.0;
+    let side = |b: Option<BoundarySide>, extra: &mut f64| -> (Side, Side) {
+        match b {
+            None => (Side::Free { v: 0.0 }, Side::Free { v: 0.0 }),
+            Some(b) if b.v < 0.0 => {
+                *extra += -b.v / lim.acceleration;
+                (Side::Free { v: 0.0 }, Side::Free { v: 0.0 })
+            }
+            Some(b) => (Side::Fixed { v: b.v, a: b.a }, Side::Free { v: b.v }),
+        }
+    };
+    let (s_fixed, s_free) = side(start, &mut extra);
+    let (e_fixed, e_free) = side(end, &mut extra);
+    for (s, e) in [
+        (s_fixed, e_fixed),
+        (s_free, e_fixed),
+        (s_fixed, e_free),
+        (s_free, e_free),
+    ] {
+        if let Some(r) = min_time_run(s, e, d, lim) {
+            return extra + r.duration();
+        }
+    }
+    // d shorter than the least distance of the relaxed family: the trajectory overshoots, and
+    // the time only grows with the distance
+    if let Some(dm) = run_min_distance(&s_free, &e_free, lim) {
+        if let Some(r) = min_time_run(s_free, e_free, dm, lim) {
+            return extra + r.duration();
+        }
+    }
+    extra
+}
+
+fn joint_limits(task: &Task, j: usize) -> KinLimits {
+    let l = task.limits();
+    KinLimits {
+        velocity: l.velocity[j],
+        acceleration: l.acceleration[j],
+        jerk: l.jerk[j],
+    }
+}
+
+/// Both floors of one joint: (velocity–acceleration, jerk).
+fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
+    let lim = joint_limits(task, j);
+    let (vmax, amax) = (lim.velocity, lim.acceleration);
+    let runs = JointRuns::new(&task.joint_via(j));
+    let (v0, v1) = (task.start_velocity()[j], task.end_velocity()[j]);
+    let (a0, a1) = (task.start_acceleration()[j], task.end_acceleration()[j]);
+    let n = runs.n_runs();
+    if n == 0 {
+        // the joint ends where it started: a nonzero boundary velocity forces a reversal
+        let t = (v0.abs() + v1.abs()) / amax;
+        return (t, t);
+    }
+    let (mut t_va, mut t_j) = (0.0, 0.0);
+    for r in 0..n {
+        let (_, _, s, d) = runs.run(r);
+        let start = (r == 0).then_some(BoundarySide {
+            v: s * v0,
+            a: s * a0,
+        });
+        let end = (r == n - 1).then_some(BoundarySide {
+            v: s * v1,
+            a: -s * a1,
+        });
+        // velocity–acceleration: a side moving away first stops (|v|/A) and, having overshot by
+        // v²/2A, comes back over that much more distance
+        let mut extra = 0.0;
+        let mut dd = d;
+        let mut side_v = |b: Option<BoundarySide>| match b {
+            Some(b) if b.v < 0.0 => {
+                extra += -b.v / amax;
+                dd += b.v * b.v / (2.0 * amax);
+                0.0
+            }
+            Some(b) => b.v,
+            None => 0.0,
+        };
+        let (va, vb) = (side_v(start), side_v(end));
+        let tv = extra + va_run_time(dd, va, vb, vmax, amax);
+        let tj = jerk_run_time(d, start, end, &lim);
+        t_va += tv;
+        // both are floors of the same run, so is their maximum
+        t_j += tj.max(tv);
+    }
+    (t_va, t_j)
+}
+
+/// The floors of `task` (seconds); valid for both path modes.
+pub fn lower_bound(task: &Task) -> LowerBound {
+    let nj = task.n_joints();
+    let mut b = LowerBound::default();
+    for j in 0..nj {
+        let (va, jk) = joint_floors(task, j);
+        b.per_joint_velocity_acceleration.push(va);
+        b.per_joint_jerk.push(jk);
+        if jk > b.jerk {
+            b.jerk = jk;
+            b.binding_joint = j;
+        }
+        b.velocity_acceleration = b.velocity_acceleration.max(va);
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::puma600_kinematic_spec;
+    use crate::task::{LimitsSpec, TaskSpec};
+
+    #[test]
+    fn puma_velocity_acceleration_floor_is_joint_4() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let b = lower_bound(&task);
+        // by hand from Tables 1–2, joint 4 (index 3): runs 105, 90, 40, 160, 70 deg, all shorter
+        // than V²/A = 321 deg, so Σ 2√(D/A) with A = 70 deg/s²
+        let hand: f64 = [105.0f64, 90.0, 40.0, 160.0, 70.0]
+            .iter()
+            .map(|d| 2.0 * (d / 70.0).sqrt())
+            .sum();
+        assert!((hand - 11.253).abs() < 5e-4);
+        assert!((b.velocity_acceleration - hand).abs() < 1e-9, "{b:?}");
+        assert!((b.per_joint_velocity_acceleration[3] - hand).abs() < 1e-9);
+        // the jerk floor lies between the v/a floor and a feasible 13.67 s
+        assert!(b.jerk >= b.velocity_acceleration && b.jerk < 13.67, "{b:?}");
+    }
+
+    #[test]
+    fn runs_cut_at_turns() {
+        let r = JointRuns::new(&[0.0, 1.0, 1.0, 2.0, 0.5, 0.5, 0.7]);
+        assert_eq!(r.values, vec![0.0, 1.0, 2.0, 0.5, 0.7]);
+        assert_eq!(r.stops, vec![0, 2, 3, 4]);
+        assert_eq!(r.dedup_of_via, vec![0, 1, 1, 2, 3, 3, 4]);
+        assert_eq!(JointRuns::new(&[3.0, 3.0]).n_runs(), 0);
+    }
+
+    #[test]
+    fn single_move_floors_by_hand() {
+        // one joint, one run of 10 rad, V = A = J = 1: v/a floor D/V + V/A = 11, jerk floor 12
+        let spec = TaskSpec {
+            angle_unit: "rad".into(),
+            via_points: vec![vec![0.0], vec![10.0]],
+            limits: LimitsSpec {
+                velocity: vec![1.0],
+                acceleration: vec![1.0],
+                jerk: vec![1.0],
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let b = lower_bound(&Task::new(spec).unwrap());
+        assert!((b.velocity_acceleration - 11.0).abs() < 1e-12);
+        assert!((b.jerk - 12.0).abs() < 1e-9, "{b:?}");
+    }
 }

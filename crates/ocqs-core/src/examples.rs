@@ -24,8 +24,14 @@ pub const PUMA600_JERK_DEG: [f64; 6] = [60.0, 60.0, 55.0, 70.0, 75.0, 70.0];
 /// Table 2: torque limits (N·m).
 pub const PUMA600_TORQUE: [f64; 6] = [97.6, 186.4, 89.4, 24.2, 20.1, 21.3];
 /// Appendix D: θ ranges (degrees).
-pub const PUMA600_RANGE_DEG: [[f64; 2]; 6] =
-    [[-160.0, 160.0], [-225.0, 45.0], [-45.0, 225.0], [-110.0, 170.0], [-100.0, 100.0], [-266.0, 266.0]];
+pub const PUMA600_RANGE_DEG: [[f64; 2]; 6] = [
+    [-160.0, 160.0],
+    [-225.0, 45.0],
+    [-45.0, 225.0],
+    [-110.0, 170.0],
+    [-100.0, 100.0],
+    [-266.0, 266.0],
+];
 
 /// The Table 1–2 task in degrees with the loaded PUMA 600 and its torque limits; no intervals
 /// (the planner chooses them by global scaling, as the paper did).
@@ -42,7 +48,11 @@ pub fn puma600_spec() -> TaskSpec {
             torque: Some(PUMA600_TORQUE.to_vec()),
         },
         boundary: BoundarySpec::default(),
-        robot: Some(RobotSpec { model: Some("puma600".into()), loaded: Some(true), urdf: None }),
+        robot: Some(RobotSpec {
+            model: Some("puma600".into()),
+            loaded: Some(true),
+            urdf: None,
+        }),
     }
 }
 

@@ -1,2 +1,805 @@
 //! One-dimensional jerk-limited motion profiles (constant-jerk phases), shared by the lower bounds
 //! and the strict planner.
+//!
+//! A profile is a start state and a list of phases of constant jerk; each phase is one cubic piece,
+//! so a profile becomes [`crate::trajectory::Piecewise`] pieces exactly (no fitting).
+//!
+//! The central object is a *run*: a motion in one direction over a distance `D > 0` (run
+//! coordinates: the motion is toward `+`), from a start side to an end side, under `|v| ≤ V`,
+//! `|a| ≤ A`, `|j| ≤ J`, with `v ≥ 0` throughout (monotone, so a run never overshoots the via values
+//! it passes nor leaves the interval between its end positions). Its structure is the 7-phase one
+//! (jerk `+J, 0, −J`, cruise, `−J, 0, +J`): a *ramp* from the start state to a peak velocity `v_m`
+//! with zero acceleration, a cruise at `v_m`, and the mirror ramp down to the end state. Every
+//! degenerate case (no hold at ±A, no cruise, a valley instead of a peak when the end acceleration
+//! already carries more velocity than needed) is the same formula with some durations zero.
+//!
+//! Optimality (proof in `docs/notes-strict.md`, §1): for a fixed duration, the family's member has
+//! a velocity that dominates every feasible velocity pointwise (a convexity argument on the phases
+//! where its jerk is −J), so it covers the largest distance; hence the member that covers `D`
+//! exactly is time-optimal. The test `profile::tests::beats_every_lattice_trajectory` checks this
+//! against an exhaustive search over bang-bang jerk sequences on a time lattice.
+
+/// Kinematic limits of one joint: `|v| ≤ velocity`, `|a| ≤ acceleration`, `|j| ≤ jerk` (all > 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinLimits {
+    pub velocity: f64,
+    pub acceleration: f64,
+    pub jerk: f64,
+}
+
+/// A phase of constant jerk.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Phase {
+    pub duration: f64,
+    pub jerk: f64,
+}
+
+/// Position, velocity, acceleration at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct State {
+    pub p: f64,
+    pub v: f64,
+    pub a: f64,
+}
+
+impl State {
+    /// The state after `t` seconds of constant jerk `jerk` (exact Taylor series of a cubic).
+    #[inline]
+    pub fn advance(self, jerk: f64, t: f64) -> State {
+        State {
+            p: self.p + t * (self.v + t * (0.5 * self.a + t * jerk / 6.0)),
+            v: self.v + t * (self.a + 0.5 * t * jerk),
+            a: self.a + t * jerk,
+        }
+    }
+}
+
+/// A start state and constant-jerk phases.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Profile {
+    pub start: State,
+    pub phases: Vec<Phase>,
+}
+
+/// Range of velocity and acceleration over a profile (exact: per phase, the velocity extremum sits
+/// at a phase end or where the acceleration crosses zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileRange {
+    pub v_min: f64,
+    pub v_max: f64,
+    pub a_max_abs: f64,
+    pub j_max_abs: f64,
+    pub p_min: f64,
+    pub p_max: f64,
+}
+
+impl Profile {
+    pub fn duration(&self) -> f64 {
+        self.phases.iter().map(|p| p.duration).sum()
+    }
+
+    /// State at the end of the last phase.
+    pub fn end(&self) -> State {
+        self.phases
+            .iter()
+            .fold(self.start, |s, ph| s.advance(ph.jerk, ph.duration))
+    }
+
+    /// State at time `t` (clamped to the profile).
+    pub fn state_at(&self, t: f64) -> State {
+        let mut s = self.start;
+        let mut rest = t.max(0.0);
+        for ph in &self.phases {
+            if rest <= ph.duration {
+                return s.advance(ph.jerk, rest);
+            }
+            s = s.advance(ph.jerk, ph.duration);
+            rest -= ph.duration;
+        }
+        s
+    }
+
+    /// The same motion expressed as `origin + sign·p` (sign ±1): run coordinates to joint ones.
+    pub fn oriented(&self, origin: f64, sign: f64) -> Profile {
+        Profile {
+            start: State {
+                p: origin + sign * self.start.p,
+                v: sign * self.start.v,
+                a: sign * self.start.a,
+            },
+            phases: self
+                .phases
+                .iter()
+                .map(|ph| Phase {
+                    duration: ph.duration,
+                    jerk: sign * ph.jerk,
+                })
+                .collect(),
+        }
+    }
+
+    /// The same motion played `k` times slower (`t → k t`): v, a, j divided by k, k², k³.
+    pub fn time_scaled(&self, k: f64) -> Profile {
+        Profile {
+            start: State {
+                p: self.start.p,
+                v: self.start.v / k,
+                a: self.start.a / (k * k),
+            },
+            phases: self
+                .phases
+                .iter()
+                .map(|ph| Phase {
+                    duration: ph.duration * k,
+                    jerk: ph.jerk / (k * k * k),
+                })
+                .collect(),
+        }
+    }
+
+    /// Exact ranges of position, velocity, acceleration and jerk.
+    pub fn range(&self) -> ProfileRange {
+        let mut r = ProfileRange {
+            v_min: self.start.v,
+            v_max: self.start.v,
+            a_max_abs: self.start.a.abs(),
+            j_max_abs: 0.0,
+            p_min: self.start.p,
+            p_max: self.start.p,
+        };
+        let mut s = self.start;
+        for ph in &self.phases {
+            if ph.duration <= 0.0 {
+                continue;
+            }
+            r.j_max_abs = r.j_max_abs.max(ph.jerk.abs());
+            let e = s.advance(ph.jerk, ph.duration);
+            let mut cands = vec![e];
+            // velocity extremum where a(t) = a + j t = 0
+            if ph.jerk != 0.0 {
+                let tz = -s.a / ph.jerk;
+                if tz > 0.0 && tz < ph.duration {
+                    cands.push(s.advance(ph.jerk, tz));
+                }
+            }
+            // position extrema where v(t) = 0: roots of v + a t + j t²/2
+            for tz in quad_roots(0.5 * ph.jerk, s.a, s.v) {
+                if tz > 0.0 && tz < ph.duration {
+                    cands.push(s.advance(ph.jerk, tz));
+                }
+            }
+            for c in cands {
+                r.v_min = r.v_min.min(c.v);
+                r.v_max = r.v_max.max(c.v);
+                r.a_max_abs = r.a_max_abs.max(c.a.abs());
+                r.p_min = r.p_min.min(c.p);
+                r.p_max = r.p_max.max(c.p);
+            }
+            s = e;
+        }
+        r
+    }
+
+    /// Append one cubic piece per phase, starting at absolute time `t0`; returns the end time.
+    /// Phases too short to separate two breaks in floating point are merged into their successor
+    /// (their state change, below rounding, is carried by the exact state integration).
+    pub fn append_pieces(&self, t0: f64, breaks: &mut Vec<f64>, coeffs: &mut Vec<[f64; 4]>) -> f64 {
+        if breaks.is_empty() {
+            breaks.push(t0);
+        }
+        let mut t = t0;
+        let mut s = self.start;
+        for ph in &self.phases {
+            if ph.duration <= 0.0 {
+                continue;
+            }
+            let t_end = t + ph.duration;
+            if t_end > *breaks.last().unwrap_or(&t) {
+                coeffs.push([s.p, s.v, 0.5 * s.a, ph.jerk / 6.0]);
+                breaks.push(t_end);
+            }
+            s = s.advance(ph.jerk, ph.duration);
+            t = t_end;
+        }
+        t
+    }
+
+    /// First time at which the position reaches `target`, for a profile monotone in direction
+    /// `sign` (±1); `None` if it never does. Bisection inside the phase that brackets it.
+    pub fn time_at_position(&self, target: f64, sign: f64) -> Option<f64> {
+        let mut s = self.start;
+        let mut t = 0.0;
+        if sign * (target - s.p) <= 0.0 {
+            return Some(0.0);
+        }
+        for ph in &self.phases {
+            if ph.duration <= 0.0 {
+                continue;
+            }
+            let e = s.advance(ph.jerk, ph.duration);
+            if sign * (e.p - target) >= 0.0 {
+                let (mut lo, mut hi) = (0.0, ph.duration);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if sign * (s.advance(ph.jerk, mid).p - target) >= 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                return Some(t + hi);
+            }
+            s = e;
+            t += ph.duration;
+        }
+        None
+    }
+}
+
+/// Real roots of `a t² + b t + c` (none, one or two).
+fn quad_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+    if a == 0.0 {
+        return if b != 0.0 { vec![-c / b] } else { vec![] };
+    }
+    let d = b * b - 4.0 * a * c;
+    if d < 0.0 {
+        return vec![];
+    }
+    let q = -0.5 * (b + b.signum() * d.sqrt());
+    if q == 0.0 {
+        return vec![0.0];
+    }
+    vec![q / a, c / q]
+}
+
+/// The time-optimal *ramp*: bring the acceleration from `a_s` to 0 while changing the velocity by
+/// `dv`, under `|a| ≤ A`, `|j| ≤ J` (no velocity limit). With `a_e = 0` the double integrator's
+/// optimal control has at most one switch plus an arc on `|a| = A`: a *peak* (`+J`, hold at the
+/// peak `a_pk`, `−J`) when `dv ≥ a_s|a_s|/(2J)` — the velocity a straight ramp to 0 gives — with
+/// `a_pk² = J·dv + a_s²/2` (from `dv = (a_pk² − a_s²)/(2J) + (a_pk² − 0)/(2J)`), clipped at A with a
+/// hold of `(dv − (2A² − a_s²)/(2J))/A`; otherwise the mirror image (a *valley*).
+pub fn ramp(a_s: f64, dv: f64, lim: &KinLimits) -> [Phase; 3] {
+    let (am, j) = (lim.acceleration, lim.jerk);
+    let natural = a_s * a_s.abs() / (2.0 * j);
+    let (sig, a_s, dv) = if dv >= natural {
+        (1.0, a_s, dv)
+    } else {
+        (-1.0, -a_s, -dv)
+    };
+    let pk2 = (j * dv + 0.5 * a_s * a_s).max(0.0);
+    let mut pk = pk2.sqrt();
+    let mut hold = 0.0;
+    if pk >= am {
+        pk = am;
+        hold = ((dv - (2.0 * am * am - a_s * a_s) / (2.0 * j)) / am).max(0.0);
+    }
+    // the peak is never below the start acceleration (dv ≥ natural guarantees it up to rounding)
+    let pk = pk.max(a_s);
+    [
+        Phase {
+            duration: (pk - a_s) / j,
+            jerk: sig * j,
+        },
+        Phase {
+            duration: hold,
+            jerk: 0.0,
+        },
+        Phase {
+            duration: pk / j,
+            jerk: -sig * j,
+        },
+    ]
+}
+
+/// Duration, velocity gain and displacement of ramp phases started at velocity `v0`, acceleration `a0`.
+fn ramp_effect(v0: f64, a0: f64, ph: &[Phase; 3]) -> (f64, f64) {
+    let mut s = State {
+        p: 0.0,
+        v: v0,
+        a: a0,
+    };
+    let mut t = 0.0;
+    for p in ph {
+        s = s.advance(p.jerk, p.duration);
+        t += p.duration;
+    }
+    (t, s.p)
+}
+
+/// One end of a run, in run coordinates (motion toward `+`). For the end side, `a` is the
+/// acceleration *of the mirror image* (time reversed and negated: `−a(T)`), so a turn at the end
+/// (decelerating at `−x`) is `Fixed { v: 0, a: x }`, the same as a turn at the start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Side {
+    /// Velocity and acceleration given.
+    Fixed { v: f64, a: f64 },
+    /// Velocity given, acceleration free in `[−A, A]` (the relaxation of the floors).
+    Free { v: f64 },
+}
+
+impl Side {
+    /// A stop at a turn with acceleration magnitude `x` toward the run.
+    pub fn turn(x: f64) -> Side {
+        Side::Fixed { v: 0.0, a: x }
+    }
+    pub fn rest() -> Side {
+        Side::Fixed { v: 0.0, a: 0.0 }
+    }
+    fn v(&self) -> f64 {
+        match *self {
+            Side::Fixed { v, .. } | Side::Free { v } => v,
+        }
+    }
+    /// The least peak velocity a peak-shaped ramp from this side can have.
+    fn natural(&self, lim: &KinLimits) -> f64 {
+        match *self {
+            Side::Fixed { v, a } => v + a * a.abs() / (2.0 * lim.jerk),
+            Side::Free { v } => v,
+        }
+    }
+    /// Whether the run can start from this side without first moving backward: `v ≥ 0` and, if the
+    /// acceleration points backward, the velocity it loses (`a²/2J`) does not bring it below 0.
+    pub fn is_direct(&self, lim: &KinLimits) -> bool {
+        self.v() >= 0.0 && self.natural(lim) >= 0.0
+    }
+    /// The ramp phases from this side to `(v_m, a = 0)` and the start acceleration they use.
+    fn ramp_to(&self, v_m: f64, lim: &KinLimits) -> ([Phase; 3], f64) {
+        match *self {
+            Side::Fixed { v, a } => (ramp(a, v_m - v, lim), a),
+            Side::Free { v } => {
+                let dv = (v_m - v).max(0.0);
+                let a = (2.0 * lim.jerk * dv).sqrt().min(lim.acceleration);
+                (ramp(a, dv, lim), a)
+            }
+        }
+    }
+}
+
+/// A solved run: ramp up to `v_m`, cruise, ramp down (the right ramp is stored as its mirror).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    pub v_m: f64,
+    pub cruise: f64,
+    left: [Phase; 3],
+    right_mirror: [Phase; 3],
+    a_start: f64,
+    v_start: f64,
+}
+
+impl Run {
+    pub fn duration(&self) -> f64 {
+        self.left.iter().map(|p| p.duration).sum::<f64>()
+            + self.cruise
+            + self.right_mirror.iter().map(|p| p.duration).sum::<f64>()
+    }
+    /// The run as a profile in run coordinates, starting at position 0.
+    pub fn profile(&self) -> Profile {
+        let mut phases: Vec<Phase> = self.left.to_vec();
+        phases.push(Phase {
+            duration: self.cruise,
+            jerk: 0.0,
+        });
+        // mirror q̃(t) = −q(T−t) keeps the jerk and reverses the order of the phases
+        phases.extend(self.right_mirror.iter().rev().copied());
+        Profile {
+            start: State {
+                p: 0.0,
+                v: self.v_start,
+                a: self.a_start,
+            },
+            phases,
+        }
+    }
+}
+
+/// Duration and displacement of the run with peak velocity `v_m` and no cruise.
+fn run_at(start: &Side, end: &Side, v_m: f64, lim: &KinLimits) -> (f64, f64, Run) {
+    let (l, a0) = start.ramp_to(v_m, lim);
+    let (r, a1) = end.ramp_to(v_m, lim);
+    let (tl, dl) = ramp_effect(start.v(), a0, &l);
+    let (tr, dr) = ramp_effect(end.v(), a1, &r);
+    (
+        tl + tr,
+        dl + dr,
+        Run {
+            v_m,
+            cruise: 0.0,
+            left: l,
+            right_mirror: r,
+            a_start: a0,
+            v_start: start.v(),
+        },
+    )
+}
+
+/// The least peak velocity of a run between these sides, if the monotone family exists at all
+/// (both sides direct, and the peak within the velocity limit).
+fn least_peak(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64> {
+    if !start.is_direct(lim) || !end.is_direct(lim) {
+        return None;
+    }
+    let v_lo = start.natural(lim).max(end.natural(lim)).max(0.0);
+    if v_lo > lim.velocity {
+        return None;
+    }
+    Some(v_lo)
+}
+
+/// The shortest distance a monotone run between these sides can cover (peak at the least
+/// velocity, no cruise); `None` if no monotone run exists.
+pub fn run_min_distance(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64> {
+    let v_lo = least_peak(start, end, lim)?;
+    Some(run_at(start, end, v_lo, lim).1)
+}
+
+/// The time-optimal monotone run over distance `d` between the sides; `None` if `d` is shorter than
+/// [`run_min_distance`] (the sides' accelerations cannot be met so close) or no run exists.
+///
+/// The peak velocity is found by bisection on the displacement, which increases with `v_m`
+/// (each ramp's velocity rises pointwise with it); the last bracket's lower end is kept and a
+/// cruise makes up the remaining distance, so the distance is exact and no limit is exceeded.
+pub fn min_time_run(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<Run> {
+    let v_lo = least_peak(&start, &end, lim)?;
+    let (_, d_lo, run_lo) = run_at(&start, &end, v_lo, lim);
+    if d_lo > d * (1.0 + 1e-12) + 1e-300 {
+        return None;
+    }
+    let (_, d_hi, run_hi) = run_at(&start, &end, lim.velocity, lim);
+    let with_cruise = |mut r: Run, dd: f64| {
+        if r.v_m > 0.0 {
+            r.cruise = ((d - dd) / r.v_m).max(0.0);
+        }
+        r
+    };
+    if d_hi <= d {
+        return Some(with_cruise(run_hi, d_hi));
+    }
+    let (mut lo, mut hi) = (v_lo, lim.velocity);
+    let mut best = (run_lo, d_lo.min(d));
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi || hi - lo <= 1e-15 * hi {
+            break;
+        }
+        let (_, dm, rm) = run_at(&start, &end, mid, lim);
+        if dm <= d {
+            lo = mid;
+            best = (rm, dm);
+        } else {
+            hi = mid;
+        }
+    }
+    Some(with_cruise(best.0, best.1))
+}
+
+/// Samples of the peak velocity used to map the durations a run can be stretched to: from the
+/// time-optimal peak down toward 0, denser near 0 (where the cruise, and so the time, blows up).
+const STRETCH_GRID: usize = 48;
+
+/// Total time (cruise included) of the run with peak `v`, or `None` when its ramps alone cover
+/// more than `d` (no cruise fits).
+fn stretched_at(start: &Side, end: &Side, d: f64, v: f64, lim: &KinLimits) -> Option<(f64, Run)> {
+    if v <= 0.0 {
+        return None;
+    }
+    let (t, dd, mut r) = run_at(start, end, v, lim);
+    if dd > d {
+        return None;
+    }
+    r.cruise = (d - dd) / v;
+    Some((t + r.cruise, r))
+}
+
+fn stretch_grid(
+    start: &Side,
+    end: &Side,
+    d: f64,
+    lim: &KinLimits,
+    v_top: f64,
+) -> Vec<(f64, Option<f64>)> {
+    (0..=STRETCH_GRID)
+        .map(|k| {
+            let f = (STRETCH_GRID - k) as f64 / STRETCH_GRID as f64;
+            let v = v_top * f * f;
+            (v, stretched_at(start, end, d, v, lim).map(|x| x.0))
+        })
+        .collect()
+}
+
+/// The durations a monotone run between the sides can last, as closed intervals (the last one
+/// unbounded when the ramps to a standstill cover less than `d`, so the cruise can slow to a
+/// dwell). Lowering the peak velocity below the time-optimal one lengthens the cruise; below the
+/// sides' natural velocities the ramps turn into valleys whose distance can exceed `d` over a
+/// middle range of peaks, which splits the durations into two intervals. The map is sampled on
+/// [`STRETCH_GRID`] peaks (each interval is the hull of its samples: exact at sampled ends;
+/// [`stretch_run`] re-solves and the planner checks every output). `None` when no run exists.
+pub fn stretch_intervals(
+    start: Side,
+    end: Side,
+    d: f64,
+    lim: &KinLimits,
+) -> Option<Vec<(f64, f64)>> {
+    let fast = min_time_run(start, end, d, lim)?;
+    let grid = stretch_grid(&start, &end, d, lim, fast.v_m);
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut cur: Option<(f64, f64)> = Some((fast.duration(), fast.duration()));
+    for &(_, t) in grid.iter().skip(1) {
+        match (t, cur.as_mut()) {
+            (Some(t), Some(c)) => {
+                c.0 = c.0.min(t);
+                c.1 = c.1.max(t);
+            }
+            (Some(t), None) => cur = Some((t, t)),
+            (None, Some(_)) => out.extend(cur.take()),
+            (None, None) => {}
+        }
+    }
+    let (_, d0, _) = run_at(&start, &end, 0.0, lim);
+    if let Some(mut c) = cur {
+        if d0 < d * (1.0 - 1e-12) {
+            c.1 = f64::INFINITY;
+        }
+        out.push(c);
+    }
+    Some(out)
+}
+
+/// A monotone run over `d` between the sides lasting exactly `duration` (≥ the minimum): the peak
+/// velocity is lowered below the time-optimal one and a longer cruise covers the distance; below
+/// the sides' natural velocities the ramps turn into valleys, and as `v_m → 0` the cruise becomes
+/// a dwell. The peak is bracketed on the grid of [`stretch_intervals`] (highest bracket first) and
+/// refined by bisection. `None` if no such run exists. The duration is met to rounding.
+pub fn stretch_run(start: Side, end: Side, d: f64, lim: &KinLimits, duration: f64) -> Option<Run> {
+    let fast = min_time_run(start, end, d, lim)?;
+    if duration <= fast.duration() {
+        return Some(fast);
+    }
+    let accept = |t: f64, r: &Run| {
+        let pr = r.profile().range();
+        pr.v_min >= -1e-12 * lim.velocity
+            && pr.v_max <= lim.velocity * (1.0 + 1e-12)
+            && pr.a_max_abs <= lim.acceleration * (1.0 + 1e-12)
+            && (t - duration).abs() <= 1e-9 * duration.max(1.0)
+    };
+    let mut grid = stretch_grid(&start, &end, d, lim, fast.v_m);
+    grid[0].1 = Some(fast.duration());
+    for w in grid.windows(2) {
+        let ((v_hi, t_hi), (v_lo, t_lo)) = (w[0], w[1]);
+        let (Some(t_hi), Some(t_lo)) = (t_hi, t_lo) else {
+            continue;
+        };
+        if (t_hi - duration) * (t_lo - duration) > 0.0 {
+            continue;
+        }
+        // T(v) − duration changes sign on [v_lo, v_hi], both ends valid: bisect
+        let up_is_long = t_hi >= duration;
+        let (mut lo, mut hi) = (v_lo, v_hi);
+        let mut best = stretched_at(&start, &end, d, if up_is_long { v_hi } else { v_lo }, lim);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            let Some((t, r)) = stretched_at(&start, &end, d, mid, lim) else {
+                break;
+            };
+            if (t >= duration) == up_is_long {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+            if (t - duration).abs() < best.map_or(f64::INFINITY, |b| (b.0 - duration).abs()) {
+                best = Some((t, r));
+            }
+        }
+        if let Some((t, r)) = best {
+            if accept(t, &r) {
+                return Some(r);
+            }
+        }
+    }
+    // below the last grid peak the time grows without bound if the ramps to rest fit in d
+    let v_last = grid[STRETCH_GRID - 1].0;
+    let (_, d0, _) = run_at(&start, &end, 0.0, lim);
+    if d0 < d * (1.0 - 1e-12) {
+        let (mut lo, mut hi) = (0.0, v_last);
+        let mut best = None;
+        for _ in 0..400 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            match stretched_at(&start, &end, d, mid, lim) {
+                Some((t, r)) if t >= duration => {
+                    lo = mid;
+                    best = Some((t, r));
+                }
+                _ => hi = mid,
+            }
+        }
+        if let Some((t, r)) = best {
+            if accept(t, &r) {
+                return Some(r);
+            }
+        }
+    }
+    None
+}
+
+/// Whether `duration` lies in one of the `intervals` (with a relative margin of 1e-9 inside the
+/// upper ends, so a stretch to it is certain to converge).
+pub fn in_intervals(intervals: &[(f64, f64)], duration: f64) -> bool {
+    intervals
+        .iter()
+        .any(|&(a, b)| duration >= a * (1.0 - 1e-12) && duration <= b * (1.0 - 1e-9))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::collections::HashMap;
+
+    fn lim(v: f64, a: f64, j: f64) -> KinLimits {
+        KinLimits {
+            velocity: v,
+            acceleration: a,
+            jerk: j,
+        }
+    }
+
+    /// Every member of the family honours the limits, is monotone, covers d and meets its sides.
+    fn check_run(r: &Run, start: Side, end: Side, d: f64, l: &KinLimits) {
+        let p = r.profile();
+        let rg = p.range();
+        let e = p.end();
+        let tol = 1e-9;
+        assert!(rg.v_min >= -tol * l.velocity, "not monotone: {rg:?}");
+        assert!(rg.v_max <= l.velocity * (1.0 + tol), "{rg:?}");
+        assert!(rg.a_max_abs <= l.acceleration * (1.0 + tol), "{rg:?}");
+        assert!(rg.j_max_abs <= l.jerk * (1.0 + tol));
+        assert!((e.p - d).abs() <= tol * d.max(1.0), "{} vs {d}", e.p);
+        assert!(rg.p_max <= d * (1.0 + tol) && rg.p_min >= -tol * d);
+        if let Side::Fixed { v, a } = start {
+            assert!((p.start.v - v).abs() < 1e-12 && (p.start.a - a).abs() < 1e-12);
+        }
+        if let Side::Fixed { v, a } = end {
+            assert!((e.v - v).abs() <= 1e-9 * l.velocity, "end v {} vs {v}", e.v);
+            assert!(
+                (-e.a - a).abs() <= 1e-9 * l.acceleration,
+                "end a {} vs {a}",
+                -e.a
+            );
+        }
+    }
+
+    #[test]
+    fn rest_to_rest_hand_cases() {
+        // V, A, J = 1: the full 7-phase profile for long D: T = D/V + V/A + A/J = D + 2
+        let l = lim(1.0, 1.0, 1.0);
+        let r = min_time_run(Side::rest(), Side::rest(), 10.0, &l).unwrap();
+        assert!((r.duration() - 12.0).abs() < 1e-9, "{}", r.duration());
+        // short D, jerk only: D = 2 (T/4)³ J·... : T = (32 D / J)^(1/3) for a pure +J−J−J+J... profile
+        let r = min_time_run(Side::rest(), Side::rest(), 0.25, &l).unwrap();
+        assert!((r.duration() - (32.0f64 * 0.25).cbrt()).abs() < 1e-9);
+        // free ends at rest (the floor's relaxation): one −J ramp from a_p to −a_p:
+        // D = (2/3) a_p³/J², T = 2 a_p/J
+        let free = Side::Free { v: 0.0 };
+        let d = 2.0 / 3.0 * 0.5f64.powi(3);
+        let r = min_time_run(free, free, d, &l).unwrap();
+        assert!((r.duration() - 1.0).abs() < 1e-9, "{}", r.duration());
+    }
+
+    #[test]
+    fn turn_accelerations_are_infeasible_for_short_runs() {
+        let l = lim(1.0, 1.0, 1.0);
+        let dmin = run_min_distance(&Side::turn(1.0), &Side::turn(1.0), &l).unwrap();
+        // one −J ramp from 1 to −1: D = (2/3)·1³
+        assert!((dmin - 2.0 / 3.0).abs() < 1e-12);
+        assert!(min_time_run(Side::turn(1.0), Side::turn(1.0), 0.6, &l).is_none());
+        assert!(min_time_run(Side::turn(1.0), Side::turn(1.0), 0.7, &l).is_some());
+    }
+
+    /// Exhaustive search over bang-bang jerk sequences on a lattice of step dt (integers: a in
+    /// units of J·dt, v in J·dt²/2, p in J·dt³/6), the velocity kept in [0, V]: the largest
+    /// distance coverable in n steps between lattice states (`end = None`: end acceleration free).
+    fn lattice_max_distance(
+        ka_max: i64,
+        kv_max: i64,
+        start: (i64, i64),
+        end: (i64, Option<i64>),
+        n: usize,
+    ) -> Option<i64> {
+        let mut cur: HashMap<(i64, i64), i64> = HashMap::new();
+        cur.insert((start.0, start.1), 0);
+        for _ in 0..n {
+            let mut next: HashMap<(i64, i64), i64> = HashMap::with_capacity(cur.len() * 2);
+            for (&(ka, kv), &kp) in &cur {
+                for s in [-1i64, 0, 1] {
+                    let ka2 = ka + s;
+                    let kv2 = kv + 2 * ka + s;
+                    if ka2.abs() > ka_max || kv2 < 0 || kv2 > kv_max {
+                        continue;
+                    }
+                    let kp2 = kp + 3 * kv + 3 * ka + s;
+                    let e = next.entry((ka2, kv2)).or_insert(i64::MIN);
+                    *e = (*e).max(kp2);
+                }
+            }
+            cur = next;
+        }
+        cur.iter()
+            .filter(|(&(ka, kv), _)| kv == end.0 && end.1.map_or(true, |e| ka == e))
+            .map(|(_, &kp)| kp)
+            .max()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        /// Time-optimality: no lattice trajectory covers a distance in less time than the run the
+        /// solver builds for it, and the solver's time is close to the lattice's (within a few
+        /// steps, the lattice's own coarseness).
+        #[test]
+        fn beats_every_lattice_trajectory(
+            ka_max in 3i64..9, kv_ratio in 1i64..12, a_s in 0i64..9, a_e in 0i64..9,
+            v_s in 0i64..40, n in 10usize..45, free in any::<bool>(),
+        ) {
+            let dt = 0.1;
+            let a_s = a_s.min(ka_max);
+            let a_e = a_e.min(ka_max);
+            let kv_max = ka_max * ka_max * kv_ratio;
+            let v_s = v_s.min(kv_max);
+            let l = lim(kv_max as f64 * dt * dt / 2.0, ka_max as f64 * dt, 1.0);
+            // the lattice's end acceleration is the actual one, ≤ 0 at a stop: −a_e
+            let end_acc = if free { None } else { Some(-a_e) };
+            if let Some(kp) = lattice_max_distance(ka_max, kv_max, (a_s, v_s), (0, end_acc), n) {
+                let d = kp as f64 * dt.powi(3) / 6.0;
+                prop_assume!(d > 1e-9);
+                let start = Side::Fixed { v: v_s as f64 * dt * dt / 2.0, a: a_s as f64 * dt };
+                let end = if free { Side::Free { v: 0.0 } } else { Side::turn(a_e as f64 * dt) };
+                let r = min_time_run(start, end, d, &l);
+                prop_assert!(r.is_some(), "lattice reaches d = {d} but the solver finds no run");
+                let r = r.unwrap();
+                check_run(&r, start, end, d, &l);
+                let t_lat = n as f64 * dt;
+                prop_assert!(r.duration() <= t_lat * (1.0 + 1e-9), "{} > lattice {}", r.duration(), t_lat);
+            }
+        }
+
+        /// Solver output is always within limits, exact in distance and ends; the stretched runs
+        /// meet their duration exactly; time is monotone in distance.
+        #[test]
+        fn runs_are_feasible_and_stretch_exactly(
+            v in 0.1f64..10.0, a in 0.1f64..10.0, j in 0.1f64..10.0, d in 1e-3f64..50.0,
+            xs in 0.0f64..1.0, xe in 0.0f64..1.0, vs in 0.0f64..1.0, extra in 0.0f64..3.0,
+        ) {
+            let l = lim(v, a, j);
+            let xmax = a.min((2.0 * j * v).sqrt());
+            let start = Side::Fixed { v: vs * v * 0.5, a: xs * xmax * 0.7 };
+            let end = Side::turn(xe * xmax);
+            if let Some(r) = min_time_run(start, end, d, &l) {
+                check_run(&r, start, end, d, &l);
+                if let Some(r2) = min_time_run(start, end, d * 1.1, &l) {
+                    prop_assert!(r2.duration() >= r.duration() * (1.0 - 1e-12));
+                }
+                let target = r.duration() * (1.0 + extra);
+                if let Some(s) = stretch_run(start, end, d, &l, target) {
+                    check_run(&s, start, end, d, &l);
+                    prop_assert!((s.duration() - target).abs() <= 1e-9 * target);
+                } else {
+                    // failure to stretch is only allowed when the ends carry acceleration
+                    prop_assert!(xs > 0.0 || xe > 0.0 || vs > 0.0);
+                }
+                // from rest with zero accelerations, any duration is reachable
+                let rr = stretch_run(Side::rest(), Side::rest(), d, &l, target * 3.0 + 1.0);
+                prop_assert!(rr.is_some());
+            } else {
+                let dmin = run_min_distance(&start, &end, &l);
+                prop_assert!(dmin.map_or(true, |m| m > d));
+            }
+        }
+    }
+}

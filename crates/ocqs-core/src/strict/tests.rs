@@ -1,0 +1,113 @@
+//! Tests of the strict planner: the paper's case, and properties over random tasks.
+
+use crate::bounds::lower_bound;
+use crate::examples::puma600_kinematic_spec;
+use crate::plan::{PathMode, PlanOptions};
+use crate::strict::plan_strict;
+use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
+use proptest::prelude::*;
+
+fn opts(path: PathMode) -> PlanOptions {
+    PlanOptions {
+        method: crate::plan::Method::Strict,
+        path,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn puma_unconstrained_meets_the_goal() {
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let out = plan_strict(&task, &opts(PathMode::Unconstrained)).unwrap();
+    let b = lower_bound(&task);
+    let t = out.trajectory.duration();
+    eprintln!("unconstrained {t} floor {} {:?}", b.jerk, out.stages);
+    assert!(
+        t >= b.jerk * (1.0 - 1e-12),
+        "{t} below the floor {}",
+        b.jerk
+    );
+    assert!(t <= 13.9, "{t}");
+}
+
+#[test]
+fn puma_constrained_is_feasible_and_improves_on_stopping() {
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let out = plan_strict(&task, &opts(PathMode::Constrained)).unwrap();
+    let b = lower_bound(&task);
+    let t = out.trajectory.duration();
+    eprintln!("constrained {t} floor {} {:?}", b.jerk, out.stages);
+    assert!(t >= b.jerk * (1.0 - 1e-12));
+    // the search only accepts improvements over stopping at every via point
+    assert!(t <= out.stages[0].1, "{t}");
+}
+
+/// A random task: joints 1–7, via points 2–`max_via`, limits over two orders of magnitude,
+/// boundary velocities (and accelerations) a fraction of the limits, of either sign.
+fn random_task(max_via: usize) -> impl Strategy<Value = TaskSpec> {
+    (1usize..=7, 2usize..=max_via, any::<bool>()).prop_flat_map(|(nj, nv, bnd)| {
+        (
+            prop::collection::vec(prop::collection::vec(-3.0f64..3.0, nj), nv),
+            prop::collection::vec((0.1f64..10.0, 0.1f64..10.0, 0.1f64..10.0), nj),
+            prop::collection::vec((-0.5f64..0.5, -0.3f64..0.3, -0.5f64..0.5, -0.3f64..0.3), nj),
+        )
+            .prop_map(move |(via, lims, b)| {
+                let mut via = via;
+                // repeated values (plateaus) happen in practice: make some
+                if nv > 3 {
+                    via[2] = via[1].clone();
+                }
+                let f = if bnd { 1.0 } else { 0.0 };
+                TaskSpec {
+                    angle_unit: "rad".into(),
+                    via_points: via,
+                    limits: LimitsSpec {
+                        velocity: lims.iter().map(|l| l.0).collect(),
+                        acceleration: lims.iter().map(|l| l.1).collect(),
+                        jerk: lims.iter().map(|l| l.2).collect(),
+                        ..Default::default()
+                    },
+                    boundary: BoundarySpec {
+                        start_velocity: Some(
+                            b.iter().zip(&lims).map(|(b, l)| f * b.0 * l.0).collect(),
+                        ),
+                        start_acceleration: Some(
+                            b.iter().zip(&lims).map(|(b, l)| f * b.1 * l.1).collect(),
+                        ),
+                        end_velocity: Some(
+                            b.iter().zip(&lims).map(|(b, l)| f * b.2 * l.0).collect(),
+                        ),
+                        end_acceleration: Some(
+                            b.iter().zip(&lims).map(|(b, l)| f * b.3 * l.1).collect(),
+                        ),
+                    },
+                    ..Default::default()
+                }
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    /// Every strict output passes the exact check (limits, via points, boundary), lies above
+    /// both floors, and the jerk floor lies above the velocity–acceleration floor. Boundary states
+    /// that cannot be met are an `Infeasible` error naming a joint, never a panic.
+    #[test]
+    fn strict_outputs_are_feasible_and_above_the_floors(spec in random_task(12), constrained in any::<bool>()) {
+        let task = Task::new(spec).unwrap();
+        let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
+        let b = lower_bound(&task);
+        prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
+        match plan_strict(&task, &opts(path)) {
+            Ok(out) => {
+                let t = out.trajectory.duration();
+                prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
+                prop_assert!(super::check(&out.trajectory, &task, constrained).is_ok());
+            }
+            Err(crate::error::Error::Infeasible { at, .. }) => {
+                prop_assert!(at.joint.is_some(), "{at:?}");
+            }
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+}
