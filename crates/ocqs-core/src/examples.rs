@@ -51,7 +51,7 @@ pub fn puma600_spec() -> TaskSpec {
         robot: Some(RobotSpec {
             model: Some("puma600".into()),
             loaded: Some(true),
-            urdf: None,
+            ..Default::default()
         }),
     }
 }

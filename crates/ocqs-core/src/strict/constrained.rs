@@ -413,10 +413,20 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
     pl.times = times;
     let stop_all = pl.total();
     if !stop_all.is_finite() {
-        return Err(Error::infeasible(
-            Location::field("end_velocity"),
-            "a boundary segment cannot be slowed to the common segment time",
-        ));
+        // name the joint whose segment cannot last as long as the slowest joint's
+        for i in 0..n - 1 {
+            let h = (0..nj).map(|j| pl.times[j][i].fast).fold(0.0f64, f64::max);
+            if let Some(j) = (0..nj).find(|&j| !in_intervals(&pl.times[j][i].reach, h)) {
+                return Err(Error::infeasible(
+                    Location::field("duration").joint(j).via_point(i),
+                    format!(
+                        "with its boundary velocity and acceleration this joint cannot take the \
+                         {h} s the slowest joint needs between via points {i} and {}",
+                        i + 1
+                    ),
+                ));
+            }
+        }
     }
     pl.search();
     let h: Vec<f64> = (0..n - 1).map(|i| pl.h(i, None)).collect();

@@ -19,6 +19,16 @@ fn opts(path: PathMode) -> PlanOptions {
 fn puma_unconstrained_meets_the_goal() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
     let out = plan_strict(&task, &opts(PathMode::Unconstrained)).unwrap();
+    let v = crate::verify::verify(
+        &out.trajectory,
+        &task,
+        &crate::verify::VerifyOptions {
+            path: PathMode::Unconstrained,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(v.ok, "{:?}", v.violations);
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!("unconstrained {t} floor {} {:?}", b.jerk, out.stages);
@@ -34,6 +44,16 @@ fn puma_unconstrained_meets_the_goal() {
 fn puma_constrained_is_feasible_and_improves_on_stopping() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
     let out = plan_strict(&task, &opts(PathMode::Constrained)).unwrap();
+    let v = crate::verify::verify(
+        &out.trajectory,
+        &task,
+        &crate::verify::VerifyOptions {
+            path: PathMode::Constrained,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(v.ok, "{:?}", v.violations);
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!("constrained {t} floor {} {:?}", b.jerk, out.stages);
@@ -103,6 +123,10 @@ proptest! {
                 let t = out.trajectory.duration();
                 prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
                 prop_assert!(super::check(&out.trajectory, &task, constrained).is_ok());
+                let v = crate::verify::verify(&out.trajectory, &task, &crate::verify::VerifyOptions {
+                    path, ..Default::default()
+                }).unwrap();
+                prop_assert!(v.ok, "verifier: {:?}", v.violations);
             }
             Err(crate::error::Error::Infeasible { at, .. }) => {
                 prop_assert!(at.joint.is_some(), "{at:?}");

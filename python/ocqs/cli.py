@@ -1,0 +1,207 @@
+"""The ``ocqs`` command line.
+
+Exit codes: 0 success; 1 a verification that failed; 2 bad input (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import List, Optional
+
+from .errors import InfeasibleError, OcqsError, TaskError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's own errors are bad input too: exit 2
+        self.print_usage(sys.stderr)
+        print(f"ocqs: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="ocqs", description="Minimum-time trajectory planning for robot arms (OCQS).")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    d = sub.add_parser("demo", help="the paper's PUMA 600 case end to end", description="Plan the paper's PUMA 600 case "
+                       "(Tables 1–2) with every method and both path modes; print our Table 3 beside the paper's, the "
+                       "floors, the verification, and write figures into --out.")
+    d.add_argument("--out", default="ocqs-demo", help="folder for the figures and files (default: ./ocqs-demo)")
+    d.add_argument("--no-plots", action="store_true", help="skip the figures")
+
+    pl = sub.add_parser("plan", help="plan a task file", description="Plan the task in TASK.toml.")
+    pl.add_argument("task", metavar="TASK.toml")
+    pl.add_argument("--method", default="strict", choices=["paper", "strict", "lin1983"])
+    pl.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])
+    pl.add_argument("--out", metavar="traj.json", help="write the trajectory (lossless JSON)")
+    pl.add_argument("--csv", metavar="samples.csv", help="write samples at --rate")
+    pl.add_argument("--rate", type=float, default=100.0, help="sample rate for --csv, Hz (default 100)")
+    pl.add_argument("--plot", metavar="fig.png", help="write a figure of the trajectory")
+
+    v = sub.add_parser("verify", help="verify a trajectory against a task", description="Check traj.json against every limit of TASK.toml.")
+    v.add_argument("trajectory", metavar="traj.json")
+    v.add_argument("task", metavar="TASK.toml")
+    v.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])
+
+    b = sub.add_parser("bound", help="lower bounds on the time of a task", description="Print the proven floors of TASK.toml.")
+    b.add_argument("task", metavar="TASK.toml")
+    return p
+
+
+def _demo(args) -> int:
+    from . import examples, lower_bound, plan
+    from .report import PAPER_TIME_AFTER_SEARCH, PAPER_TIME_BEFORE_SEARCH
+    from ._progress import progress
+
+    task = examples.puma600()
+    bound = lower_bound(task)
+    print("ocqs demo — the paper's PUMA 600 case (Tables 1–2, Appendix D, loaded link 6)\n")
+    print(bound)
+    print()
+    runs = [(m, p) for m in ("paper", "strict", "lin1983") for p in ("unconstrained", "constrained")
+            if not (m == "lin1983" and p == "unconstrained")]
+    results = {}
+    for method, path in progress(runs, desc="planning"):
+        try:
+            results[(method, path)] = plan(task, method=method, path=path)
+        except OcqsError as exc:
+            results[(method, path)] = exc
+    for (method, path), res in results.items():
+        print("=" * 100)
+        if isinstance(res, Exception):
+            print(f"{method}, {path}: not planned: {exc_line(res)}\n")
+            continue
+        print(res)
+        print()
+    print("=" * 100)
+    print("Summary (the paper's own figures are shown for comparison, never as a target):")
+    rows = [("the paper as published (§V)", "—", f"{PAPER_TIME_BEFORE_SEARCH:.3f} / {PAPER_TIME_AFTER_SEARCH:.3f}",
+             "below the floors: cannot be physical")]
+    for (method, path), res in results.items():
+        if isinstance(res, Exception):
+            rows.append((f"ocqs {method}", path, "—", f"not planned: {exc_line(res)}"))
+        else:
+            v = res.verification
+            verdict = "every limit honoured" if v.ok else "breaks: " + ", ".join(
+                sorted({x.quantity for x in v.violations}))
+            rows.append((f"ocqs {method}", path, f"{res.duration:.3f}", verdict))
+    rows.append(("floor, velocity + acceleration (exact)", "both", f"{bound.velocity_acceleration:.3f}", "—"))
+    rows.append(("floor with jerk", "both", f"{bound.jerk:.3f}", "—"))
+    w = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
+    if not args.no_plots:
+        _demo_figures(task, results, args.out)
+    return 0
+
+
+def exc_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+def _demo_figures(task, results, out: str) -> None:
+    try:
+        from . import plots
+    except ImportError as exc:  # pragma: no cover - plots import matplotlib lazily
+        print(f"(no figures: {exc})")
+        return
+    try:
+        plots._plt()
+    except ImportError as exc:
+        print(f"(no figures: {exc})")
+        return
+    os.makedirs(out, exist_ok=True)
+    written = []
+    paper = results.get(("paper", "unconstrained"))
+    if paper is not None and not isinstance(paper, Exception):
+        written.append(_fig(plots.plot_search_history(paper, joint=0, path=os.path.join(out, "fig07_search_joint1.png"),
+                                                      title="paper method: search, joint 1 (cf. the paper's figure 7)")))
+        for j in range(task.n_joints):
+            name = os.path.join(out, f"fig{8 + j:02d}_paper_joint{j + 1}.png")
+            written.append(_fig(plots.plot_joint(paper.trajectory, j, task, paper.verification, path=name,
+                                                 title=f"paper method, joint {j + 1} (cf. the paper's figure {8 + j})")))
+        if task.robot is not None:
+            for j, fig in ((0, 14), (2, 15)):
+                name = os.path.join(out, f"fig{fig}_paper_torque_joint{j + 1}.png")
+                written.append(_fig(plots.plot_torque(paper.trajectory, task.robot, task.limits.torque, joints=[j], path=name,
+                                                      title=f"paper method: torque of joint {j + 1} (cf. figure {fig})")))
+    for (method, path), res in results.items():
+        if isinstance(res, Exception):
+            continue
+        name = os.path.join(out, f"{method}_{path}.png")
+        written.append(_fig(plots.plot_trajectory(res.trajectory, task, res.verification, path=name,
+                                                  title=f"{method}, {path}")))
+        res.trajectory.save(os.path.join(out, f"{method}_{path}.json"))
+        if task.robot is not None and task.limits.torque is not None:
+            name = os.path.join(out, f"{method}_{path}_torque.png")
+            written.append(_fig(plots.plot_torque(res.trajectory, task.robot, task.limits.torque, path=name,
+                                                  title=f"{method}, {path}: joint torques")))
+    print(f"\nfigures and trajectories written to {out}/ ({len(written)} figures)")
+
+
+def _fig(fig):
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return fig
+
+
+def _plan(args) -> int:
+    from . import load_task, plan
+
+    task = load_task(args.task)
+    res = plan(task, method=args.method, path=args.path)
+    print(res)
+    if args.out:
+        res.trajectory.save(args.out)
+    if args.csv:
+        from .export import write_csv
+
+        write_csv(res.trajectory, args.csv, args.rate)
+    if args.plot:
+        from .plots import plot_trajectory
+
+        plot_trajectory(res.trajectory, task, verification=res.verification, path=args.plot)
+    return 0 if res.verification.ok else 1
+
+
+def _verify(args) -> int:
+    from . import Trajectory, load_task, verify
+
+    task = load_task(args.task)
+    traj = Trajectory.load(args.trajectory)
+    v = verify(traj, task, path=args.path)
+    print(v.summary())
+    print(v)
+    return 0 if v.ok else 1
+
+
+def _bound(args) -> int:
+    from . import load_task, lower_bound
+
+    b = lower_bound(load_task(args.task))
+    print(b)
+    for name, arr in b.per_joint.items():
+        print(f"per joint ({name}): " + ", ".join(f"J{j + 1} {t:.3f}" for j, t in enumerate(arr)))
+    return 0
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return {"demo": _demo, "plan": _plan, "verify": _verify, "bound": _bound}[args.command](args)
+    except (TaskError, InfeasibleError, OcqsError) as exc:
+        msg = " ".join(str(exc).split())
+        print(f"ocqs: error: {msg}", file=sys.stderr)
+        return 2
+    except ImportError as exc:
+        print(f"ocqs: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
