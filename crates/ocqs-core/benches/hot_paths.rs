@@ -11,7 +11,9 @@ use ocqs_core::{lower_bound, plan, verify, Method, PathMode, PlanOptions, Robot,
 use std::hint::black_box;
 
 fn knots(m: usize) -> (Vec<f64>, Vec<f64>) {
-    let t: Vec<f64> = (0..m).map(|i| i as f64 * 0.5 + 0.01 * ((i * 7) % 5) as f64).collect();
+    let t: Vec<f64> = (0..m)
+        .map(|i| i as f64 * 0.5 + 0.01 * ((i * 7) % 5) as f64)
+        .collect();
     let p: Vec<f64> = (0..m).map(|i| ((i as f64) * 0.7).sin()).collect();
     (t, p)
 }
@@ -21,7 +23,10 @@ fn splines(c: &mut Criterion) {
     for m in [24usize, 100, 1_000, 10_000, 100_000] {
         let (t, p) = knots(m);
         g.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, _| {
-            b.iter(|| clamped_cubic_spline(black_box(&t), black_box(&p), &ClampedBoundary::default()).unwrap())
+            b.iter(|| {
+                clamped_cubic_spline(black_box(&t), black_box(&p), &ClampedBoundary::default())
+                    .unwrap()
+            })
         });
     }
     g.finish();
@@ -38,7 +43,11 @@ fn plans(c: &mut Criterion) {
         (Method::Strict, PathMode::Constrained),
         (Method::Lin1983, PathMode::Constrained),
     ] {
-        let opts = PlanOptions { method, path, ..PlanOptions::default() };
+        let opts = PlanOptions {
+            method,
+            path,
+            ..PlanOptions::default()
+        };
         if plan(&task, &opts).is_err() {
             continue;
         }
@@ -51,16 +60,29 @@ fn plans(c: &mut Criterion) {
 
 fn verifier(c: &mut Criterion) {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
-    let opts = PlanOptions { method: Method::Lin1983, path: PathMode::Constrained, ..PlanOptions::default() };
+    let opts = PlanOptions {
+        method: Method::Lin1983,
+        path: PathMode::Constrained,
+        ..PlanOptions::default()
+    };
     let traj = plan(&task, &opts).unwrap().trajectory;
-    let vo = VerifyOptions { path: PathMode::Constrained, ..VerifyOptions::default() };
-    c.bench_function("verify_puma600_no_torque", |b| b.iter(|| verify(black_box(&traj), &task, &vo).unwrap()));
+    let vo = VerifyOptions {
+        path: PathMode::Constrained,
+        ..VerifyOptions::default()
+    };
+    c.bench_function("verify_puma600_no_torque", |b| {
+        b.iter(|| verify(black_box(&traj), &task, &vo).unwrap())
+    });
     let with_robot = Task::new(puma600_spec()).unwrap();
     let mut g = c.benchmark_group("verify_torque");
     g.sample_size(10);
-    g.bench_function("verify_puma600_torque_1khz", |b| b.iter(|| verify(black_box(&traj), &with_robot, &vo).unwrap()));
+    g.bench_function("verify_puma600_torque_1khz", |b| {
+        b.iter(|| verify(black_box(&traj), &with_robot, &vo).unwrap())
+    });
     g.finish();
-    c.bench_function("lower_bound_puma600", |b| b.iter(|| lower_bound(black_box(&task))));
+    c.bench_function("lower_bound_puma600", |b| {
+        b.iter(|| lower_bound(black_box(&task)))
+    });
 }
 
 fn dynamics(c: &mut Criterion) {
@@ -68,12 +90,22 @@ fn dynamics(c: &mut Criterion) {
     let q = [0.1, -0.4, 0.7, 0.2, -0.3, 0.5];
     let qd = [0.3, 0.2, -0.1, 0.5, 0.4, -0.2];
     let qdd = [1.0, -0.5, 0.2, 0.3, -0.7, 0.1];
-    c.bench_function("rnea_puma600_state", |b| b.iter(|| robot.inverse_dynamics(black_box(&q), &qd, &qdd)));
+    c.bench_function("rnea_puma600_state", |b| {
+        b.iter(|| robot.inverse_dynamics(black_box(&q), &qd, &qdd))
+    });
     let k = 10_000;
-    let rep = |x: &[f64; 6]| (0..k).flat_map(|i| x.map(|v| v + 1e-4 * i as f64)).collect::<Vec<f64>>();
+    let rep = |x: &[f64; 6]| {
+        (0..k)
+            .flat_map(|i| x.map(|v| v + 1e-4 * i as f64))
+            .collect::<Vec<f64>>()
+    };
     let (qs, qds, qdds) = (rep(&q), rep(&qd), rep(&qdd));
     c.bench_function("rnea_puma600_batch_1e4", |b| {
-        b.iter(|| robot.inverse_dynamics_many(black_box(&qs), &qds, &qdds).unwrap())
+        b.iter(|| {
+            robot
+                .inverse_dynamics_many(black_box(&qs), &qds, &qdds)
+                .unwrap()
+        })
     });
 }
 
