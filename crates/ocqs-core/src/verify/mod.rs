@@ -180,8 +180,8 @@ pub struct Worst {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Verification {
     pub ok: bool,
-    /// At most one per (joint, quantity, piece) — per (joint, via point) for `ViaPoint` — sorted by
-    /// time.
+    /// The worst point of each excursion: at most one per (joint, quantity, run of adjacent
+    /// pieces over the limit) — per (joint, via point) for `ViaPoint` — sorted by time.
     pub violations: Vec<Violation>,
     /// max over joints and time of |value| / limit, per quantity checked. For `Position` the ratio
     /// is |q − centre| / half-width of the range (1 on a bound); for `ViaPoint` the miss
@@ -398,8 +398,26 @@ impl Collector {
         unit: AngleUnit,
         torque_evaluations: usize,
     ) -> Verification {
-        let mut violations: Vec<Violation> =
-            self.violations.into_values().map(|(_, v)| v).collect();
+        // One excursion over a limit usually spans adjacent pieces (a velocity peak across the
+        // end of a ramp and the cruise): keep the worst of each run of adjacent pieces, so the
+        // list has one line per excursion. Keys sort by (joint, quantity, piece).
+        let mut kept: Vec<(Key, f64, Violation)> = Vec::new();
+        for (key, (ratio, v)) in self.violations {
+            let merges = key.1 != Quantity::ViaPoint && key.1 != Quantity::Boundary;
+            match kept.last_mut() {
+                Some((last, r, w))
+                    if merges && (last.0, last.1) == (key.0, key.1) && last.2 + 1 == key.2 =>
+                {
+                    last.2 = key.2;
+                    if ratio > *r {
+                        *r = ratio;
+                        *w = v;
+                    }
+                }
+                _ => kept.push((key, ratio, v)),
+            }
+        }
+        let mut violations: Vec<Violation> = kept.into_iter().map(|(_, _, v)| v).collect();
         violations.sort_by(|a, b| {
             a.time
                 .total_cmp(&b.time)
@@ -439,7 +457,9 @@ pub fn verify(traj: &Trajectory, task: &Task, opts: &VerifyOptions) -> Result<Ve
 fn fmt_ratio(r: f64) -> String {
     if r.is_infinite() {
         "inf".to_string()
-    } else if r == 0.0 || (1e-3..1e6).contains(&r) {
+    } else if r == 0.0 {
+        "0".to_string()
+    } else if (1e-3..1e6).contains(&r) {
         format!("{r:.4}")
     } else {
         format!("{r:.2e}")

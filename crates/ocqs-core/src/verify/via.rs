@@ -162,24 +162,27 @@ fn bands(p: &Piecewise, target: f64, tol: f64, from: f64) -> Vec<(f64, f64)> {
     out
 }
 
-/// The earliest instant ≥ `from` inside one band of every joint (a sweep over sorted bands).
-fn earliest_common(bands: &[Vec<(f64, f64)>], from: f64) -> Option<f64> {
+/// The earliest interval of instants ≥ `from` inside one band of every joint (a sweep over
+/// sorted bands).
+fn earliest_common(bands: &[Vec<(f64, f64)>], from: f64) -> Option<(f64, f64)> {
     let mut t = from;
     let mut next = vec![0usize; bands.len()];
     loop {
         let mut moved = false;
+        let mut end = f64::INFINITY;
         for (b, k) in bands.iter().zip(next.iter_mut()) {
             while *k < b.len() && b[*k].1 < t {
                 *k += 1;
             }
-            let (start, _) = *b.get(*k)?;
+            let (start, stop) = *b.get(*k)?;
             if start > t {
                 t = start;
                 moved = true;
             }
+            end = end.min(stop);
         }
         if !moved {
-            return Some(t);
+            return Some((t, end));
         }
     }
 }
@@ -262,10 +265,13 @@ pub(super) fn check_via_points(ctx: &Context, col: &mut Collector) -> Vec<Vec<f6
                     let bands: Vec<_> = (0..n_joints)
                         .map(|j| bands(ctx.traj.joint(j), ctx.via[i][j], ctx.angle_tol(j), from))
                         .collect();
-                    earliest_common(&bands, from).or_else(|| {
+                    // the middle of a band, not its edge, where a joint sits on its value only up to
+                    // the rounding of the bisection: the crossing itself, or the middle of a stop
+                    let middle = |(a, b): (f64, f64)| 0.5 * (a + b);
+                    earliest_common(&bands, from).map(middle).or_else(|| {
                         // no common instant: blame the joints off it where most joints agree
-                        let starts: Vec<f64> = bands.iter().flatten().map(|b| b.0).collect();
-                        (!starts.is_empty()).then(|| best_instant(ctx, i, &starts))
+                        let mids: Vec<f64> = bands.iter().flatten().copied().map(middle).collect();
+                        (!mids.is_empty()).then(|| best_instant(ctx, i, &mids))
                     })
                 };
                 match common {
@@ -354,8 +360,8 @@ mod tests {
         assert_eq!(ba.len(), 1);
         assert!((ba[0].0 - 0.999).abs() < 1e-12 && (ba[0].1 - 1.001).abs() < 1e-12);
         assert!((bb[0].0 - 0.999f64.sqrt()).abs() < 1e-12);
-        let t = earliest_common(&[ba.clone(), bb.clone()], 0.0).unwrap();
-        assert!((t - 0.999f64.sqrt().max(0.999)).abs() < 1e-12);
+        let (t0, t1) = earliest_common(&[ba.clone(), bb.clone()], 0.0).unwrap();
+        assert!((t0 - 0.999f64.sqrt()).abs() < 1e-12 && (t1 - 1.001f64.sqrt()).abs() < 1e-12);
         assert!(earliest_common(&[ba, bands(&b, 3.0, 1e-3, 0.0)], 0.0).is_none());
     }
 }
