@@ -711,3 +711,80 @@ proptest! {
         }
     }
 }
+
+/// Not a test: prints how long one verification of a 6-joint, 300-piece trajectory takes. Run
+/// once in release: `cargo test --release -p ocqs-core --test verify -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn measure_speed() {
+    let n_joints = 6;
+    let joints: Vec<Piecewise> = (0..n_joints)
+        .map(|j| {
+            // a deterministic C² wiggle: jerk phases of varying sign and length
+            let ph: Vec<(f64, f64)> = (0..300)
+                .map(|k| {
+                    let x = ((k * 7 + j * 13) % 17) as f64 / 17.0;
+                    (40.0 * (x - 0.5), 0.02 + 0.03 * x)
+                })
+                .collect();
+            random_cubic(5.0 * j as f64, 0.0, 0.0, &ph)
+        })
+        .collect();
+    let end = joints.iter().map(|p| p.end()).fold(0.0, f64::max);
+    let joints: Vec<Piecewise> = joints
+        .into_iter()
+        .map(|p| {
+            let mut b = p.breaks().to_vec();
+            let scale = end / p.end();
+            b.iter_mut().for_each(|t| *t *= scale);
+            if let Some(last) = b.last_mut() {
+                *last = end;
+            }
+            let c = p
+                .coeffs()
+                .iter()
+                .map(|c| {
+                    [
+                        c[0],
+                        c[1] / scale,
+                        c[2] / scale.powi(2),
+                        c[3] / scale.powi(3),
+                    ]
+                })
+                .collect();
+            Piecewise::new(b, c).unwrap()
+        })
+        .collect();
+    let ts: Vec<f64> = (0..8).map(|i| end * i as f64 / 7.0).collect();
+    let via: Vec<Vec<f64>> = ts
+        .iter()
+        .map(|&t| joints.iter().map(|p| p.eval(t, 0)).collect())
+        .collect();
+    let rows: Vec<Vec<f64>> = ts.iter().map(|&t| vec![t; n_joints]).collect();
+    let traj = Trajectory::new(joints, rows, AngleUnit::Deg).unwrap();
+    let mut spec = task_spec("deg", &vec![vec![0.0; 3]; 2]);
+    spec.via_points = via;
+    for l in [
+        &mut spec.limits.velocity,
+        &mut spec.limits.acceleration,
+        &mut spec.limits.jerk,
+    ] {
+        *l = vec![1e4; n_joints];
+    }
+    let t = Task::new(spec).unwrap();
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let v = run(&traj, &t, path);
+        let runs = 2000;
+        let start = std::time::Instant::now();
+        for _ in 0..runs {
+            std::hint::black_box(run(&traj, &t, path));
+        }
+        let per = start.elapsed().as_secs_f64() / runs as f64;
+        println!(
+            "{path:?}: {} pieces per joint, {} violations, {:.1} µs per verify",
+            traj.joint(0).n_pieces(),
+            v.violations.len(),
+            per * 1e6
+        );
+    }
+}
