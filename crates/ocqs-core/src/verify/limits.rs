@@ -17,6 +17,14 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
     }
     let spec = &ctx.task.spec().limits;
     for (j, p) in ctx.traj.joints().iter().enumerate() {
+        // the joint's worst (ratio, time) per order, handed to the collector once per joint
+        let mut best = [(0.0f64, 0.0f64); 4];
+        let mut note = |order: usize, ratio: f64, time: f64| {
+            let ratio = super::sane(ratio);
+            if ratio > best[order].0 {
+                best[order] = (ratio, time);
+            }
+        };
         for k in 0..p.n_pieces() {
             for order in 1..=3 {
                 let q = Quantity::of_order(order).unwrap_or(Quantity::Jerk);
@@ -31,7 +39,7 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
                     let v = Violation::new(j, q, e.time, e.value * ctx.to_task, limit);
                     col.violate(k, ratio, v);
                 } else {
-                    col.ratio(q, j, e.time, ratio);
+                    note(order, ratio, e.time);
                 }
             }
             if let (Some(range), Some(given)) = (&ctx.position, &spec.position) {
@@ -52,9 +60,15 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
                             Violation::new(j, Quantity::Position, time, value * ctx.to_task, limit);
                         col.violate(k, ratio, v);
                     } else {
-                        col.ratio(Quantity::Position, j, time, ratio);
+                        note(0, ratio, time);
                     }
                 }
+            }
+        }
+        for (order, &(ratio, time)) in best.iter().enumerate() {
+            if order > 0 || ctx.position.is_some() {
+                let q = Quantity::of_order(order).unwrap_or(Quantity::Jerk);
+                col.ratio(q, j, time, ratio);
             }
         }
     }

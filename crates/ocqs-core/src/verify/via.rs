@@ -28,10 +28,13 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
 }
 
 /// Visit the monotone sections of q on [from, end] in time order, as (piece start, coefficients,
-/// sa, sb) in the piece's local time; stop at the first `Some` that `visit` returns.
+/// sa, sb) in the piece's local time; stop at the first `Some` that `visit` returns. With
+/// `near = Some((θ, tol))`, pieces that cannot come within `tol` of θ are skipped unvisited:
+/// |q(s) − c0| ≤ |c1| h + |c2| h² + |c3| h³ on the piece (a margin covers rounding).
 fn sections<T>(
     p: &Piecewise,
     from: f64,
+    near: Option<(f64, f64)>,
     mut visit: impl FnMut(f64, &[f64; 4], f64, f64) -> Option<T>,
 ) -> Option<T> {
     let k0 = p.piece_index(from);
@@ -39,6 +42,13 @@ fn sections<T>(
         let b0 = p.breaks()[k];
         let h = p.breaks()[k + 1] - b0;
         let c = &p.coeffs()[k];
+        if let Some((target, tol)) = near {
+            let reach = h * (c[1].abs() + h * (c[2].abs() + h * c[3].abs()));
+            let margin = 1e-12 * (c[0].abs() + reach);
+            if (c[0] - target).abs() > reach + tol + margin {
+                continue;
+            }
+        }
         let s0 = if k == k0 {
             (from - b0).clamp(0.0, h)
         } else {
@@ -92,7 +102,7 @@ fn edge(a: f64, b: f64, inside_at_a: bool, inside: impl Fn(f64) -> bool) -> f64 
 /// The first instant t ≥ `from` at which joint `p` passes `target`: the first section whose start
 /// is within `tol` of it, or the crossing inside the first section that straddles it.
 fn first_passage(p: &Piecewise, target: f64, tol: f64, from: f64) -> Option<f64> {
-    sections(p, from, |b0, c, sa, sb| {
+    sections(p, from, Some((target, tol)), |b0, c, sa, sb| {
         let f = |s: f64| poly_eval(c, s, 0) - target;
         let (fa, fb) = (f(sa), f(sb));
         if fa.abs() <= tol {
@@ -111,7 +121,7 @@ fn first_passage(p: &Piecewise, target: f64, tol: f64, from: f64) -> Option<f64>
 /// smallest at a section end unless it crosses (then it is passed, not missed).
 fn closest_approach(p: &Piecewise, target: f64, from: f64) -> f64 {
     let mut best = (f64::INFINITY, from);
-    sections(p, from, |b0, c, sa, sb| {
+    sections(p, from, None, |b0, c, sa, sb| {
         for s in [sa, sb] {
             let miss = (poly_eval(c, s, 0) - target).abs();
             if miss < best.0 {
@@ -128,7 +138,7 @@ fn closest_approach(p: &Piecewise, target: f64, from: f64) -> f64 {
 /// edges.
 fn bands(p: &Piecewise, target: f64, tol: f64, from: f64) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
-    sections(p, from, |b0, c, sa, sb| {
+    sections(p, from, Some((target, tol)), |b0, c, sa, sb| {
         let f = |s: f64| poly_eval(c, s, 0) - target;
         let inside = |s: f64| f(s).abs() <= tol;
         let (fa, fb) = (f(sa), f(sb));
@@ -321,7 +331,7 @@ mod tests {
             &[[0.0, -3.0, 0.0, 1.0], [18.0, 0.0, -1.0, 0.0]],
         );
         let mut spans = Vec::new();
-        sections(&p, 0.5, |b0, c, sa, sb| {
+        sections(&p, 0.5, None, |b0, c, sa, sb| {
             let (qa, qb) = (poly_eval(c, sa, 0), poly_eval(c, sb, 0));
             for m in 1..50 {
                 let s = sa + (sb - sa) * m as f64 / 50.0;
