@@ -13,7 +13,7 @@
 //! | §III.1, App. A; App. B; App. C | [`spline`] |
 //! | §III.1–III.6 | [`ocqs`] |
 //! | §III.7, App. D | [`dynamics`] |
-//! | verification, floors | [`verify`], [`bounds`] |
+//! | verification, floors | [`mod@verify`], [`bounds`] |
 
 pub mod bounds;
 pub mod dynamics;

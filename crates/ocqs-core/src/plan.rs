@@ -1,5 +1,5 @@
 //! The planning entry point: [`plan`] dispatches a validated [`Task`] to one method and returns a
-//! [`PlanResult`] whose verification is always computed, by [`crate::verify`], on what is returned.
+//! [`PlanResult`] whose verification is always computed, by [`crate::verify()`], on what is returned.
 
 use crate::bounds::{lower_bound, LowerBound};
 use crate::error::{Error, Location, Result};

@@ -514,7 +514,7 @@ fn stretch_grid(
 /// dwell). Lowering the peak velocity below the time-optimal one lengthens the cruise; below the
 /// sides' natural velocities the ramps turn into valleys whose distance can exceed `d` over a
 /// middle range of peaks, which splits the durations into two intervals. The map is sampled on
-/// [`STRETCH_GRID`] peaks (each interval is the hull of its samples: exact at sampled ends;
+/// `STRETCH_GRID` peaks (each interval is the hull of its samples: exact at sampled ends;
 /// [`stretch_run`] re-solves and the planner checks every output). `None` when no run exists.
 pub fn stretch_intervals(
     start: Side,

@@ -1,7 +1,7 @@
 //! The strict planner: minimum time with every limit honoured (beyond the paper).
 //!
 //! Every joint motion is a chain of jerk-limited [`crate::profile`] runs, so position, velocity,
-//! acceleration and jerk limits hold exactly by construction; [`check`] re-verifies every output
+//! acceleration and jerk limits hold exactly by construction; `check` re-verifies every output
 //! with the exact per-piece extrema before it is returned.
 //!
 //! - [`unconstrained`]: each joint stops exactly at its turns and passes its other via values

@@ -3,13 +3,13 @@
 //! [`verify`] reads nothing but the [`Trajectory`] and the [`Task`]: no planner state. It checks
 //!
 //! * the limits of paper §II, eqs. 4–7 (position range, |velocity|, |acceleration|, |jerk|) in
-//!   closed form on every piece ([`limits`]), and continuity of position, velocity and
+//!   closed form on every piece (`limits`), and continuity of position, velocity and
 //!   acceleration at every break;
 //! * the via points of eq. 1, each joint passing its values in order, or (constrained path,
-//!   §III.4.1) all joints together ([`via`]);
-//! * the boundary velocities and accelerations at t = 0 and t = duration ([`limits`]);
+//!   §III.4.1) all joints together (`via`);
+//! * the boundary velocities and accelerations at t = 0 and t = duration (`limits`);
 //! * the torque limits of eq. 8 through the robot's inverse dynamics (eq. 52), sampled and refined
-//!   around every peak ([`torque`]).
+//!   around every peak (`torque`).
 //!
 //! Tolerances are relative (see [`VerifyOptions::rtol`] and `docs/notes-verify.md`): a limit is
 //! broken when |value| > limit · (1 + rtol).
