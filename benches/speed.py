@@ -1,0 +1,153 @@
+"""Python-side speed, measured (never asserted in tests):
+
+    python benches/speed.py [--quick]
+
+* evaluating a 6-joint trajectory at 10^5 times;
+* one plan per method on the paper's case (planning + verification, as ``ocqs.plan`` returns it);
+* ``plan_many`` against a Python loop over ``plan`` (both cores);
+* RNEA per state against pinocchio's C++ through its Python binding, per state, and batched;
+* torque along the PUMA trajectory at 1 kHz;
+* cost against the number of via points (8 → 10^4) and joints (1 → 12), with peak memory.
+
+Writes benches/results/speed.md and speed.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import resource
+import statistics
+import sys
+import time
+
+import numpy as np
+
+import ocqs
+
+OUT = pathlib.Path(__file__).resolve().parent / "results"
+
+
+def timeit(fn, repeat=7, number=1):
+    best = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best.append((time.perf_counter() - t0) / number)
+    return statistics.median(best)
+
+
+def random_task(rng, n_via, n_joints=6):
+    lim = lambda lo, hi: rng.uniform(lo, hi, n_joints)  # noqa: E731
+    via = np.cumsum(rng.normal(scale=30.0, size=(n_via, n_joints)), axis=0)
+    return ocqs.Task(via, velocity=lim(60, 150), acceleration=lim(40, 90), jerk=lim(50, 80), angle_unit="deg")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(1)
+    rows = {}
+    puma = ocqs.examples.puma600()
+    traj = ocqs.plan(puma, method="strict", path="unconstrained").trajectory
+    t = np.linspace(0, traj.duration, 100_000)
+    rows["eval 6 joints × 1e5 times (ms)"] = 1e3 * timeit(lambda: traj(t, 1), repeat=9)
+    for m, p in [("paper", "unconstrained"), ("paper", "constrained"), ("strict", "unconstrained"),
+                 ("strict", "constrained"), ("lin1983", "constrained")]:
+        rows[f"plan {m} {p}, with verification + torque (ms)"] = 1e3 * timeit(lambda: ocqs.plan(puma, method=m, path=p), repeat=5)
+    kin = ocqs.Task(puma.via_points, velocity=puma.limits.velocity, acceleration=puma.limits.acceleration,
+                    jerk=puma.limits.jerk, position=puma.limits.position, angle_unit="deg")
+    for m, p in [("paper", "unconstrained"), ("strict", "unconstrained"), ("strict", "constrained")]:
+        rows[f"plan {m} {p}, kinematic task (ms)"] = 1e3 * timeit(lambda: ocqs.plan(kin, method=m, path=p), repeat=7)
+    batch = [random_task(rng, int(rng.integers(5, 30))) for _ in range(40 if args.quick else 200)]
+    loop = timeit(lambda: [ocqs.plan(x, method="strict") for x in batch], repeat=3)
+    many = timeit(lambda: ocqs.plan_many(batch, method="strict"), repeat=3)
+    rows["plan_many speed-up over a Python loop (strict, 2 cores)"] = loop / many
+    rows["plan_many tasks per second (strict)"] = len(batch) / many
+    robot = puma.robot
+    q, qd, qdd = (rng.normal(size=6) for _ in range(3))
+    rows["RNEA per state, ocqs from Python (µs)"] = 1e6 * timeit(lambda: robot.inverse_dynamics(q, qd, qdd), repeat=7, number=2000)
+    try:
+        sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "tests"))
+        from test_dynamics import puma_pinocchio
+        import pinocchio as pin
+
+        model = puma_pinocchio(True)
+        data = model.createData()
+        rows["RNEA per state, pinocchio from Python (µs)"] = 1e6 * timeit(lambda: pin.rnea(model, data, q, qd, qdd), repeat=7, number=2000)
+    except Exception as exc:  # pinocchio is a test extra
+        rows["RNEA per state, pinocchio from Python (µs)"] = f"unavailable: {exc}"
+    Q = rng.normal(size=(10_000, 6))
+    rows["RNEA batched 1e4 states (ms)"] = 1e3 * timeit(lambda: robot.inverse_dynamics(Q, Q, Q), repeat=7)
+    rows["torque along the PUMA trajectory at 1 kHz (ms)"] = 1e3 * timeit(lambda: robot.torques(traj, 1000.0), repeat=7)
+    rows["floors, 100 via points (ms)"] = 1e3 * timeit(lambda: ocqs.lower_bound(random_task(rng, 100)), repeat=5)
+
+    scale_via = []
+    for n in [8, 32, 100, 316, 1000] + ([] if args.quick else [3162, 10_000]):
+        task = random_task(rng, n)
+        for m in ("strict", "paper"):
+            try:
+                dt = timeit(lambda: ocqs.plan(task, method=m), repeat=3)
+            except ocqs.OcqsError as exc:
+                dt = float("nan")
+            scale_via.append(dict(n_via=n, method=m, ms=1e3 * dt))
+    scale_joints = []
+    for N in [1, 2, 4, 6, 8, 12]:
+        task = random_task(rng, 50, N)
+        scale_joints.append(dict(n_joints=N, ms=1e3 * timeit(lambda: ocqs.plan(task, method="strict"), repeat=3)))
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    md = ["| measurement | value |", "|---|---|"]
+    for k, v in rows.items():
+        md.append(f"| {k} | {v:.3f} |" if isinstance(v, float) else f"| {k} | {v} |")
+    md += ["", "Cost against via points (6 joints; planning + verification, ms):", "", "| via points | strict | paper |", "|---|---|---|"]
+    for n in sorted({r["n_via"] for r in scale_via}):
+        s = {r["method"]: r["ms"] for r in scale_via if r["n_via"] == n}
+        md.append(f"| {n} | {s.get('strict', float('nan')):.2f} | {s.get('paper', float('nan')):.2f} |")
+    md += ["", "Cost against joints (50 via points, strict, ms):", "", "| joints | ms |", "|---|---|"]
+    md += [f"| {r['n_joints']} | {r['ms']:.2f} |" for r in scale_joints]
+    md += ["", f"Peak resident memory of the whole run: {peak_mb:.0f} MB."]
+    text = "\n".join(md)
+    (OUT / "speed.md").write_text(text + "\n")
+    (OUT / "speed.json").write_text(json.dumps(dict(rows=rows, scale_via=scale_via, scale_joints=scale_joints, peak_mb=peak_mb), indent=1, default=str))
+    _figure(scale_via, scale_joints)
+    print(text)
+    return 0
+
+
+def _figure(scale_via, scale_joints):
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for m in ("strict", "paper"):
+        pts = [(r["n_via"], r["ms"]) for r in scale_via if r["method"] == m and not math.isnan(r["ms"])]
+        if pts:
+            x, y = zip(*pts)
+            a.loglog(x, y, "o-", label=m)
+    xs = np.array([8, 10_000])
+    a.loglog(xs, xs * (scale_via[0]["ms"] / 8), "k:", label="linear")
+    a.set_xlabel("via points")
+    a.set_ylabel("plan + verify [ms]")
+    a.legend()
+    a.grid(alpha=0.3, which="both")
+    b.plot([r["n_joints"] for r in scale_joints], [r["ms"] for r in scale_joints], "o-")
+    b.set_xlabel("joints (50 via points)")
+    b.set_ylabel("strict plan + verify [ms]")
+    b.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(OUT / "scale.png", dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
