@@ -40,5 +40,4 @@ def test_peer_adapters_give_exact_trajectories():
         pytest.skip("ruckig not installed")
     v = ocqs.verify(traj, task, path="constrained")
     assert v.ok, str(v)  # stop at every via point: always feasible
-    np.testing.assert_allclose(traj(traj.via_times[:, 0], 0)[np.arange(task.n_via), :] if False else traj(traj.via_times[3, 0]),
-                               task.via_points[3], atol=1e-9)
+    np.testing.assert_allclose(traj(traj.via_times[3, 0]), task.via_points[3], atol=1e-9)
