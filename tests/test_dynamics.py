@@ -186,3 +186,26 @@ def test_torques_along_a_trajectory_match_inverse_dynamics():
     s = traj.sample(50.0)
     ref = task.robot.inverse_dynamics(np.radians(s.q), np.radians(s.qd), np.radians(s.qdd))
     np.testing.assert_allclose(tau, ref, rtol=1e-12, atol=1e-12)
+
+
+def test_task_from_poses_keeps_one_configuration_and_names_unreachable(rng):
+    robot = ocqs.robots.puma600()
+    lo, hi = robot.joint_limits["position"].T
+    # a smooth joint path inside one configuration, turned into poses
+    q0 = np.array([0.3, -0.8, 0.9, 0.4, 0.7, 0.2])
+    path = [q0 + 0.15 * k * np.array([1, 0.5, -0.4, 0.8, 0.3, -1.0]) for k in range(6)]
+    poses = np.array([robot.fk(q) for q in path])
+    kw = dict(velocity=np.ones(6), acceleration=np.ones(6), jerk=np.ones(6))
+    task = ocqs.Task.from_poses(robot, poses, configuration=robot.configuration_of(q0), **kw)
+    confs = {robot.configuration_of(q) for q in task.via_points}
+    assert confs == {robot.configuration_of(q0)}
+    for q, H in zip(task.via_points, poses):
+        np.testing.assert_allclose(robot.fk(q), H, atol=1e-9)
+    np.testing.assert_allclose(task.via_points, np.array(path), atol=1e-7)
+    deg = ocqs.Task.from_poses(robot, poses, reference=q0, angle_unit="deg", **{k: np.degrees(v) for k, v in kw.items()})
+    np.testing.assert_allclose(np.radians(deg.via_points), task.via_points, atol=1e-9)
+    bad = poses.copy()
+    bad[3, :3, 3] = [3.0, 0.0, 0.0]
+    with pytest.raises(ocqs.InfeasibleError, match=r"poses\[3\]") as info:
+        ocqs.Task.from_poses(robot, bad, **kw)
+    assert info.value.via_point == 3
