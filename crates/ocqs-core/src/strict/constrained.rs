@@ -1,18 +1,29 @@
 //! Strict planner, constrained path: every joint is at via point i at one common instant t_i.
 //!
-//! The segment between via points i and i+1 lasts `h_i` for every joint. Per joint, the state at
-//! each via point is chosen: at a *turn* (local extremum of the joint's values) it stops with an
-//! acceleration `x ≥ 0` toward its next motion; where it *passes* (strictly monotone through) it
-//! moves at a velocity `w ≥ 0` along its motion with zero acceleration; next to a repeated value it
-//! rests. Given the via states, each joint's segment is a monotone [`crate::profile`] run whose
-//! least time is `T*_ij` and which can be stretched to the durations of [`stretch_intervals`]; the
-//! segment lasts `h_i = max_j T*_ij`, feasible when `h_i` lies in every joint's intervals.
+//! [`plan`] is a portfolio of two designs, each checked exactly by [`check`]; the faster wins.
 //!
-//! Start: every via state at rest (`x = w = 0`), always feasible (rest-to-rest runs stretch without
-//! bound). Then a coordinate search over the via states, in the spirit of the paper's §III.6
-//! search: for each (via point, joint) variable a coarse scan of its range, refined by golden
-//! section, minimising `h_{i−1} + h_i`, accepting only feasible improvements; sweeps until a sweep
-//! gains less than 1e-9 of the total.
+//! **Profile design.** The segment between via points i and i+1 lasts `h_i` for every joint. Per
+//! joint, the state at each via point is chosen: at a *turn* (local extremum of the joint's values)
+//! it stops with an acceleration `x ≥ 0` toward its next motion, or passes the value while still
+//! moving either way (`ViaState::Moving`: the stop happens before or after the via time, inside a
+//! braking piece of the adjacent segment); where it *passes* (strictly monotone through) it moves
+//! at `w ≥ 0` along its motion with any acceleration `a ∈ [−A, A]`; next to a repeated value it
+//! rests. Given the via states, each joint's segment is a monotone [`crate::profile`] run (after a
+//! brake, if a state moves against it) whose least time is `T*_ij` and which can be stretched to
+//! the durations of [`stretch_intervals`]; the segment lasts `h_i = max_j T*_ij`, feasible when
+//! `h_i` lies in every joint's intervals.
+//!
+//! Starts: every via state at rest (always feasible: rest-to-rest runs stretch without bound), and
+//! the via states of the spline design (relaxed toward rest where the profile family cannot join
+//! them or cannot stretch to the common time). From each, block moves over the via points
+//! (`constrained_search.rs`): all joints' states at one via point re-chosen at once, which is
+//! moving the via time with every joint re-optimised for it.
+//!
+//! **Spline design.** The Lin et al. (1983) baseline of [`crate::lin1983`]: C2 cubic splines
+//! with shared knot times, globally scaled to the binding limit.
+
+#[path = "constrained_search.rs"]
+mod search;
 
 use super::unconstrained::reversed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
@@ -40,10 +51,21 @@ enum ViaState {
         v: f64,
         a: f64,
     },
+    /// A turn passed while still moving (joint coordinates, either sign): the joint reaches the
+    /// via value at the common instant but stops beyond it (overshoot, `v` along the incoming
+    /// motion) or has already stopped and returns (`v` along the outgoing motion). The segment
+    /// whose direction `v` opposes starts (or ends) with a time-optimal brake to rest, like a
+    /// boundary state; the stop instant is no longer tied to the via time, which is what lets a
+    /// turning joint keep pace with the others.
+    Moving {
+        v: f64,
+        a: f64,
+    },
     /// Stop with acceleration magnitude x toward the next motion.
     Turn(f64),
-    /// Pass at speed w along the motion, zero acceleration.
-    Pass(f64),
+    /// Pass at speed `w ≥ 0` along the motion with acceleration `a` along the motion (either
+    /// sign; continuous across the via point, so the two adjacent runs share it).
+    Pass(f64, f64),
     Rest,
 }
 
@@ -154,6 +176,19 @@ struct Planner<'a> {
 }
 
 impl<'a> Planner<'a> {
+    /// Whether a brake stays inside joint j's position range (a brake overshoots its via value;
+    /// the runs never leave the interval between their via values).
+    fn in_range(&self, j: usize, p: &Profile) -> bool {
+        match &self.task.limits().position {
+            None => true,
+            Some(pos) => {
+                let r = p.range();
+                let [lo, hi] = pos[j];
+                r.p_min >= lo && r.p_max <= hi
+            }
+        }
+    }
+
     fn segment(&self, j: usize, i: usize, states: &[ViaState]) -> Option<Segment> {
         let lim = &self.lims[j];
         let (qa, qb) = (self.q[j][i], self.q[j][i + 1]);
@@ -168,7 +203,7 @@ impl<'a> Planner<'a> {
         let mut pa = qa;
         let mut pb = qb;
         let start = match states[i] {
-            ViaState::Boundary { v, a } => {
+            ViaState::Boundary { v, a } | ViaState::Moving { v, a } => {
                 let side = Side::Fixed { v: s * v, a: s * a };
                 if d > 0.0 && side.is_direct(lim) {
                     side
@@ -176,17 +211,20 @@ impl<'a> Planner<'a> {
                     Side::rest()
                 } else {
                     let p = brake(qa, v, a, lim)?;
+                    if !self.in_range(j, &p) {
+                        return None;
+                    }
                     pa = p.end().p;
                     seg.pre = Some(p);
                     Side::rest()
                 }
             }
             ViaState::Turn(x) => Side::turn(x),
-            ViaState::Pass(w) => Side::Fixed { v: w, a: 0.0 },
+            ViaState::Pass(w, a) => Side::Fixed { v: w, a },
             ViaState::Rest => Side::rest(),
         };
         let end = match states[i + 1] {
-            ViaState::Boundary { v, a } => {
+            ViaState::Boundary { v, a } | ViaState::Moving { v, a } => {
                 let side = Side::Fixed {
                     v: s * v,
                     a: -s * a,
@@ -197,13 +235,17 @@ impl<'a> Planner<'a> {
                     Side::rest()
                 } else {
                     let p = reversed(&brake(qb, -v, a, lim)?);
+                    if !self.in_range(j, &p) {
+                        return None;
+                    }
                     pb = p.start.p;
                     seg.post = Some(p);
                     Side::rest()
                 }
             }
             ViaState::Turn(x) => Side::turn(x),
-            ViaState::Pass(w) => Side::Fixed { v: w, a: 0.0 },
+            // the end side holds the mirror image's acceleration (−a along the motion)
+            ViaState::Pass(w, a) => Side::Fixed { v: w, a: -a },
             ViaState::Rest => Side::rest(),
         };
         let dd = (pb - pa).abs();
@@ -216,6 +258,90 @@ impl<'a> Planner<'a> {
             seg.run = Some((pa, ss, start, end, dd));
         }
         Some(seg)
+    }
+
+    /// Via states read off a constrained trajectory `seed` (its velocity and acceleration at the
+    /// via times) and their segment times, if every segment has a run.
+    fn seeded(&self, seed: &Trajectory) -> Option<(Vec<Vec<ViaState>>, Vec<Vec<SegTimes>>)> {
+        let nj = self.q.len();
+        let n = self.q[0].len();
+        let mut states = self.states.clone();
+        for (j, row) in states.iter_mut().enumerate() {
+            let p = seed.joint(j);
+            for (i, st) in row.iter_mut().enumerate().take(n - 1).skip(1) {
+                let t = seed.via_times()[i][j];
+                let (v, a) = (p.eval(t, 1), p.eval(t, 2));
+                let l = &self.lims[j];
+                let (v, a) = (
+                    v.clamp(-l.velocity, l.velocity),
+                    a.clamp(-l.acceleration, l.acceleration),
+                );
+                let s = (self.q[j][i + 1] - self.q[j][i]).signum();
+                *st = match self.kinds[j][i] {
+                    Kind::Rest => ViaState::Rest,
+                    Kind::Pass if s * v >= 0.0 => ViaState::Pass(s * v, s * a),
+                    Kind::Pass | Kind::Turn => ViaState::Moving { v, a },
+                };
+            }
+        }
+        // the profile family cannot join every pair of spline states (e.g. a deceleration
+        // through a short segment): relax the ends of such a segment toward rest until it can
+        let relax = |st: ViaState| match st {
+            ViaState::Pass(w, a) if a != 0.0 => ViaState::Pass(w, 0.0),
+            ViaState::Pass(..) | ViaState::Moving { .. } => match st {
+                ViaState::Moving { .. } => ViaState::Turn(0.0),
+                _ => ViaState::Pass(0.0, 0.0),
+            },
+            other => other,
+        };
+        // relaxing one end can break the neighbouring segment: repeat (rest always joins)
+        for j in (0..nj).flat_map(|j| [j; 4]) {
+            for i in 0..n - 1 {
+                for _ in 0..3 {
+                    if self.seg_times(j, i, &states[j]).is_some() {
+                        break;
+                    }
+                    if i > 0 {
+                        states[j][i] = relax(states[j][i]);
+                    }
+                    if i + 1 < n - 1 {
+                        states[j][i + 1] = relax(states[j][i + 1]);
+                    }
+                }
+            }
+        }
+        let all_times = |states: &[Vec<ViaState>]| {
+            (0..nj)
+                .map(|j| {
+                    (0..n - 1)
+                        .map(|i| self.seg_times(j, i, &states[j]))
+                        .collect::<Option<Vec<_>>>()
+                })
+                .collect::<Option<Vec<_>>>()
+        };
+        let mut times = all_times(&states)?;
+        // a joint that cannot be stretched to its segment's common time: relax its ends too
+        for _ in 0..3 * n {
+            let mut changed = false;
+            for i in 0..n - 1 {
+                let h = (0..nj).map(|j| times[j][i].fast).fold(0.0f64, f64::max);
+                for j in 0..nj {
+                    if !in_intervals(&times[j][i].reach, h) {
+                        for k in [i, i + 1] {
+                            if k > 0 && k < n - 1 && relax(states[j][k]) != states[j][k] {
+                                states[j][k] = relax(states[j][k]);
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+            times = all_times(&states)?;
+        }
+        Some((states, times))
     }
 
     fn seg_times(&self, j: usize, i: usize, states: &[ViaState]) -> Option<SegTimes> {
@@ -240,102 +366,52 @@ impl<'a> Planner<'a> {
     fn total(&self) -> f64 {
         (0..self.q[0].len() - 1).map(|i| self.h(i, None)).sum()
     }
+}
 
-    /// Cost h_{i−1} + h_i with joint j's state at via i set to `st`.
-    fn local_cost(&self, j: usize, i: usize, st: ViaState) -> Option<(f64, SegTimes, SegTimes)> {
-        let mut states = self.states[j].clone();
-        states[i] = st;
-        let t0 = self.seg_times(j, i - 1, &states)?;
-        let t1 = self.seg_times(j, i, &states)?;
-        let c = self.h(i - 1, Some((j, &t0))) + self.h(i, Some((j, &t1)));
-        c.is_finite().then_some((c, t0, t1))
-    }
-
-    fn search(&mut self) {
-        let nj = self.q.len();
-        let n = self.q[0].len();
-        for _sweep in 0..6 {
-            let before = self.total();
-            for i in 1..n - 1 {
-                for j in 0..nj {
-                    let kind = self.kinds[j][i];
-                    let (hi, make): (f64, fn(f64) -> ViaState) = match kind {
-                        Kind::Rest => continue,
-                        Kind::Turn => (
-                            self.lims[j]
-                                .acceleration
-                                .min((2.0 * self.lims[j].jerk * self.lims[j].velocity).sqrt()),
-                            ViaState::Turn,
-                        ),
-                        Kind::Pass => (self.lims[j].velocity, ViaState::Pass),
-                    };
-                    let cur = match self.states[j][i] {
-                        ViaState::Turn(x) | ViaState::Pass(x) => x,
-                        _ => 0.0,
-                    };
-                    let f = |v: f64| {
-                        self.local_cost(j, i, make(v))
-                            .map_or(f64::INFINITY, |c| c.0)
-                    };
-                    let mut best = (cur, f(cur));
-                    // coarse scan, then golden section around the best cell
-                    let cells = 12;
-                    let mut best_cell = 0;
-                    for c in 0..=cells {
-                        let v = hi * c as f64 / cells as f64;
-                        let fv = f(v);
-                        if fv < best.1 {
-                            best = (v, fv);
-                            best_cell = c;
-                        }
-                    }
-                    if best.0 != cur || best_cell > 0 {
-                        let g = 0.5 * (5f64.sqrt() - 1.0);
-                        let step = hi / cells as f64;
-                        let (mut a, mut b) = ((best.0 - step).max(0.0), (best.0 + step).min(hi));
-                        let mut c = b - g * (b - a);
-                        let mut d = a + g * (b - a);
-                        let (mut fc, mut fd) = (f(c), f(d));
-                        for _ in 0..24 {
-                            if fc <= fd {
-                                b = d;
-                                d = c;
-                                fd = fc;
-                                c = b - g * (b - a);
-                                fc = f(c);
-                            } else {
-                                a = c;
-                                c = d;
-                                fc = fd;
-                                d = a + g * (b - a);
-                                fd = f(d);
-                            }
-                        }
-                        for (v, fv) in [(c, fc), (d, fd)] {
-                            if fv < best.1 {
-                                best = (v, fv);
-                            }
-                        }
-                    }
-                    if best.0 != cur && best.1.is_finite() {
-                        if let Some((_, t0, t1)) = self.local_cost(j, i, make(best.0)) {
-                            self.states[j][i] = make(best.0);
-                            self.times[j][i - 1] = t0;
-                            self.times[j][i] = t1;
-                        }
-                    }
-                }
-            }
-            let after = self.total();
-            if before - after <= 1e-9 * before {
-                break;
-            }
+/// Plan the constrained path: a portfolio of two designs, each checked exactly, the faster wins.
+///
+/// - the profile design of this module (jerk-limited runs between searched via states);
+/// - the Lin et al. (1983) spline baseline ([`crate::lin1983`]): slower on typical tasks, but it
+///   plans some tasks with boundary velocities that the profile design cannot (a joint whose
+///   boundary segment cannot be slowed to the common time), and it bounds the result from above.
+///
+/// `MethodOutput::notes` says which design won and both times.
+pub fn plan(task: &Task) -> Result<MethodOutput> {
+    let spline = crate::lin1983::plan_lin1983(task)
+        .and_then(|o| check(&o.trajectory, task, true).map(|()| o));
+    let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
+    let time = |r: &Result<MethodOutput>| {
+        r.as_ref()
+            .map_or(f64::INFINITY, |o| o.trajectory.duration())
+    };
+    let (tp, ts) = (time(&prof), time(&spline));
+    let fmt = |t: f64| {
+        if t.is_finite() {
+            format!("{t:.4} s")
+        } else {
+            "infeasible".to_string()
         }
+    };
+    let summary = format!(
+        "constrained strict portfolio: profile design {}, Lin 1983 splines {}",
+        fmt(tp),
+        fmt(ts)
+    );
+    match (prof, spline) {
+        (Ok(_), Ok(mut s)) | (Err(_), Ok(mut s)) if ts < tp => {
+            s.notes.push(format!("{summary}: the Lin 1983 splines won"));
+            Ok(s)
+        }
+        (Ok(mut p), _) => {
+            p.notes.push(format!("{summary}: the profile design won"));
+            Ok(p)
+        }
+        (Err(e), _) => Err(e),
     }
 }
 
-/// Plan the constrained path.
-pub fn plan(task: &Task) -> Result<MethodOutput> {
+/// The profile design: via states searched by block moves, segments time-synchronised.
+pub(crate) fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOutput> {
     let nj = task.n_joints();
     let n = task.n_via();
     let lims: Vec<KinLimits> = (0..nj).map(|j| joint_limits(task, j)).collect();
@@ -377,7 +453,7 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
                     } else {
                         match kinds[j][i] {
                             Kind::Turn => ViaState::Turn(0.0),
-                            Kind::Pass => ViaState::Pass(0.0),
+                            Kind::Pass => ViaState::Pass(0.0, 0.0),
                             Kind::Rest => ViaState::Rest,
                         }
                     }
@@ -429,6 +505,28 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
         }
     }
     pl.search();
+    let mut stages = vec![
+        ("stops at every via point".to_string(), stop_all),
+        ("via states searched from rest".to_string(), pl.total()),
+    ];
+    if let Some(seed) = seed {
+        // a second start: the via states of the spline design, which moves through every via
+        // point (turns included) and often sits in a better basin of the search
+        if let Some((states, times)) = pl.seeded(seed) {
+            let old = (
+                std::mem::replace(&mut pl.states, states),
+                std::mem::replace(&mut pl.times, times),
+            );
+            pl.search();
+            stages.push((
+                "via states searched from the splines".to_string(),
+                pl.total(),
+            ));
+            if !(pl.total() < stages[1].1) {
+                (pl.states, pl.times) = old;
+            }
+        }
+    }
     let h: Vec<f64> = (0..n - 1).map(|i| pl.h(i, None)).collect();
     let mut t_via = vec![0.0; n];
     for i in 0..n - 1 {
@@ -477,10 +575,7 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
     Ok(MethodOutput {
         trajectory: traj,
         table,
-        stages: vec![
-            ("stops at every via point".into(), stop_all),
-            ("via states searched".into(), total),
-        ],
+        stages,
         search_history: vec![],
         notes: vec![],
     })

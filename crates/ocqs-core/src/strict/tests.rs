@@ -56,10 +56,46 @@ fn puma_constrained_is_feasible_and_improves_on_stopping() {
     assert!(v.ok, "{:?}", v.violations);
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
-    eprintln!("constrained {t} floor {} {:?}", b.jerk, out.stages);
+    eprintln!(
+        "constrained {t} floor {} {:?} {:?}",
+        b.jerk, out.stages, out.notes
+    );
     assert!(t >= b.jerk * (1.0 - 1e-12));
-    // the search only accepts improvements over stopping at every via point
-    assert!(t <= out.stages[0].1, "{t}");
+    // the portfolio holds the spline baseline, so it is never slower than it
+    let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+    assert!(t <= lin.trajectory.duration() * (1.0 + 1e-12), "{t}");
+    assert!(
+        out.notes.iter().any(|n| n.contains("won")),
+        "{:?}",
+        out.notes
+    );
+}
+
+/// The profile design alone: feasible, and each search stage only gains (block moves keep a move
+/// only when the exact cost falls; the seeded start is kept only when it ends faster).
+#[test]
+fn puma_constrained_profile_design_only_gains() {
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+    let out = super::constrained::plan_profiles(&task, Some(&lin.trajectory)).unwrap();
+    let v = crate::verify::verify(
+        &out.trajectory,
+        &task,
+        &crate::verify::VerifyOptions {
+            path: PathMode::Constrained,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(v.ok, "{:?}", v.violations);
+    let t = out.trajectory.duration();
+    eprintln!("profile design {t} {:?}", out.stages);
+    let stop_all = out.stages[0].1;
+    let from_rest = out.stages[1].1;
+    assert!(from_rest < stop_all, "{from_rest} vs {stop_all}");
+    assert!(t <= from_rest * (1.0 + 1e-12), "{t} vs {from_rest}");
+    // the seeded start was tried (the spline states can be relaxed into a feasible start)
+    assert_eq!(out.stages.len(), 3, "{:?}", out.stages);
 }
 
 /// A random task: joints 1–7, via points 2–`max_via`, limits over two orders of magnitude,
