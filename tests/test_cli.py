@@ -104,3 +104,29 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
     _one_line_error(run("verify", tmp_path / "missing.json", PUMA))
     (tmp_path / "garbage.json").write_text("{not json")
     _one_line_error(run("verify", tmp_path / "garbage.json", PUMA))
+
+
+def test_ur5_example_plans_and_verifies_with_its_urdf(tmp_path):
+    """examples/ur5.toml names its URDF relative to example-robot-data (found via the search path);
+    the strict plan honours every limit, torque from the URDF's dynamics included."""
+    if ocqs.robots._example_robot_data_dir() is None:
+        pytest.skip("example-robot-data is not installed")
+    ur5 = ROOT / "examples" / "ur5.toml"
+    task = ocqs.load_task(ur5)
+    assert task.robot is not None and task.robot.n_joints == 6
+    out = tmp_path / "ur5.json"
+    r = run("plan", ur5, "--method", "strict", "--out", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = run("verify", out, ur5)
+    assert r.returncode == 0, r.stdout + r.stderr
+    res = ocqs.plan(task, method="strict", path="constrained")
+    assert res.verification.ok, res.verification
+    assert res.trajectory.duration >= ocqs.lower_bound(task).jerk * (1 - 1e-9)
+
+
+def test_a_urdf_missing_from_every_search_dir_is_exit_code_2(tmp_path):
+    bad = tmp_path / "t.toml"
+    bad.write_text((ROOT / "examples" / "ur5.toml").read_text().replace("ur5_robot.urdf", "nope.urdf"))
+    r = run("bound", bad)
+    assert r.returncode == 2
+    assert "nope.urdf" in r.stderr and "Traceback" not in r.stderr

@@ -193,3 +193,37 @@ def from_urdf_string(xml: str, base_link: Optional[str] = None, tip_link: Option
 
 
 __all__ = ["Robot", "puma600", "from_dh", "from_urdf", "from_urdf_string"]
+
+
+def urdf_search_path() -> List[str]:
+    """Directories searched for a task file's relative ``robot.urdf`` path that is not found next
+    to the file: the entries of the ``OCQS_URDF_PATH`` environment variable (``os.pathsep``
+    separated), then example-robot-data's ``robots`` directory when that package is installed (so
+    ``examples/ur5.toml`` names ``ur_description/urdf/ur5_robot.urdf`` portably)."""
+    dirs = [d for d in os.environ.get("OCQS_URDF_PATH", "").split(os.pathsep) if d]
+    erd = _example_robot_data_dir()
+    if erd is not None and erd not in dirs:
+        dirs.append(erd)
+    return dirs
+
+
+def _example_robot_data_dir() -> Optional[str]:
+    import site
+    import sys
+
+    rel = os.path.join("share", "example-robot-data", "robots")
+    bases = [sys.prefix]
+    try:
+        bases += site.getsitepackages()
+    except AttributeError:  # some virtualenvs
+        pass
+    for base in bases:
+        for cand in (os.path.join(base, rel), os.path.join(base, "cmeel.prefix", rel)):
+            if os.path.isdir(cand):
+                return cand
+    return None
+
+
+def _export_urdf_search_path() -> None:
+    """Make :func:`urdf_search_path` the engine's (which reads ``OCQS_URDF_PATH``)."""
+    os.environ["OCQS_URDF_PATH"] = os.pathsep.join(urdf_search_path())

@@ -154,7 +154,13 @@ class Task:
 
     @classmethod
     def from_toml(cls, path: "str | os.PathLike[str]") -> "Task":
-        """Read a TOML task file (schema in the README). Errors name the file, line and key."""
+        """Read a TOML task file (schema in the README). Errors name the file, line and key.
+
+        A relative ``robot.urdf`` path is looked up next to the file, then in
+        :func:`ocqs.robots.urdf_search_path` (``OCQS_URDF_PATH``, example-robot-data)."""
+        from .robots import _export_urdf_search_path
+
+        _export_urdf_search_path()
         return cls._from_core(_ocqs.task_from_toml(os.fspath(path)))
 
     @classmethod

@@ -21,4 +21,7 @@ pub use dh::{
 };
 pub use puma_ik::Configuration;
 pub use rnea::RneaWorkspace;
-pub use robot::{Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY};
+pub use robot::{
+    resolve_urdf, Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
+    URDF_PATH_VAR,
+};

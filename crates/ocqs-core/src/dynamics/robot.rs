@@ -301,7 +301,7 @@ impl Robot {
     }
 
     /// Build the robot a task file's `[robot]` table names: `model = "puma600"` (with `loaded`),
-    /// or `urdf = "path"` (relative to `base_dir` when given) with optional `base_link`/`tip_link`.
+    /// or `urdf = "path"` (see [`resolve_urdf`]) with optional `base_link`/`tip_link`.
     pub fn from_spec(spec: &RobotSpec, base_dir: Option<&Path>) -> Result<Robot> {
         match (spec.model.as_deref(), spec.urdf.as_deref()) {
             (Some(_), Some(_)) => Err(Error::task(
@@ -324,11 +324,7 @@ impl Robot {
                         "`loaded` applies to `model = \"puma600\"` only",
                     ));
                 }
-                let p = Path::new(path);
-                let full = match base_dir {
-                    Some(dir) if p.is_relative() => dir.join(p),
-                    _ => p.to_path_buf(),
-                };
+                let full = resolve_urdf(Path::new(path), base_dir);
                 Robot::from_urdf(&full, spec.base_link.as_deref(), spec.tip_link.as_deref())
             }
             (other, None) => Err(Error::task(
@@ -441,4 +437,32 @@ impl Robot {
         }
         Ok(())
     }
+}
+
+/// Environment variable listing extra directories (the platform's path-list syntax, `:` on Unix)
+/// searched for a relative `robot.urdf` path that is not found next to the task file — as
+/// `ROS_PACKAGE_PATH` does for packages. The Python package adds example-robot-data's `robots`
+/// directory when that package is installed, so `examples/ur5.toml` can name its URDF portably.
+pub const URDF_PATH_VAR: &str = "OCQS_URDF_PATH";
+
+/// Where a task file's `urdf` path points: an absolute path as given; a relative one against
+/// `base_dir` (the task file's directory) if it exists there, else the first directory of
+/// [`URDF_PATH_VAR`] holding it, else against `base_dir` (so the loader's error names that path).
+pub fn resolve_urdf(path: &Path, base_dir: Option<&Path>) -> std::path::PathBuf {
+    if path.is_absolute() {
+        return path.to_path_buf();
+    }
+    let local = match base_dir {
+        Some(dir) => dir.join(path),
+        None => path.to_path_buf(),
+    };
+    if local.exists() {
+        return local;
+    }
+    std::env::var_os(URDF_PATH_VAR)
+        .into_iter()
+        .flat_map(|v| std::env::split_paths(&v).collect::<Vec<_>>())
+        .map(|dir| dir.join(path))
+        .find(|p| p.exists())
+        .unwrap_or(local)
 }
