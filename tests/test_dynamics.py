@@ -209,3 +209,14 @@ def test_task_from_poses_keeps_one_configuration_and_names_unreachable(rng):
     with pytest.raises(ocqs.InfeasibleError, match=r"poses\[3\]") as info:
         ocqs.Task.from_poses(robot, bad, **kw)
     assert info.value.via_point == 3
+
+
+def test_one_state_fast_path_equals_the_batch(rng):
+    r = ocqs.robots.puma600()
+    q, qd, qdd = (rng.normal(size=(5, 6)) for _ in range(3))
+    batch = r.inverse_dynamics(q, qd, qdd)
+    for k in range(5):
+        np.testing.assert_array_equal(r.inverse_dynamics(q[k], qd[k], qdd[k]), batch[k])
+        # lists and non-contiguous views take the general path and agree too
+        np.testing.assert_array_equal(r.inverse_dynamics(list(q[k]), qd[k].tolist(), qdd[k]), batch[k])
+    np.testing.assert_array_equal(r.inverse_dynamics(q[:, ::-1][0][::-1], qd[0], qdd[0]), batch[0])

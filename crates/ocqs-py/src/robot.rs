@@ -155,6 +155,26 @@ impl PyRobot {
         Ok(matrix(py, k, n, tau))
     }
 
+    /// One state (N,) each: the engine validates lengths and finiteness. No GIL release here: a
+    /// 6-joint RNEA takes under a microsecond, less than releasing and re-taking the GIL.
+    fn inverse_dynamics_one<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        qd: PyReadonlyArray1<'py, f64>,
+        qdd: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let tau = match (q.as_slice(), qd.as_slice(), qdd.as_slice()) {
+            (Ok(q), Ok(qd), Ok(qdd)) => self.inner.try_inverse_dynamics(q, qd, qdd),
+            _ => {
+                let v = |a: &PyReadonlyArray1<'py, f64>| a.as_array().to_vec();
+                self.inner.try_inverse_dynamics(&v(&q), &v(&qd), &v(&qdd))
+            }
+        }
+        .py_err(py)?;
+        Ok(PyArray1::from_vec(py, tau))
+    }
+
     /// D(q) of eq. 52, (N, N).
     fn mass_matrix<'py>(
         &self,
