@@ -10,6 +10,7 @@ mod rnea;
 mod robot;
 mod spatial;
 mod torques;
+pub mod torque_scaling;
 mod urdf;
 
 #[cfg(test)]

@@ -14,6 +14,16 @@ pub struct Quadratic {
     pub h_eq29: f64,
 }
 
+/// Where an instant of a joint's plan lies (§III.7: "a violation in the torque value of a joint can
+/// occur either at a cubic or at a quadratic segment").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Place {
+    /// Window k of two-cubic segment k (§III.7.1).
+    Segment(usize),
+    /// Quadratic i, between windows i and i + 1 (§III.7.2).
+    Quadratic(usize),
+}
+
 /// The plan of one joint: n windows and the n − 1 quadratics between them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointPlan {

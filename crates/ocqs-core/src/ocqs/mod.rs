@@ -21,7 +21,7 @@ pub mod search;
 pub mod subdivide;
 
 pub use contraction::{TwoCubicSegment, ViaPlace};
-pub use joint_plan::{JointPlan, Quadratic};
+pub use joint_plan::{JointPlan, Place, Quadratic};
 pub use scaling::CubicPiece;
 
 use crate::error::{Error, Location, Result};
@@ -212,21 +212,34 @@ pub fn plan_stages(task: &Task, options: &PlanOptions) -> Result<PaperPlan> {
 /// §III.5 and assembly: one joint's windows and quadratic approximations (l = `quad_divisions`
 /// sub-intervals each) as a [`Piecewise`], with the instants it passes each via point.
 pub fn assemble_joint(plan: &JointPlan, quad_divisions: usize) -> Result<(Piecewise, Vec<f64>)> {
+    let (pw, via_times, _) = assemble_joint_places(plan, quad_divisions)?;
+    Ok((pw, via_times))
+}
+
+/// As [`assemble_joint`], also returning the [`Place`] each piece of the [`Piecewise`] came from
+/// (so the §III.7 stage maps an instant, through `Piecewise::piece_index`, to the window or
+/// quadratic that produced it, with the very breaks the trajectory has).
+pub fn assemble_joint_places(
+    plan: &JointPlan,
+    quad_divisions: usize,
+) -> Result<(Piecewise, Vec<f64>, Vec<Place>)> {
     let mut breaks = vec![0.0];
     let mut coeffs = Vec::new();
+    let mut places = Vec::new();
     let mut t = 0.0;
     let mut via_times = Vec::with_capacity(plan.segments.len());
-    let mut push = |p: &CubicPiece, t: &mut f64| {
+    let mut push = |p: &CubicPiece, t: &mut f64, place: Place| {
         if p.h >= MIN_PIECE {
             *t += p.h;
             breaks.push(*t);
             coeffs.push(p.c);
+            places.push(place);
         }
     };
     for (k, s) in plan.segments.iter().enumerate() {
         via_times.push(t + s.via_time);
         for p in &s.window {
-            push(p, &mut t);
+            push(p, &mut t, Place::Segment(k));
         }
         if k < plan.quads.len() {
             let next = &plan.segments[k + 1];
@@ -239,7 +252,7 @@ pub fn assemble_joint(plan: &JointPlan, quad_divisions: usize) -> Result<(Piecew
                 k,
             )?;
             for p in &pieces {
-                push(p, &mut t);
+                push(p, &mut t, Place::Quadratic(k));
             }
         }
     }
@@ -255,34 +268,47 @@ pub fn assemble_joint(plan: &JointPlan, quad_divisions: usize) -> Result<(Piecew
             format!("the assembled plan is not a valid piecewise cubic: {e}"),
         )
     })?;
-    Ok((pw, via_times))
+    Ok((pw, via_times, places))
 }
 
 /// Assemble the compensated joint plans into a [`Trajectory`] in radians; `via_times[i][j]`.
 pub fn assemble_trajectory(plans: &[JointPlan], quad_divisions: usize) -> Result<Trajectory> {
+    Ok(assemble_trajectory_places(plans, quad_divisions)?.0)
+}
+
+/// As [`assemble_trajectory`], with `places[j][p]`: the [`Place`] piece p of joint j came from.
+pub fn assemble_trajectory_places(
+    plans: &[JointPlan],
+    quad_divisions: usize,
+) -> Result<(Trajectory, Vec<Vec<Place>>)> {
     let mut joints = Vec::with_capacity(plans.len());
     let mut per_joint = Vec::with_capacity(plans.len());
+    let mut places = Vec::with_capacity(plans.len());
     for p in plans {
-        let (pw, vt) = assemble_joint(p, quad_divisions)?;
+        let (pw, vt, pl) = assemble_joint_places(p, quad_divisions)?;
         joints.push(pw);
         per_joint.push(vt);
+        places.push(pl);
     }
     let n_via = per_joint.first().map_or(0, |v| v.len());
     let via_times: Vec<Vec<f64>> = (0..n_via)
         .map(|i| per_joint.iter().map(|v| v[i]).collect())
         .collect();
-    Trajectory::new(joints, via_times, AngleUnit::Rad).map_err(|e| {
+    let trajectory = Trajectory::new(joints, via_times, AngleUnit::Rad).map_err(|e| {
         Error::infeasible(
             Location::field("trajectory"),
             format!("the compensated joints do not form one trajectory: {e}"),
         )
-    })
+    })?;
+    Ok((trajectory, places))
 }
 
-/// Plan with the published procedure, §III.1–III.6 (the §III.7 torque stage is separate).
+/// Plan with the published procedure: §III.1–III.6, then, when the task has a robot and torque
+/// limits, the §III.7 local torque scaling ([`crate::dynamics::torque_scaling`]), whose outcome
+/// goes in `notes` and as the stage "torque scaled" in `stages`. Without them the output is that of
+/// the kinematic stages alone.
 pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
-    let plan = plan_stages(task, options)?;
-    let trajectory = assemble_trajectory(&plan.joints, options.quad_divisions)?;
+    let mut plan = plan_stages(task, options)?;
     let mut notes = Vec::new();
     if task.intervals().is_none() {
         notes.push(format!(
@@ -292,6 +318,16 @@ pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
             plan.intervals.iter().sum::<f64>()
         ));
     }
+    let trajectory =
+        match crate::dynamics::torque_scaling::torque_scaling(task, options, &mut plan.joints)? {
+            Some((trajectory, report)) => {
+                notes.push(report.describe());
+                plan.stages
+                    .push(("torque scaled".to_string(), report.time_after));
+                trajectory
+            }
+            None => assemble_trajectory(&plan.joints, options.quad_divisions)?,
+        };
     Ok(MethodOutput {
         trajectory,
         table: plan.table,
