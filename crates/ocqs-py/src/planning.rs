@@ -14,7 +14,14 @@ fn verification_dict<'py>(py: Python<'py>, v: &Verification) -> PyResult<Bound<'
     d.set_item("ok", v.ok)?;
     let viol = PyList::empty(py);
     for x in &v.violations {
-        viol.append((x.joint, x.quantity.as_str(), x.time, x.value, x.limit, x.via_point))?;
+        viol.append((
+            x.joint,
+            x.quantity.as_str(),
+            x.time,
+            x.value,
+            x.limit,
+            x.via_point,
+        ))?;
     }
     d.set_item("violations", viol)?;
     let ratios = PyDict::new(py);

@@ -57,11 +57,11 @@ impl PyRobot {
     ) -> PyResult<Self> {
         let mut dh = Vec::with_capacity(rows.len());
         for (i, (kind, theta, d, a, alpha)) in rows.into_iter().enumerate() {
-            let joint_type =
-                match kind.as_str() {
-                    "revolute" => JointType::Revolute,
-                    "prismatic" => JointType::Prismatic,
-                    other => return Err(crate::convert::to_pyerr(
+            let joint_type = match kind.as_str() {
+                "revolute" => JointType::Revolute,
+                "prismatic" => JointType::Prismatic,
+                other => {
+                    return Err(crate::convert::to_pyerr(
                         py,
                         ocqs_core::Error::task(
                             ocqs_core::Location::field("rows").joint(i),
@@ -69,8 +69,9 @@ impl PyRobot {
                                 "joint type must be \"revolute\" or \"prismatic\", got {other:?}"
                             ),
                         ),
-                    )),
-                };
+                    ))
+                }
+            };
             dh.push(DhRow {
                 joint_type,
                 theta,
