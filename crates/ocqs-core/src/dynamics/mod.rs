@@ -9,8 +9,8 @@ mod puma_ik;
 mod rnea;
 mod robot;
 mod spatial;
-mod torques;
 pub mod torque_scaling;
+mod torques;
 mod urdf;
 
 #[cfg(test)]
