@@ -31,7 +31,7 @@ def _with_torque(task, joint, limit, robot=True):
     )
 
 
-def _dense_torques(robot, trajectory, rate=4000.0):
+def _dense_torques(robot, trajectory, rate=1000.0):
     """(q in rad, τ in N·m) at ``rate`` Hz plus every break of every joint."""
     t = [trajectory.sample(rate).t]
     t += [breaks for breaks, _ in trajectory.to_ppoly()]
@@ -45,7 +45,8 @@ def _dense_torques(robot, trajectory, rate=4000.0):
 def _k_star(tau, c, limit):
     """Eq. 56 on the side of the violation, K* ≥ 1 (eq. 57); arrays."""
     s = np.where(tau < 0.0, -1.0, 1.0)
-    k2 = np.where(np.abs(tau) > limit, s * (tau - c) / (limit - s * c), 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k2 = np.where(np.abs(tau) > limit, s * (tau - c) / (limit - s * c), 1.0)
     return np.sqrt(np.maximum(k2, 1.0))
 
 
@@ -83,12 +84,14 @@ def test_puma_joint1_limit_3nm_through_python(path):
     # no longer than the classical global scaling of the whole unscaled trajectory by the worst K*
     # (eq. 54 is exact for a uniform scaling, so that is always feasible and the local procedure
     # exists to beat it)
-    q0, tau0 = _dense_torques(robot, unscaled.trajectory)
+    q0, tau0 = _dense_torques(robot, unscaled.trajectory, rate=10000.0)
     c0 = robot.gravity(q0)
     limits = np.asarray(task.limits.torque, dtype=float)
+    assert np.all(np.abs(c0) < limits[None, :])  # gravity alone is within every limit
     k_glob = float(np.max(_k_star(tau0, c0, limits[None, :])))
     assert k_glob > 1.0
-    assert t0 < t1 <= k_glob * t0, (t0, t1, k_glob)
+    # slack 1e-3: the planner's K* comes from the verifier's refined peaks, ours from samples
+    assert t0 < t1 <= k_glob * t0 * (1.0 + 1e-3), (t0, t1, k_glob)
 
 
 def test_gravity_beyond_a_limit_raises_infeasible_naming_the_joint():

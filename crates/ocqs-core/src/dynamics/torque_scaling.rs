@@ -5,10 +5,13 @@
 //! break, refined around peaks). Where joint j exceeds |τlimit_j| at an instant t, the local factor
 //! K* of eq. 56 is computed with the gravity c(θ(t)) there, and every joint's window or quadratic
 //! at t is stretched by K* (§III.7.1 via [`JointPlan::scale_segment`], eqs. 18–27 and 58–61;
-//! §III.7.2 via [`JointPlan::scale_quadratic`], eqs. 62–63). The joints are then compensated
-//! again (§III.4) and the trajectory re-checked, until no torque exceeds its limit or
-//! [`MAX_TORQUE_PASSES`] passes have run. Every reading of the paper is in `docs/paper-notes.md`,
-//! section "§III.7 torque scaling".
+//! §III.7.2 via [`JointPlan::scale_quadratic`], eqs. 62–63). The stretches act on the plans before
+//! §III.4, which are compensated afresh and re-checked, until no torque exceeds its limit. The
+//! local result is held to the classical global scaling the paper argues against (whole input
+//! stretched by the worst K*, exact by eq. 54): when the local passes would take longer, or do not
+//! converge within [`MAX_TORQUE_PASSES`], the stage takes the global scaling and says so.
+//! Gravity that alone exceeds a limit is [`Error::Infeasible`]. Every reading of the paper is in
+//! `docs/paper-notes.md`, section "§III.7 torque scaling".
 
 use crate::dynamics::Robot;
 use crate::error::{Error, Location, Result};
@@ -514,7 +517,7 @@ mod tests {
     /// The case: PUMA 600 (Tables 1–2) with joint 1's torque limit at 3 N·m. Joint 1's
     /// axis is vertical, so gravity gives it nothing and only the motion can break its limit.
     #[test]
-    fn puma_joint1_limit_3nm_is_met_locally() {
+    fn puma_joint1_limit_3nm_is_met() {
         const LIMIT: f64 = 3.0;
         let task = puma_with_torque(0, LIMIT);
         let kinematic = Task::new(puma600_kinematic_spec()).unwrap();

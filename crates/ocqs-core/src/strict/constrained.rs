@@ -1,6 +1,6 @@
 //! Strict planner, constrained path: every joint is at via point i at one common instant t_i.
 //!
-//! [`plan`] is a portfolio of two designs, each checked exactly by [`check`]; the faster wins.
+//! [`plan`] is a portfolio of two designs, each checked exactly by `check`; the faster wins.
 //!
 //! **Profile design.** The segment between via points i and i+1 lasts `h_i` for every joint. Per
 //! joint, the state at each via point is chosen: at a *turn* (local extremum of the joint's values)
