@@ -9,6 +9,7 @@ mod puma_ik;
 mod rnea;
 mod robot;
 mod spatial;
+pub mod torque_scaling;
 mod torques;
 mod urdf;
 
