@@ -13,6 +13,7 @@
 //! Design and numbers: `docs/notes-strict.md` §3–4.
 
 pub mod constrained;
+pub mod torque;
 pub mod unconstrained;
 
 use crate::error::{Error, Location, Result};
@@ -22,11 +23,16 @@ use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
 
 /// Plan with every limit honoured, in the path mode of `options`.
+///
+/// With a robot and torque limits, the mode's trajectory then goes through `torque::apply`
+/// (§III.7): returned unchanged when it meets them, else slowed locally or uniformly until it
+/// does; without them the mode's output is returned as it is.
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
-    match options.path {
+    let out = match options.path {
         PathMode::Unconstrained => unconstrained::plan(task),
         PathMode::Constrained => constrained::plan(task),
-    }
+    }?;
+    torque::apply(task, options.path, options.torque_rate, out)
 }
 
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
@@ -210,3 +216,5 @@ pub(crate) fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod torque_tests;

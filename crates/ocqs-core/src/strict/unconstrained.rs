@@ -61,16 +61,16 @@ pub(crate) struct JointMotion {
 }
 
 impl JointMotion {
-    fn n(&self) -> usize {
+    pub(crate) fn n(&self) -> usize {
         self.pos.len().saturating_sub(1)
     }
-    fn sign(&self, r: usize) -> f64 {
+    pub(crate) fn sign(&self, r: usize) -> f64 {
         (self.pos[r + 1] - self.pos[r]).signum()
     }
-    fn dist(&self, r: usize) -> f64 {
+    pub(crate) fn dist(&self, r: usize) -> f64 {
         (self.pos[r + 1] - self.pos[r]).abs()
     }
-    fn sides(&self, r: usize, x: &[f64]) -> (Side, Side) {
+    pub(crate) fn sides(&self, r: usize, x: &[f64]) -> (Side, Side) {
         let n = self.n();
         let s = if r == 0 { self.first } else { Side::turn(x[r]) };
         let e = if r + 1 == n {
@@ -80,11 +80,11 @@ impl JointMotion {
         };
         (s, e)
     }
-    fn run(&self, r: usize, x: &[f64]) -> Option<Run> {
+    pub(crate) fn run(&self, r: usize, x: &[f64]) -> Option<Run> {
         let (s, e) = self.sides(r, x);
         min_time_run(s, e, self.dist(r), &self.lim)
     }
-    fn edges(&self) -> f64 {
+    pub(crate) fn edges(&self) -> f64 {
         self.pre.as_ref().map_or(0.0, |p| p.duration())
             + self.post.as_ref().map_or(0.0, |p| p.duration())
             + self.dwell_after_pre
@@ -283,7 +283,7 @@ impl JointMotion {
     }
 
     /// Whether uniform time scaling is exact for this joint (zero boundary values, no brakes).
-    fn scalable(&self) -> bool {
+    pub(crate) fn scalable(&self) -> bool {
         self.pre.is_none()
             && self.post.is_none()
             && self.first == Side::rest()
@@ -346,7 +346,7 @@ impl JointMotion {
     }
 
     /// When the joint passes each via point, given its profiles laid end to end.
-    fn via_times(&self, profiles: &[Profile], total: f64) -> Vec<f64> {
+    pub(crate) fn via_times(&self, profiles: &[Profile], total: f64) -> Vec<f64> {
         let nv = self.cut.dedup_of_via.len();
         let mut out = vec![0.0; nv];
         if self.n() == 0 {
@@ -386,16 +386,24 @@ impl JointMotion {
     }
 }
 
-/// Plan the unconstrained path.
-pub fn plan(task: &Task) -> Result<MethodOutput> {
-    let nj = task.n_joints();
-    let mut joints: Vec<JointMotion> = (0..nj)
+/// Every joint's motion at its own minimum time (turn accelerations optimised, not yet
+/// synchronised), and the time with all turn accelerations zero (a stage of the report). The
+/// torque stage (`strict::torque`) starts from these.
+pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
+    let mut joints: Vec<JointMotion> = (0..task.n_joints())
         .map(|j| JointMotion::new(task, j))
         .collect::<Result<_>>()?;
     let stop_all = joints.iter().map(|m| m.duration()).fold(0.0f64, f64::max);
     for m in joints.iter_mut() {
         m.optimise_turns();
     }
+    Ok((joints, stop_all))
+}
+
+/// Plan the unconstrained path.
+pub fn plan(task: &Task) -> Result<MethodOutput> {
+    let nj = task.n_joints();
+    let (mut joints, stop_all) = prepare(task)?;
     let own: Vec<f64> = joints.iter().map(|m| m.duration()).collect();
     let t = own.iter().copied().fold(0.0f64, f64::max);
     if t <= 0.0 {

@@ -1,0 +1,720 @@
+//! Torque limits in the strict planner (paper §III.7, eqs. 51–57), applied after a path mode has
+//! produced a kinematically feasible trajectory.
+//!
+//! The scaling law: playing a piece of motion `k` times slower divides θ̇ by k and θ̈ by k², so
+//! the torque τ = D θ̈ + h + c (eq. 52) becomes (τ − c)/k² + c (eqs. 53–54); the least k that
+//! brings a violation on the side of sign s = sign(τ) back to the limit is
+//! K* = √(s(τ − c) / (|τlimit| − s c)) (eq. 56, with the sign the paper leaves implicit), and
+//! K* ≥ 1 (eq. 57) because slowing never breaks the kinematic limits. When s·c ≥ |τlimit|,
+//! gravity alone exceeds the limit at that configuration and no slowing helps: `Infeasible`.
+//!
+//! - Constrained path, and the fallback of the unconstrained one: a **global uniform time
+//!   scaling** t → k t of the whole trajectory. It keeps the geometric path, so eq. 54 is exact
+//!   and k is the largest K* along the path; it is exact kinematically only when every boundary
+//!   velocity and acceleration is zero (otherwise they would be divided by k, k²).
+//! - Unconstrained path: **local run slowing**, the paper's local scaling (§III.7, "scaling is
+//!   once again performed on local selected segments") on the strict planner's structure. A run
+//!   of one joint (between two stops at turns) that holds a violation is rebuilt with zero
+//!   acceleration at its two stops and played K times slower (exact: it starts and ends at rest);
+//!   the neighbouring runs are rebuilt with the zero turn acceleration, and all joints are then
+//!   re-synchronised to the slowest. Which runs, and how much: with `own` the part of τ − c that
+//!   joint j's own motion makes (τ at θ with the other joints' θ̇, θ̈ set to 0, minus c), slowing
+//!   only joint j's run turns τ into `rest + own/K² + c`; if that can reach the limit, only that
+//!   run is slowed by the K solving it, otherwise every joint's run at that instant is slowed by
+//!   K* (eq. 56). Re-timing moves the other joints relative to the slowed one, so the torques are
+//!   checked again and the step is repeated (at most [`MAX_ROUNDS`] rounds). The global scaling
+//!   is computed too when it is exact, and the shorter of the two is returned, so the local stage
+//!   is never slower than the uniform scaling.
+//!
+//! The planner aims at `(1 − MARGIN)·|τlimit|` so the verifier's own sampled check passes. Torque
+//! is sampled at `torque_rate` Hz (coarser while iterating) plus every break, and every sampled
+//! local maximum that could matter is refined by golden section between its neighbours.
+
+use super::unconstrained::{prepare, JointMotion};
+use super::{check, to_piecewise};
+use crate::dynamics::{RneaWorkspace, Robot};
+use crate::error::{Error, Location, Result};
+use crate::plan::{MethodOutput, PathMode};
+use crate::profile::{stretch_run, Profile, Side};
+use crate::task::{AngleUnit, Task};
+use crate::trajectory::{Piecewise, Trajectory};
+
+/// Relative margin below each torque limit that the planner aims at: the verifier refines peaks
+/// to ~1e-7 of a sample interval, far inside it.
+pub const MARGIN: f64 = 1e-3;
+/// Cap on the slow-down rounds of the local stage (each one full torque scan).
+pub const MAX_ROUNDS: usize = 60;
+/// Sampling rate (Hz) of the scans while iterating; the final acceptance uses the plan's
+/// `torque_rate`.
+const COARSE_RATE: f64 = 200.0;
+/// Sampled local maxima of |τ|/limit at or above this are refined.
+const REFINE_FLOOR: f64 = 0.5;
+/// Golden-section steps of a refinement (bracket of two sample intervals × 0.618^32 ≈ 2e-7).
+const GOLDEN_STEPS: usize = 32;
+
+/// The robot and its torque limits (N·m), when the task has both.
+#[derive(Clone, Copy)]
+pub(crate) struct TorqueLimits<'a> {
+    pub robot: &'a Robot,
+    pub limit: &'a [f64],
+}
+
+impl<'a> TorqueLimits<'a> {
+    pub fn of(task: &'a Task) -> Option<TorqueLimits<'a>> {
+        Some(TorqueLimits {
+            robot: task.robot()?,
+            limit: task.limits().torque.as_deref()?,
+        })
+    }
+    /// The limit the planner aims at.
+    fn target(&self, j: usize) -> f64 {
+        self.limit[j].abs() * (1.0 - MARGIN)
+    }
+}
+
+/// A torque peak above the planning target.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Peak {
+    pub joint: usize,
+    pub time: f64,
+    /// τ_j (N·m).
+    pub tau: f64,
+    /// c_j(θ(t)), gravity alone.
+    pub gravity: f64,
+    /// The part of τ_j − c_j made by joint j's own velocity and acceleration.
+    pub own: f64,
+}
+
+impl Peak {
+    /// Eq. 56 with the sign made explicit: the factor by which slowing *every* joint at this
+    /// instant brings τ to `target`; `None` when gravity alone is at or beyond it.
+    fn k_all(&self, target: f64) -> Option<f64> {
+        let s = self.tau.signum();
+        let room = target - s * self.gravity;
+        (room > 0.0).then(|| (s * (self.tau - self.gravity) / room).max(1.0).sqrt())
+    }
+    /// The factor by which slowing only joint j's own motion brings τ to `target`
+    /// (`rest + own/K² + c = target`), if it can.
+    fn k_own(&self, target: f64) -> Option<f64> {
+        let s = self.tau.signum();
+        let own = s * self.own;
+        let rest = s * (self.tau - self.gravity - self.own);
+        let room = target - s * self.gravity - rest;
+        (own > 0.0 && room > 0.0).then(|| (own / room).max(1.0).sqrt())
+    }
+    fn infeasible(&self, limit: f64) -> Error {
+        Error::infeasible(
+            Location::field("torque").joint(self.joint),
+            format!(
+                "gravity alone needs {:.6} N·m at t = {:.6} s, beyond the limit {limit} N·m \
+                 (less a {MARGIN} planning margin): no slowing of the motion can meet it",
+                self.gravity, self.time
+            ),
+        )
+    }
+}
+
+/// Torque evaluation along one trajectory (radians).
+struct Probe<'a> {
+    lim: TorqueLimits<'a>,
+    ws: RneaWorkspace,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+impl<'a> Probe<'a> {
+    fn new(lim: TorqueLimits<'a>) -> Probe<'a> {
+        let n = lim.robot.n_joints();
+        Probe {
+            lim,
+            ws: RneaWorkspace::new(lim.robot),
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            tau: vec![0.0; n],
+        }
+    }
+
+    /// τ(t) (eq. 52) into `self.tau`; non-finite torques are an error naming the joint.
+    fn at(&mut self, traj: &Trajectory, t: f64) -> Result<()> {
+        for (j, p) in traj.joints().iter().enumerate() {
+            self.q[j] = p.eval(t, 0);
+            self.qd[j] = p.eval(t, 1);
+            self.qdd[j] = p.eval(t, 2);
+        }
+        self.lim.robot.inverse_dynamics_into(
+            &mut self.ws,
+            &self.q,
+            &self.qd,
+            &self.qdd,
+            &mut self.tau,
+        )?;
+        if let Some(j) = self.tau.iter().position(|x| !x.is_finite()) {
+            return Err(Error::task(
+                Location::field("robot").joint(j),
+                format!("inverse dynamics is not finite at t = {t}"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn ratio(&self, j: usize) -> f64 {
+        self.tau[j].abs() / self.lim.limit[j].abs()
+    }
+
+    /// Gravity and joint j's own share at the state last evaluated by [`Probe::at`].
+    fn split(&mut self, j: usize) -> Result<(f64, f64)> {
+        let n = self.q.len();
+        let (qd, qdd) = (self.qd.clone(), self.qdd.clone());
+        let z = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        self.lim
+            .robot
+            .inverse_dynamics_into(&mut self.ws, &self.q, &z, &z, &mut c)?;
+        let mut ed = z.clone();
+        let mut edd = z.clone();
+        ed[j] = qd[j];
+        edd[j] = qdd[j];
+        let mut own = vec![0.0; n];
+        self.lim
+            .robot
+            .inverse_dynamics_into(&mut self.ws, &self.q, &ed, &edd, &mut own)?;
+        Ok((c[j], own[j] - c[j]))
+    }
+
+    /// Every torque peak above the planning target: samples at `rate` Hz plus every break, and
+    /// each sampled local maximum of |τ_j|/limit_j at or above [`REFINE_FLOOR`] refined by golden
+    /// section over its two neighbouring sample intervals.
+    fn scan(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
+        let n = traj.n_joints();
+        let mut times = traj.sample_times(rate)?;
+        for p in traj.joints() {
+            times.extend_from_slice(p.breaks());
+        }
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let d = traj.duration();
+        times.retain(|&t| (0.0..=d).contains(&t));
+        let mut r = vec![0.0; times.len() * n];
+        for (s, &t) in times.iter().enumerate() {
+            self.at(traj, t)?;
+            for j in 0..n {
+                r[s * n + j] = self.ratio(j);
+            }
+        }
+        let mut peaks = Vec::new();
+        for j in 0..n {
+            let target = 1.0 - MARGIN;
+            for s in 0..times.len() {
+                let rs = r[s * n + j];
+                let left = if s > 0 { r[(s - 1) * n + j] } else { -1.0 };
+                let right = if s + 1 < times.len() {
+                    r[(s + 1) * n + j]
+                } else {
+                    -1.0
+                };
+                if !(rs > left && rs >= right && rs >= REFINE_FLOOR) {
+                    continue;
+                }
+                let (a, b) = (
+                    times[s.saturating_sub(1)],
+                    times[(s + 1).min(times.len() - 1)],
+                );
+                let (t, rt) = self.refine(traj, j, a, b, (times[s], rs))?;
+                if rt > target {
+                    self.at(traj, t)?;
+                    let tau = self.tau[j];
+                    let (gravity, own) = self.split(j)?;
+                    peaks.push(Peak {
+                        joint: j,
+                        time: t,
+                        tau,
+                        gravity,
+                        own,
+                    });
+                }
+            }
+        }
+        Ok(peaks)
+    }
+
+    /// Golden-section search for the largest |τ_j|/limit_j on [a, b], starting from `best`.
+    fn refine(
+        &mut self,
+        traj: &Trajectory,
+        j: usize,
+        a: f64,
+        b: f64,
+        mut best: (f64, f64),
+    ) -> Result<(f64, f64)> {
+        if !(b > a) {
+            return Ok(best);
+        }
+        let mut g = |t: f64, best: &mut (f64, f64)| -> Result<f64> {
+            self.at(traj, t)?;
+            let rt = self.ratio(j);
+            if rt > best.1 {
+                *best = (t, rt);
+            }
+            Ok(rt)
+        };
+        let phi = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (a, b);
+        let mut c = b - phi * (b - a);
+        let mut d = a + phi * (b - a);
+        let (mut gc, mut gd) = (g(c, &mut best)?, g(d, &mut best)?);
+        for _ in 0..GOLDEN_STEPS {
+            if gc > gd {
+                b = d;
+                d = c;
+                gd = gc;
+                c = b - phi * (b - a);
+                gc = g(c, &mut best)?;
+            } else {
+                a = c;
+                c = d;
+                gc = gd;
+                d = a + phi * (b - a);
+                gd = g(d, &mut best)?;
+            }
+        }
+        Ok(best)
+    }
+
+    /// Peaks at `COARSE_RATE` first (cheap while iterating); when there are none, at the full
+    /// `rate`, so a trajectory is accepted only by the fine scan.
+    fn violations(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
+        if rate > COARSE_RATE {
+            let coarse = self.scan(traj, COARSE_RATE)?;
+            if !coarse.is_empty() {
+                return Ok(coarse);
+            }
+        }
+        self.scan(traj, rate)
+    }
+}
+
+/// Gravity at the configurations every trajectory must pass (`rows` of the via points): beyond a
+/// limit there, no timing helps (the arm passes that configuration; slowing only brings τ toward
+/// c). Named by joint and via point.
+fn check_gravity_at_vias(task: &Task, lim: TorqueLimits, rows: &[usize]) -> Result<()> {
+    for &i in rows {
+        let c = lim.robot.try_gravity(&task.via_points()[i])?;
+        for (j, &cj) in c.iter().enumerate() {
+            if cj.abs() >= lim.target(j) {
+                return Err(Error::infeasible(
+                    Location::field("torque").joint(j).via_point(i),
+                    format!(
+                        "gravity alone needs {cj:.6} N·m at this via point, beyond the limit {} \
+                         N·m (less a {MARGIN} planning margin)",
+                        lim.limit[j]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `t → k t` for a whole trajectory (k ≥ 1): v, a, j divided by k, k², k³; via times × k.
+pub(crate) fn time_scaled(traj: &Trajectory, k: f64) -> Result<Trajectory> {
+    let joints = traj
+        .joints()
+        .iter()
+        .map(|p| {
+            Piecewise::new(
+                p.breaks().iter().map(|t| t * k).collect(),
+                p.coeffs()
+                    .iter()
+                    .map(|c| [c[0], c[1] / k, c[2] / (k * k), c[3] / (k * k * k)])
+                    .collect(),
+            )
+        })
+        .collect::<Result<_>>()?;
+    let via = traj
+        .via_times()
+        .iter()
+        .map(|row| row.iter().map(|t| t * k).collect())
+        .collect();
+    Trajectory::new(joints, via, traj.angle_unit())
+}
+
+/// The joint whose boundary velocity or acceleration is nonzero (uniform scaling would change it).
+fn moving_boundary(task: &Task) -> Option<usize> {
+    (0..task.n_joints()).find(|&j| {
+        task.start_velocity()[j] != 0.0
+            || task.end_velocity()[j] != 0.0
+            || task.start_acceleration()[j] != 0.0
+            || task.end_acceleration()[j] != 0.0
+    })
+}
+
+/// Global uniform time scaling that just meets the torque limits (eqs. 54–56 over the whole
+/// path): `(trajectory, k)`. Exact only with zero boundary values (`Infeasible` naming the joint
+/// otherwise).
+pub(crate) fn global_scaling(
+    task: &Task,
+    lim: TorqueLimits,
+    traj: &Trajectory,
+    rate: f64,
+) -> Result<(Trajectory, f64)> {
+    let mut probe = Probe::new(lim);
+    let mut k = 1.0;
+    let mut cur = traj.clone();
+    for _ in 0..MAX_ROUNDS {
+        let peaks = probe.violations(&cur, rate)?;
+        if peaks.is_empty() {
+            return Ok((cur, k));
+        }
+        if let Some(j) = moving_boundary(task) {
+            return Err(Error::infeasible(
+                Location::field("torque").joint(j),
+                "the torque limits need the motion slowed, and uniform time scaling would change \
+                 this joint's nonzero boundary velocity/acceleration (local re-timing of this \
+                 path mode with moving boundaries is not built)",
+            ));
+        }
+        let mut more: f64 = 1.0;
+        for p in &peaks {
+            let kp = p
+                .k_all(lim.target(p.joint))
+                .ok_or_else(|| p.infeasible(lim.limit[p.joint]))?;
+            more = more.max(kp);
+        }
+        // a hair over the exact factor, so the refined peak lands strictly inside the target
+        k *= more * (1.0 + 1e-7);
+        cur = time_scaled(traj, k)?;
+    }
+    Err(Error::infeasible(
+        Location::field("torque"),
+        format!("uniform time scaling did not meet the torque limits in {MAX_ROUNDS} rounds"),
+    ))
+}
+
+/// One joint of the local stage: its motion and, per run, the least slow-down factor the torque
+/// asks for (1: untouched, time-optimal with the optimised turn accelerations).
+#[derive(Debug, Clone)]
+struct Slowed {
+    m: JointMotion,
+    slow: Vec<f64>,
+}
+
+/// A run as placed in the assembled trajectory: its span and how many times slower it plays than
+/// its rest-ended time-optimal form (1 when it is not rest-ended).
+#[derive(Debug, Clone, Copy)]
+struct Placed {
+    t0: f64,
+    t1: f64,
+    scale: f64,
+}
+
+impl Slowed {
+    fn rest_ended(&self, r: usize) -> bool {
+        let (s, e) = self.m.sides(r, &self.m.x);
+        s == Side::rest() && e == Side::rest()
+    }
+
+    /// Run r's profile in joint coordinates at factor `k` (rest-ended: played k times slower;
+    /// otherwise stretched to k times its time, keeping its boundary state).
+    fn run_profile(&self, r: usize, k: f64) -> Option<Profile> {
+        let m = &self.m;
+        let run = &m.runs[r];
+        if k <= 1.0 {
+            return Some(run.profile().oriented(m.pos[r], m.sign(r)));
+        }
+        if self.rest_ended(r) {
+            return Some(run.profile().oriented(m.pos[r], m.sign(r)).time_scaled(k));
+        }
+        let (s, e) = m.sides(r, &m.x);
+        let st = stretch_run(s, e, m.dist(r), &m.lim, run.duration() * k)?;
+        Some(st.profile().oriented(m.pos[r], m.sign(r)))
+    }
+
+    fn own_duration(&self) -> f64 {
+        let m = &self.m;
+        m.edges()
+            + (0..m.n())
+                .map(|r| m.runs[r].duration() * self.slow[r].max(1.0))
+                .sum::<f64>()
+    }
+
+    /// Ask for run r at least `k` times slower than its rest-ended optimum: the first time, its
+    /// two turn accelerations become 0 (so it starts and ends at rest and plays slower exactly)
+    /// and the neighbouring runs are rebuilt for them. `false` if that is impossible.
+    fn slow_run(&mut self, r: usize, k: f64) -> bool {
+        let n = self.m.n();
+        if self.slow[r] <= 1.0 {
+            let mut x = self.m.x.clone();
+            if r > 0 {
+                x[r] = 0.0;
+            }
+            if r + 1 < n {
+                x[r + 1] = 0.0;
+            }
+            let lo = r.saturating_sub(1);
+            let hi = (r + 1).min(n - 1);
+            let rebuilt: Option<Vec<_>> = (lo..=hi).map(|q| self.m.run(q, &x)).collect();
+            let Some(rebuilt) = rebuilt else {
+                return false;
+            };
+            for (q, run) in (lo..=hi).zip(rebuilt) {
+                self.m.runs[q] = run;
+            }
+            self.m.x = x;
+        }
+        if k > self.slow[r] {
+            if !self.rest_ended(r) && self.run_profile(r, k).is_none() {
+                return false;
+            }
+            self.slow[r] = k;
+        }
+        true
+    }
+
+    /// The joint brought to `t` (≥ its own time): its profiles (the layout of
+    /// `JointMotion::via_times`), a copy of the motion they belong to, and where its runs are.
+    fn assemble(&self, t: f64) -> Result<(Vec<Profile>, JointMotion, Vec<Placed>)> {
+        let mut m = self.m.clone();
+        let n = m.n();
+        let own = self.own_duration();
+        let mut k: Vec<f64> = self.slow.iter().map(|s| s.max(1.0)).collect();
+        let mut global = 1.0;
+        let extra = t - own;
+        let fail = || {
+            Error::infeasible(
+                Location::field("torque").joint(m.j),
+                format!(
+                    "cannot bring this joint from {own} s to {t} s after the torque slow-down \
+                     without breaking its boundary conditions"
+                ),
+            )
+        };
+        if extra > 1e-15 * t && (n > 0 || m.pre.is_some()) {
+            if m.scalable() {
+                // exact uniform time scaling of the whole joint (all its boundary values zero)
+                global = t / own;
+            } else if let Some(r) = (0..n)
+                .filter(|&r| k[r] > 1.0 && self.rest_ended(r))
+                .max_by(|&a, &b| m.runs[a].duration().total_cmp(&m.runs[b].duration()))
+            {
+                // a run already at rest at both ends absorbs the extra time exactly
+                k[r] += extra / m.runs[r].duration();
+            } else {
+                let mut order: Vec<usize> = (0..n).filter(|&r| k[r] <= 1.0).collect();
+                order.sort_by(|&a, &b| m.runs[b].duration().total_cmp(&m.runs[a].duration()));
+                let mut done = false;
+                for r in order {
+                    let (s, e) = m.sides(r, &m.x);
+                    let target = m.runs[r].duration() + extra;
+                    if let Some(run) = stretch_run(s, e, m.dist(r), &m.lim, target) {
+                        m.runs[r] = run;
+                        done = true;
+                        break;
+                    }
+                }
+                if !done {
+                    if m.pre.is_some() {
+                        m.dwell_after_pre += extra;
+                    } else {
+                        return Err(fail());
+                    }
+                }
+            }
+        }
+        let slowed = Slowed {
+            m: m.clone(),
+            slow: self.slow.clone(),
+        };
+        let mut out = Vec::new();
+        let mut tc = 0.0;
+        let mut push = |p: Profile, out: &mut Vec<Profile>| {
+            let p = if global > 1.0 {
+                p.time_scaled(global)
+            } else {
+                p
+            };
+            let span = (tc, tc + p.duration());
+            tc = span.1;
+            out.push(p);
+            span
+        };
+        if let Some(p) = &m.pre {
+            push(p.clone(), &mut out);
+            if m.dwell_after_pre > 0.0 {
+                push(super::dwell(p.end().p, m.dwell_after_pre), &mut out);
+            }
+        }
+        let mut placed = Vec::with_capacity(n);
+        for (r, &kr) in k.iter().enumerate().take(n) {
+            let prof = slowed.run_profile(r, kr).ok_or_else(fail)?;
+            let (t0, t1) = push(prof, &mut out);
+            let scale = if slowed.rest_ended(r) {
+                kr * global
+            } else {
+                1.0
+            };
+            placed.push(Placed { t0, t1, scale });
+        }
+        if let Some(p) = &m.post {
+            push(p.clone(), &mut out);
+        }
+        Ok((out, m, placed))
+    }
+}
+
+/// The local stage's state: every joint, and the trajectory they make.
+struct Local<'a> {
+    task: &'a Task,
+    joints: Vec<Slowed>,
+}
+
+impl Local<'_> {
+    fn assemble(&self) -> Result<(Trajectory, Vec<Vec<Placed>>)> {
+        let t = self
+            .joints
+            .iter()
+            .map(Slowed::own_duration)
+            .fold(0.0f64, f64::max);
+        let mut pieces = Vec::new();
+        let mut cols = Vec::new();
+        let mut placed = Vec::new();
+        for s in &self.joints {
+            let (profs, m, pl) = s.assemble(t)?;
+            cols.push(m.via_times(&profs, t));
+            pieces.push(to_piecewise(&profs, m.constant, t, m.j)?);
+            placed.push(pl);
+        }
+        let via = (0..self.task.n_via())
+            .map(|i| cols.iter().map(|c| c[i].min(t)).collect())
+            .collect();
+        Ok((Trajectory::new(pieces, via, AngleUnit::Rad)?, placed))
+    }
+}
+
+/// The runs of one joint that hold instant `t` (two when it falls on the stop between them).
+fn runs_at(placed: &[Placed], t: f64) -> Vec<usize> {
+    let tol = 1e-9 * t.max(1.0);
+    (0..placed.len())
+        .filter(|&r| placed[r].t0 - tol <= t && t <= placed[r].t1 + tol)
+        .collect()
+}
+
+/// Local run slowing for the unconstrained path (see the module doc); `Ok(None)` when it cannot
+/// make progress (a violation that no run can absorb, or the round cap).
+fn local_unconstrained(
+    task: &Task,
+    lim: TorqueLimits,
+    rate: f64,
+) -> Result<Option<(Trajectory, usize)>> {
+    let (joints, _) = prepare(task)?;
+    let mut local = Local {
+        task,
+        joints: joints
+            .into_iter()
+            .map(|m| {
+                let n = m.n();
+                Slowed {
+                    m,
+                    slow: vec![1.0; n],
+                }
+            })
+            .collect(),
+    };
+    let mut probe = Probe::new(lim);
+    for round in 0..MAX_ROUNDS {
+        let (traj, placed) = local.assemble()?;
+        let peaks = probe.violations(&traj, rate)?;
+        if peaks.is_empty() {
+            check(&traj, task, false)?;
+            return Ok(Some((traj, round)));
+        }
+        for p in &peaks {
+            let target = lim.target(p.joint);
+            let k_all = p
+                .k_all(target)
+                .ok_or_else(|| p.infeasible(lim.limit[p.joint]))?;
+            // a hair over the model's factor: the re-timing perturbs the rest of the torque
+            let over = 1.0 + 1e-4;
+            let own_runs = runs_at(&placed[p.joint], p.time);
+            let mut progressed = false;
+            if let (Some(k_own), false) = (p.k_own(target), own_runs.is_empty()) {
+                for &r in &own_runs {
+                    let k = placed[p.joint][r].scale.max(1.0) * k_own * over;
+                    progressed |= local.joints[p.joint].slow_run(r, k);
+                }
+            }
+            if !progressed {
+                // joint j alone cannot absorb it: slow every joint at that instant (eq. 56)
+                for (i, pl) in placed.iter().enumerate() {
+                    for r in runs_at(pl, p.time) {
+                        let k = pl[r].scale.max(1.0) * k_all * over;
+                        progressed |= local.joints[i].slow_run(r, k);
+                    }
+                }
+            }
+            if !progressed {
+                return Ok(None);
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// The torque stage: `out` (from `mode`) returned unchanged when it meets the torque limits (or
+/// the task has none), else slowed as the module doc describes. `rate`: the plan's torque rate.
+pub(crate) fn apply(
+    task: &Task,
+    mode: PathMode,
+    rate: f64,
+    mut out: MethodOutput,
+) -> Result<MethodOutput> {
+    let Some(lim) = TorqueLimits::of(task) else {
+        return Ok(out);
+    };
+    let rows: Vec<usize> = match mode {
+        PathMode::Constrained => (0..task.n_via()).collect(),
+        // only the start and the end configurations are common to every unconstrained timing
+        PathMode::Unconstrained => vec![0, task.n_via() - 1],
+    };
+    check_gravity_at_vias(task, lim, &rows)?;
+    if Probe::new(lim)
+        .violations(&out.trajectory, rate)?
+        .is_empty()
+    {
+        return Ok(out);
+    }
+    let before = out.trajectory.duration();
+    let global = global_scaling(task, lim, &out.trajectory, rate);
+    let local = match mode {
+        PathMode::Unconstrained => match local_unconstrained(task, lim, rate) {
+            Ok(l) => l,
+            // a local failure that is not a proof of infeasibility falls back to the global
+            Err(e) if global.is_err() => return Err(e),
+            Err(_) => None,
+        },
+        PathMode::Constrained => None,
+    };
+    let (traj, note) = match (local, global) {
+        (Some((l, rounds)), Ok((g, k))) if l.duration() > g.duration() => (
+            g,
+            format!("torque: uniform scaling k = {k:.6} (local run slowing, {rounds} rounds, was slower: {:.6} s)", l.duration()),
+        ),
+        (Some((l, rounds)), _) => (
+            l,
+            format!("torque: local run slowing, {rounds} rounds"),
+        ),
+        (None, Ok((g, k))) => (g, format!("torque: uniform time scaling k = {k:.6}")),
+        (None, Err(e)) => return Err(e),
+    };
+    check(&traj, task, matches!(mode, PathMode::Constrained))?;
+    let t = traj.duration();
+    for row in out.table.iter_mut() {
+        row.compensated_time = Some(t);
+    }
+    out.stages.push(("torque limits met".into(), t));
+    out.notes.push(format!("{note}: {before:.6} s → {t:.6} s"));
+    out.trajectory = traj;
+    Ok(out)
+}
