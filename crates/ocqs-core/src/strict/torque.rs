@@ -35,7 +35,7 @@ use super::{check, to_piecewise};
 use crate::dynamics::{RneaWorkspace, Robot};
 use crate::error::{Error, Location, Result};
 use crate::plan::{MethodOutput, PathMode};
-use crate::profile::{stretch_run, Profile, Side};
+use crate::profile::{min_time_run, stretch_run, Profile, Side};
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::{Piecewise, Trajectory};
 
@@ -394,15 +394,20 @@ pub(crate) fn global_scaling(
 }
 
 /// One joint of the local stage: its motion and, per run, the least slow-down factor the torque
-/// asks for (1: untouched, time-optimal with the optimised turn accelerations).
+/// asks for (1: untouched, time-optimal for the current turn accelerations). `m.x` holds the
+/// *effective* turn accelerations (what the unslowed runs meet); a slowed run r keeps its own
+/// time-optimal `base[r]` run, played `slow[r]` times slower, whose turn accelerations are then
+/// divided by `slow[r]²`: these are the effective values at its two turns.
 #[derive(Debug, Clone)]
 struct Slowed {
     m: JointMotion,
     slow: Vec<f64>,
+    /// The base accelerations (start, end) of each slowed run's time-optimal form.
+    base: Vec<(f64, f64)>,
 }
 
 /// A run as placed in the assembled trajectory: its span and how many times slower it plays than
-/// its rest-ended time-optimal form (1 when it is not rest-ended).
+/// its time-optimal form (1 when it is stretched instead).
 #[derive(Debug, Clone, Copy)]
 struct Placed {
     t0: f64,
@@ -411,25 +416,117 @@ struct Placed {
 }
 
 impl Slowed {
-    fn rest_ended(&self, r: usize) -> bool {
-        let (s, e) = self.m.sides(r, &self.m.x);
-        s == Side::rest() && e == Side::rest()
+    /// Whether run r can be played slower exactly: both its ends are stops at turns, or at rest
+    /// with zero acceleration at the task's boundary (time scaling keeps v = 0 and divides the
+    /// acceleration by k², which the neighbouring run then meets).
+    fn scalable_run(&self, r: usize) -> bool {
+        let n = self.m.n();
+        (r > 0 || self.m.first == Side::rest()) && (r + 1 < n || self.m.last == Side::rest())
     }
 
-    /// Run r's profile in joint coordinates at factor `k` (rest-ended: played k times slower;
-    /// otherwise stretched to k times its time, keeping its boundary state).
+    /// The sides of run r's time-optimal base form.
+    fn base_sides(&self, r: usize) -> (Side, Side) {
+        let n = self.m.n();
+        let (xs, xe) = self.base[r];
+        (
+            if r == 0 { self.m.first } else { Side::turn(xs) },
+            if r + 1 == n {
+                self.m.last
+            } else {
+                Side::turn(xe)
+            },
+        )
+    }
+
+    /// Run r's profile in joint coordinates at factor `k` (scalable: its base form played k times
+    /// slower; otherwise stretched to k times its time, keeping its boundary state).
     fn run_profile(&self, r: usize, k: f64) -> Option<Profile> {
         let m = &self.m;
         let run = &m.runs[r];
         if k <= 1.0 {
             return Some(run.profile().oriented(m.pos[r], m.sign(r)));
         }
-        if self.rest_ended(r) {
+        if self.scalable_run(r) {
             return Some(run.profile().oriented(m.pos[r], m.sign(r)).time_scaled(k));
         }
         let (s, e) = m.sides(r, &m.x);
         let st = stretch_run(s, e, m.dist(r), &m.lim, run.duration() * k)?;
         Some(st.profile().oriented(m.pos[r], m.sign(r)))
+    }
+
+    /// Ask for run r at least `k` times slower than its time-optimal form. A scalable run keeps
+    /// its turn accelerations, divided by k² (the neighbours, rebuilt, meet the smaller value:
+    /// always feasible, the least distance of a run grows with them); a turn between two slowed
+    /// runs gets acceleration 0 in both. `false` if nothing could be done.
+    fn slow_run(&mut self, r: usize, k: f64) -> bool {
+        if k <= self.slow[r] {
+            return false;
+        }
+        let n = self.m.n();
+        if !self.scalable_run(r) {
+            if self.run_profile(r, k).is_none() {
+                return false;
+            }
+            self.slow[r] = k;
+            return true;
+        }
+        if self.slow[r] <= 1.0 {
+            // its base: the current time-optimal run; a turn shared with a slowed neighbour
+            // goes to 0 in both (each would otherwise ask for its own scaled value there)
+            let mut xs = if r > 0 { self.m.x[r] } else { 0.0 };
+            let mut xe = if r + 1 < n { self.m.x[r + 1] } else { 0.0 };
+            if r > 0 && self.slow[r - 1] > 1.0 {
+                xs = 0.0;
+                self.base[r - 1].1 = 0.0;
+            }
+            if r + 1 < n && self.slow[r + 1] > 1.0 {
+                xe = 0.0;
+                self.base[r + 1].0 = 0.0;
+            }
+            self.base[r] = (xs, xe);
+        }
+        let old = (
+            self.slow[r],
+            self.base.clone(),
+            self.m.runs.clone(),
+            self.m.x.clone(),
+        );
+        self.slow[r] = k;
+        if self.rebuild(r.saturating_sub(1), (r + 1).min(n - 1)) {
+            true
+        } else {
+            (self.slow[r], self.base, self.m.runs, self.m.x) = old;
+            false
+        }
+    }
+
+    /// Recompute the effective turn accelerations around runs lo..=hi and rebuild those runs
+    /// (slowed ones from their base sides, the others time-optimal for the effective values).
+    fn rebuild(&mut self, lo: usize, hi: usize) -> bool {
+        let n = self.m.n();
+        for t in lo.max(1)..=(hi + 1).min(n - 1) {
+            let from_left = (self.slow[t - 1] > 1.0 && self.scalable_run(t - 1))
+                .then(|| self.base[t - 1].1 / (self.slow[t - 1] * self.slow[t - 1]));
+            let from_right = (self.slow[t] > 1.0 && self.scalable_run(t))
+                .then(|| self.base[t].0 / (self.slow[t] * self.slow[t]));
+            match (from_left, from_right) {
+                (Some(a), _) | (None, Some(a)) => self.m.x[t] = a,
+                (None, None) => {}
+            }
+        }
+        for q in lo..=hi {
+            let run = if self.slow[q] > 1.0 && self.scalable_run(q) {
+                let (s, e) = self.base_sides(q);
+                min_time_run(s, e, self.m.dist(q), &self.m.lim)
+            } else {
+                self.m.run(q, &self.m.x)
+            };
+            match run {
+                Some(run) => self.m.runs[q] = run,
+                None => return false,
+            }
+        }
+        true
     }
 
     fn own_duration(&self) -> f64 {
@@ -440,46 +537,13 @@ impl Slowed {
                 .sum::<f64>()
     }
 
-    /// Ask for run r at least `k` times slower than its rest-ended optimum: the first time, its
-    /// two turn accelerations become 0 (so it starts and ends at rest and plays slower exactly)
-    /// and the neighbouring runs are rebuilt for them. `false` if that is impossible.
-    fn slow_run(&mut self, r: usize, k: f64) -> bool {
-        let n = self.m.n();
-        if self.slow[r] <= 1.0 {
-            let mut x = self.m.x.clone();
-            if r > 0 {
-                x[r] = 0.0;
-            }
-            if r + 1 < n {
-                x[r + 1] = 0.0;
-            }
-            let lo = r.saturating_sub(1);
-            let hi = (r + 1).min(n - 1);
-            let rebuilt: Option<Vec<_>> = (lo..=hi).map(|q| self.m.run(q, &x)).collect();
-            let Some(rebuilt) = rebuilt else {
-                return false;
-            };
-            for (q, run) in (lo..=hi).zip(rebuilt) {
-                self.m.runs[q] = run;
-            }
-            self.m.x = x;
-        }
-        if k > self.slow[r] {
-            if !self.rest_ended(r) && self.run_profile(r, k).is_none() {
-                return false;
-            }
-            self.slow[r] = k;
-        }
-        true
-    }
-
     /// The joint brought to `t` (≥ its own time): its profiles (the layout of
     /// `JointMotion::via_times`), a copy of the motion they belong to, and where its runs are.
     fn assemble(&self, t: f64) -> Result<(Vec<Profile>, JointMotion, Vec<Placed>)> {
         let mut m = self.m.clone();
         let n = m.n();
         let own = self.own_duration();
-        let mut k: Vec<f64> = self.slow.iter().map(|s| s.max(1.0)).collect();
+        let k: Vec<f64> = self.slow.iter().map(|s| s.max(1.0)).collect();
         let mut global = 1.0;
         let extra = t - own;
         let fail = || {
@@ -495,12 +559,6 @@ impl Slowed {
             if m.scalable() {
                 // exact uniform time scaling of the whole joint (all its boundary values zero)
                 global = t / own;
-            } else if let Some(r) = (0..n)
-                .filter(|&r| k[r] > 1.0 && self.rest_ended(r))
-                .max_by(|&a, &b| m.runs[a].duration().total_cmp(&m.runs[b].duration()))
-            {
-                // a run already at rest at both ends absorbs the extra time exactly
-                k[r] += extra / m.runs[r].duration();
             } else {
                 let mut order: Vec<usize> = (0..n).filter(|&r| k[r] <= 1.0).collect();
                 order.sort_by(|&a, &b| m.runs[b].duration().total_cmp(&m.runs[a].duration()));
@@ -525,7 +583,8 @@ impl Slowed {
         }
         let slowed = Slowed {
             m: m.clone(),
-            slow: self.slow.clone(),
+            slow: k.clone(),
+            base: self.base.clone(),
         };
         let mut out = Vec::new();
         let mut tc = 0.0;
@@ -550,7 +609,7 @@ impl Slowed {
         for (r, &kr) in k.iter().enumerate().take(n) {
             let prof = slowed.run_profile(r, kr).ok_or_else(fail)?;
             let (t0, t1) = push(prof, &mut out);
-            let scale = if slowed.rest_ended(r) {
+            let scale = if kr <= 1.0 || slowed.scalable_run(r) {
                 kr * global
             } else {
                 1.0
@@ -603,7 +662,7 @@ fn runs_at(placed: &[Placed], t: f64) -> Vec<usize> {
 
 /// Local run slowing for the unconstrained path (see the module doc); `Ok(None)` when it cannot
 /// make progress (a violation that no run can absorb, or the round cap).
-fn local_unconstrained(
+pub(crate) fn local_unconstrained(
     task: &Task,
     lim: TorqueLimits,
     rate: f64,
@@ -618,6 +677,7 @@ fn local_unconstrained(
                 Slowed {
                     m,
                     slow: vec![1.0; n],
+                    base: vec![(0.0, 0.0); n],
                 }
             })
             .collect(),

@@ -1,6 +1,6 @@
 //! Tests of the strict planner's torque stage (§III.7) on the paper's case.
 
-use super::torque::{global_scaling, time_scaled, TorqueLimits};
+use super::torque::{global_scaling, local_unconstrained, time_scaled, TorqueLimits};
 use crate::error::Error;
 use crate::examples::{puma600_kinematic_spec, puma600_spec};
 use crate::plan::{Method, PathMode, PlanOptions};
@@ -40,7 +40,7 @@ fn verified(task: &Task, traj: &crate::trajectory::Trajectory, path: PathMode) {
 }
 
 #[test]
-fn unconstrained_joint1_limit_is_met_locally_and_beats_uniform_scaling() {
+fn unconstrained_joint1_limit_is_met_and_no_slower_than_uniform_scaling() {
     let task = Task::new(joint1_limited()).unwrap();
     let free = plan_strict(
         &Task::new(puma600_kinematic_spec()).unwrap(),
@@ -155,4 +155,17 @@ fn without_a_robot_the_mode_output_is_returned_as_is() {
     let bare = super::unconstrained::plan(&task).unwrap();
     assert_eq!(staged.trajectory, bare.trajectory);
     assert_eq!(staged.notes, bare.notes);
+}
+
+#[test]
+fn local_run_slowing_alone_meets_the_joint1_limit() {
+    // the local stage's own result (whether or not the uniform scaling beats it) verifies
+    let task = Task::new(joint1_limited()).unwrap();
+    let lim = TorqueLimits::of(&task).unwrap();
+    let (traj, rounds) = local_unconstrained(&task, lim, 1000.0)
+        .unwrap()
+        .expect("local run slowing converges on the paper's case");
+    verified(&task, &traj, PathMode::Unconstrained);
+    eprintln!("local: {} s in {rounds} rounds", traj.duration());
+    assert!(rounds >= 1 && traj.duration() > 13.6);
 }
