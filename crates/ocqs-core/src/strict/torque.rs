@@ -73,7 +73,7 @@ impl<'a> TorqueLimits<'a> {
 }
 
 /// A torque peak above the planning target.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(crate) struct Peak {
     pub joint: usize,
     pub time: f64,
@@ -83,6 +83,9 @@ pub(crate) struct Peak {
     pub gravity: f64,
     /// The part of τ_j − c_j made by joint j's own velocity and acceleration.
     pub own: f64,
+    /// `shares[i]`: the part of τ_j − c_j made by joint i's velocity and acceleration alone
+    /// (`shares[j] == own`; the cross Coriolis terms are in none of them).
+    pub shares: Vec<f64>,
 }
 
 impl Peak {
@@ -101,6 +104,19 @@ impl Peak {
         let rest = s * (self.tau - self.gravity - self.own);
         let room = target - s * self.gravity - rest;
         (own > 0.0 && room > 0.0).then(|| (own / room).max(1.0).sqrt())
+    }
+    /// The joints whose own motion pushes τ_j toward the violated side, and the common factor by
+    /// which slowing only them brings τ to `target` (`rest + S/K² + c = target`, S their summed
+    /// shares), if it can.
+    fn k_contributors(&self, target: f64) -> Option<(Vec<usize>, f64)> {
+        let s = self.tau.signum();
+        let who: Vec<usize> = (0..self.shares.len())
+            .filter(|&i| s * self.shares[i] > 0.0)
+            .collect();
+        let sum: f64 = who.iter().map(|&i| s * self.shares[i]).sum();
+        let rest = s * (self.tau - self.gravity) - sum;
+        let room = target - s * self.gravity - rest;
+        (sum > 0.0 && room > 0.0).then(|| (who, (sum / room).max(1.0).sqrt()))
     }
     fn infeasible(&self, limit: f64) -> Error {
         Error::infeasible(
@@ -164,8 +180,9 @@ impl<'a> Probe<'a> {
         self.tau[j].abs() / self.lim.limit[j].abs()
     }
 
-    /// Gravity and joint j's own share at the state last evaluated by [`Probe::at`].
-    fn split(&mut self, j: usize) -> Result<(f64, f64)> {
+    /// Gravity and every joint's share of τ_j − c_j (see [`Peak::shares`]) at the state last
+    /// evaluated by [`Probe::at`].
+    fn split(&mut self, j: usize) -> Result<(f64, Vec<f64>)> {
         let n = self.q.len();
         let (qd, qdd) = (self.qd.clone(), self.qdd.clone());
         let z = vec![0.0; n];
@@ -173,15 +190,18 @@ impl<'a> Probe<'a> {
         self.lim
             .robot
             .inverse_dynamics_into(&mut self.ws, &self.q, &z, &z, &mut c)?;
-        let mut ed = z.clone();
-        let mut edd = z.clone();
-        ed[j] = qd[j];
-        edd[j] = qdd[j];
-        let mut own = vec![0.0; n];
-        self.lim
-            .robot
-            .inverse_dynamics_into(&mut self.ws, &self.q, &ed, &edd, &mut own)?;
-        Ok((c[j], own[j] - c[j]))
+        let mut shares = vec![0.0; n];
+        let mut out = vec![0.0; n];
+        for (i, share) in shares.iter_mut().enumerate() {
+            let (mut ed, mut edd) = (z.clone(), z.clone());
+            ed[i] = qd[i];
+            edd[i] = qdd[i];
+            self.lim
+                .robot
+                .inverse_dynamics_into(&mut self.ws, &self.q, &ed, &edd, &mut out)?;
+            *share = out[j] - c[j];
+        }
+        Ok((c[j], shares))
     }
 
     /// Every torque peak above the planning target: samples at `rate` Hz plus every break, and
@@ -226,13 +246,14 @@ impl<'a> Probe<'a> {
                 if rt > target {
                     self.at(traj, t)?;
                     let tau = self.tau[j];
-                    let (gravity, own) = self.split(j)?;
+                    let (gravity, shares) = self.split(j)?;
                     peaks.push(Peak {
                         joint: j,
                         time: t,
                         tau,
                         gravity,
-                        own,
+                        own: shares[j],
+                        shares,
                     });
                 }
             }
@@ -706,7 +727,19 @@ pub(crate) fn local_unconstrained(
                 }
             }
             if !progressed {
-                // joint j alone cannot absorb it: slow every joint at that instant (eq. 56)
+                // joint j alone cannot absorb it: slow the joints whose motion pushes the torque
+                // over, together; failing that every joint at that instant (eq. 56)
+                let (who, k) = p
+                    .k_contributors(target)
+                    .unwrap_or_else(|| ((0..placed.len()).collect(), k_all));
+                for &i in &who {
+                    let pl = &placed[i];
+                    for r in runs_at(pl, p.time) {
+                        progressed |= local.joints[i].slow_run(r, pl[r].scale.max(1.0) * k * over);
+                    }
+                }
+            }
+            if !progressed {
                 for (i, pl) in placed.iter().enumerate() {
                     for r in runs_at(pl, p.time) {
                         let k = pl[r].scale.max(1.0) * k_all * over;
