@@ -1,19 +1,24 @@
-//! Measurements of the strict planner (not a test: numbers for `docs/notes-strict-torque.md`).
+//! Measurements of the strict planner (not a test: the numbers of `docs/strict.md`; the output
+//! is kept in `benches/results/strict_stats.txt`).
 //!
-//! `cargo run --release -p ocqs-core --example strict_stats [n_tasks]`
+//! `cargo run --release -p ocqs-core --example strict_stats [n] [n_single] [n_c] [n_c_single]`
 //!
-//! 1. Gap to the jerk floor of strict unconstrained over seeded random tasks (joints 1–7, via
-//!    points 2–50, limits over two orders of magnitude, a third with nonzero boundary
-//!    velocities): median, p90, max, failures by reason; every output verified.
-//! 2. Release time per PUMA 600 plan (both modes, with and without the robot), per 100-via task,
-//!    and the floors of a 100-via task.
+//! 1. Both path modes over seeded random tasks (`n`, default 2000, unconstrained; the first
+//!    `n_c`, default `n`, constrained) (joints 1–7, via points
+//!    2–50, limits log-uniform over two orders of magnitude, a third with nonzero boundary
+//!    velocities), each through [`ocqs_core::plan`] (so every output is verified): counts
+//!    ok / infeasible / failed check, the gap to the jerk floor and to the velocity–acceleration
+//!    floor (min, p10, median, p90, max), plans per second with rayon (all tasks) and on one
+//!    thread (the first `n_single`, default 500; constrained `n_c_single`, default 100).
+//! 2. Release time per PUMA 600 plan (both modes; kinematic, Table 2 torque, joint 1 at 3 N·m;
+//!    planner alone and `plan` with its verification incl. torque at 1 kHz), and a 100-via task.
 
 use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
 use ocqs_core::strict::plan_strict;
 use ocqs_core::task::{BoundarySpec, LimitsSpec};
 use ocqs_core::{plan, Method, PathMode, PlanOptions, Task, TaskSpec};
-use std::collections::BTreeMap;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// SplitMix64: a small seeded generator, so every run measures the same tasks.
@@ -104,71 +109,165 @@ fn time_it(reps: usize, mut f: impl FnMut()) -> f64 {
     ts[ts.len() / 2]
 }
 
-fn main() {
-    let n_tasks: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+/// One random task of the suite, and whether its boundary velocities are nonzero.
+struct Case {
+    task: Task,
+    moving: bool,
+}
+
+fn suite(n: usize) -> Vec<Case> {
     let mut rng = Rng(0x0c95_2024);
-    let mut gaps = Vec::new();
-    let mut gaps_still = Vec::new();
-    let mut failures: BTreeMap<String, usize> = BTreeMap::new();
-    let mut unverified = 0usize;
-    let mut worst = (0.0, String::new());
-    for i in 0..n_tasks {
-        let nj = rng.int(1, 7);
-        let nv = rng.int(2, 50);
-        let moving = rng.int(0, 2) == 0;
-        let spec = random_task(&mut rng, nj, nv, moving);
-        let task = Task::new(spec).expect("random task is valid");
-        match plan(&task, &opts(PathMode::Unconstrained)) {
-            Ok(res) => {
-                if !res.verification.ok {
-                    unverified += 1;
-                }
-                let gap = res.duration / res.bounds.jerk - 1.0;
-                if gap > worst.0 {
-                    worst = (
-                        gap,
-                        format!("task {i}: {nj} joints, {nv} via, moving {moving}"),
-                    );
-                }
-                gaps.push(gap);
-                if !moving {
-                    gaps_still.push(gap);
-                }
+    (0..n)
+        .map(|_| {
+            let nj = rng.int(1, 7);
+            let nv = rng.int(2, 50);
+            let moving = rng.int(0, 2) == 0;
+            let spec = random_task(&mut rng, nj, nv, moving);
+            Case {
+                task: Task::new(spec).expect("random task is valid"),
+                moving,
             }
-            Err(e) => {
-                let key = format!("{e}")
-                    .split(':')
-                    .take(2)
-                    .collect::<Vec<_>>()
-                    .join(":");
-                *failures.entry(key).or_default() += 1;
+        })
+        .collect()
+}
+
+/// What became of one task.
+enum Outcome {
+    /// Verified: (gap to the jerk floor, gap to the v+a floor), relative.
+    Ok(f64, f64),
+    /// `Error::Infeasible` that is not an internal failure (a boundary state that cannot be met).
+    Infeasible(String),
+    /// Planned but the verifier rejects it, or an internal check failure.
+    FailedCheck(String),
+    /// Planned below the jerk floor (a bug in the planner or the floor).
+    BelowFloor(f64),
+}
+
+fn outcome(task: &Task, path: PathMode) -> Outcome {
+    match plan(task, &opts(path)) {
+        Ok(r) if !r.verification.ok => {
+            Outcome::FailedCheck(format!("{:?}", r.verification.violations.first()))
+        }
+        Ok(r) => {
+            let g = r.duration / r.bounds.jerk - 1.0;
+            if g < -1e-9 {
+                Outcome::BelowFloor(g)
+            } else {
+                Outcome::Ok(g, r.duration / r.bounds.velocity_acceleration - 1.0)
+            }
+        }
+        Err(e) => {
+            let s = format!("{e}");
+            if s.contains("internal") {
+                Outcome::FailedCheck(s)
+            } else {
+                Outcome::Infeasible(s)
             }
         }
     }
-    for g in [&mut gaps, &mut gaps_still] {
-        g.sort_by(f64::total_cmp);
-    }
-    println!("== strict unconstrained, {n_tasks} random tasks ==");
-    for (name, g) in [("all", &gaps), ("zero boundary", &gaps_still)] {
+}
+
+fn dist(name: &str, g: &mut [f64]) {
+    g.sort_by(f64::total_cmp);
+    println!(
+        "  {name:26} n {:5}  min {:7.3} %  p10 {:7.3} %  median {:7.3} %  p90 {:7.3} %  max {:8.3} %",
+        g.len(),
+        100.0 * quantile(g, 0.0),
+        100.0 * quantile(g, 0.1),
+        100.0 * quantile(g, 0.5),
+        100.0 * quantile(g, 0.9),
+        100.0 * quantile(g, 1.0),
+    );
+}
+
+fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
+    let cases = suite(n_tasks);
+    let n_single = n_single.min(n_tasks);
+    let threads = rayon::current_num_threads();
+    {
+        let t0 = Instant::now();
+        let res: Vec<Outcome> = cases.par_iter().map(|c| outcome(&c.task, path)).collect();
+        let par = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        for c in &cases[..n_single] {
+            let _ = outcome(&c.task, path);
+        }
+        let single = t0.elapsed().as_secs_f64();
+        let (mut ok, mut inf, mut bad, mut below) = (0, 0, 0, 0);
+        let (mut gj, mut gj_still, mut gj_moving, mut gva) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut reasons: std::collections::BTreeMap<String, usize> = Default::default();
+        let mut bad_examples = Vec::new();
+        for (c, o) in cases.iter().zip(&res) {
+            match o {
+                Outcome::Ok(j, va) => {
+                    ok += 1;
+                    gj.push(*j);
+                    gva.push(*va);
+                    if c.moving {
+                        gj_moving.push(*j)
+                    } else {
+                        gj_still.push(*j)
+                    }
+                }
+                Outcome::Infeasible(s) => {
+                    inf += 1;
+                    let key: String = s.split(':').take(2).collect::<Vec<_>>().join(":");
+                    *reasons.entry(key).or_default() += 1;
+                }
+                Outcome::FailedCheck(s) => {
+                    bad += 1;
+                    if bad_examples.len() < 3 {
+                        bad_examples.push(s.clone());
+                    }
+                }
+                Outcome::BelowFloor(g) => {
+                    below += 1;
+                    if bad_examples.len() < 3 {
+                        bad_examples.push(format!("below the jerk floor by {g}"));
+                    }
+                }
+            }
+        }
         println!(
-            "{name}: planned {}  gap to jerk floor: median {:.3} %  p90 {:.3} %  max {:.3} %",
-            g.len(),
-            100.0 * quantile(g, 0.5),
-            100.0 * quantile(g, 0.9),
-            100.0 * g.last().copied().unwrap_or(f64::NAN),
+            "== strict {}, {n_tasks} random tasks (joints 1-7, via 2-50, {} with moving boundary) ==",
+            path.as_str(),
+            cases.iter().filter(|c| c.moving).count()
+        );
+        println!(
+            "ok (verified) {ok}   infeasible {inf}   failed check {bad}   below floor {below}"
+        );
+        for (k, n) in &reasons {
+            println!("  infeasible {n:5}  {k}");
+        }
+        for s in &bad_examples {
+            println!("  failed: {s}");
+        }
+        println!("gap to the jerk floor (duration / floor - 1):");
+        dist("all verified", &mut gj);
+        dist("zero boundary velocity", &mut gj_still);
+        dist("moving boundary", &mut gj_moving);
+        println!("gap to the velocity-acceleration floor:");
+        dist("all verified", &mut gva);
+        println!(
+            "speed (plan + verify): rayon {threads} threads {:.1} plans/s ({n_tasks} tasks, {:.2} s); \
+             single thread {:.1} plans/s (first {n_single} tasks, {:.2} s)\n",
+            n_tasks as f64 / par,
+            par,
+            n_single as f64 / single,
+            single
         );
     }
-    println!("worst: {:.3} % ({})", 100.0 * worst.0, worst.1);
-    println!("verification failures: {unverified}");
-    println!("failed to plan: {}", failures.values().sum::<usize>());
-    for (k, n) in &failures {
-        println!("  {n:5}  {k}");
-    }
+}
 
-    println!("\n== release timings (median of repeats; planner only, then plan() with verify) ==");
+fn main() {
+    let arg = |i: usize, d: usize| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    println!("== release timings (median of repeats; planner only, then plan() with verify) ==");
     for (name, spec) in [
         ("PUMA kinematic", puma600_kinematic_spec()),
         ("PUMA + robot, Table 2 torque", puma600_spec()),
@@ -188,7 +287,7 @@ fn main() {
                 .as_ref()
                 .map(|r| (r.duration, r.verification.ok))
                 .unwrap_or((f64::NAN, false));
-            let reps = 5;
+            let reps = 11;
             let tp = time_it(reps, || {
                 let _ = plan_strict(&task, &o);
             });
@@ -216,20 +315,31 @@ fn main() {
     );
     for path in [PathMode::Unconstrained, PathMode::Constrained] {
         let o = opts(path);
+        // the constrained portfolio's spline member is slow here: one timed `plan` call only
+        let tp = match path {
+            PathMode::Unconstrained => time_it(5, || {
+                let _ = plan_strict(&task, &o);
+            }),
+            PathMode::Constrained => f64::NAN,
+        };
+        let t0 = Instant::now();
         let res = plan(&task, &o);
-        let tp = time_it(3, || {
-            let _ = plan_strict(&task, &o);
-        });
+        let tv = t0.elapsed().as_secs_f64();
         match res {
             Ok(r) => println!(
-                "100-via {:13}: {:.4} s (gap {:.3} %), verified {}; planner {:.2} ms",
+                "100-via {:13}: {:.4} s (gap {:.3} %), verified {}; planner {:.2} ms, plan+verify {:.2} ms",
                 path.as_str(),
                 r.duration,
                 100.0 * (r.duration / b.jerk - 1.0),
                 r.verification.ok,
-                1e3 * tp
+                1e3 * tp,
+                1e3 * tv
             ),
-            Err(e) => println!("100-via {:13}: {e}; {:.2} ms", path.as_str(), 1e3 * tp),
+            Err(e) => println!("100-via {:13}: {e}; {:.2} ms", path.as_str(), 1e3 * tv),
         }
     }
+    println!();
+    let n = arg(1, 2000);
+    random_suite(PathMode::Unconstrained, n, arg(2, 500));
+    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100));
 }

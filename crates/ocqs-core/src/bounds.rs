@@ -5,7 +5,7 @@
 //! between two consecutive stops it makes a rest-to-rest motion (in velocity) over at least the
 //! distance between the two turn values; the time of such a motion only grows with the distance.
 //! Summing the least time of each *run* gives a floor for the joint, and the slowest joint binds
-//! (every joint starts and ends together, in either path mode). Proofs: `docs/notes-strict.md` §2.
+//! (every joint starts and ends together, in either path mode). Proofs: `docs/strict.md` §2.
 //!
 //! - [`LowerBound::velocity_acceleration`]: each run is a bang-bang motion under `|v| ≤ V`,
 //!   `|a| ≤ A` (`T = D/V + V/A` if `D ≥ V²/A`, else `2√(D/A)` from rest to rest). Exact in the

@@ -13,7 +13,7 @@
 //! degenerate case (no hold at ±A, no cruise, a valley instead of a peak when the end acceleration
 //! already carries more velocity than needed) is the same formula with some durations zero.
 //!
-//! Optimality (proof in `docs/notes-strict.md`, §1): for a fixed duration, the family's member has
+//! Optimality (proof in `docs/strict.md`, §1): for a fixed duration, the family's member has
 //! a velocity that dominates every feasible velocity pointwise (a convexity argument on the phases
 //! where its jerk is −J), so it covers the largest distance; hence the member that covers `D`
 //! exactly is time-optimal. The test `profile::tests::beats_every_lattice_trajectory` checks this

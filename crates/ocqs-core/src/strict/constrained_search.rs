@@ -1,4 +1,4 @@
-//! Block search over the via states of the constrained strict planner (`docs/notes-strict.md` §4).
+//! Block search over the via states of the constrained strict planner (`docs/strict.md` §4).
 //!
 //! The segment times couple the joints through a maximum (`h_i = max_j T*_ij`), so moving one
 //! joint's state at a time stalls as soon as the binding joint of a segment changes. A *block move*

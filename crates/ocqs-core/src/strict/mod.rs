@@ -7,10 +7,11 @@
 //! - [`unconstrained`]: each joint stops exactly at its turns and passes its other via values
 //!   while moving monotonically; the turn accelerations are chosen per joint to minimise its time;
 //!   the joints are then brought to the slowest one's time.
-//! - [`constrained`]: all joints pass via point i at one instant t_i; per segment, time-synchronised
-//!   runs between chosen via states, with a coordinate search over the via states.
+//! - [`constrained`]: all joints pass via point i at one instant t_i; a portfolio of a profile
+//!   design (time-synchronised runs between searched via states) and the Lin 1983 splines.
+//! - [`torque`]: the torque limits (§III.7) applied to either mode's output.
 //!
-//! Design and numbers: `docs/notes-strict.md` §3–4.
+//! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod constrained;
 pub mod torque;

@@ -143,13 +143,23 @@ fn random_task(max_via: usize) -> impl Strategy<Value = TaskSpec> {
     })
 }
 
+/// Cases of the random-task property: `PROPTEST_CASES` when set (e.g. 5000 for the issue's
+/// "thousands of random tasks"), else a modest default that keeps the debug `cargo test` short.
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(32)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
-    /// Every strict output passes the exact check (limits, via points, boundary), lies above
-    /// both floors, and the jerk floor lies above the velocity–acceleration floor. Boundary states
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+    /// Every strict output passes the exact check (limits, via points passed at the recorded
+    /// times, boundary) and the verifier, lies above both floors, and the jerk floor lies above
+    /// the velocity–acceleration floor; tasks of 1–7 joints and 2–50 via points. Boundary states
     /// that cannot be met are an `Infeasible` error naming a joint, never a panic.
     #[test]
-    fn strict_outputs_are_feasible_and_above_the_floors(spec in random_task(12), constrained in any::<bool>()) {
+    fn strict_outputs_are_feasible_and_above_the_floors(spec in random_task(50), constrained in any::<bool>()) {
         let task = Task::new(spec).unwrap();
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);

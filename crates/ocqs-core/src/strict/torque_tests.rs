@@ -122,6 +122,8 @@ fn the_paper_limits_leave_the_kinematic_plan_unchanged() {
             plan_strict(&Task::new(puma600_kinematic_spec()).unwrap(), &opts(path)).unwrap();
         assert_eq!(with.trajectory, without.trajectory, "{path:?}");
         assert_eq!(with.stages, without.stages);
+        // and the verifier agrees, torque included (1 kHz + refinement)
+        verified(&Task::new(puma600_spec()).unwrap(), &with.trajectory, path);
     }
 }
 
@@ -168,4 +170,31 @@ fn local_run_slowing_alone_meets_the_joint1_limit() {
     verified(&task, &traj, PathMode::Unconstrained);
     eprintln!("local: {} s in {rounds} rounds", traj.duration());
     assert!(rounds >= 1 && traj.duration() > 13.6);
+}
+
+#[test]
+fn a_binding_limit_is_met_and_only_as_slow_as_needed() {
+    // both modes with joint 1 at 3 N·m: the returned plan verifies with torque, and played 1 %
+    // faster it breaks the limit again (the slow-down is the least of its kind)
+    let task = Task::new(joint1_limited()).unwrap();
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let out = plan_strict(&task, &opts(path)).unwrap();
+        verified(&task, &out.trajectory, path);
+        let faster = time_scaled(&out.trajectory, 0.99).unwrap();
+        let v = verify(
+            &faster.to_unit(task.angle_unit()),
+            &task,
+            &VerifyOptions {
+                path,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(v.passed(Quantity::Torque), Some(false), "{path:?}");
+        eprintln!(
+            "{path:?} joint-1 3 N·m: {} s {:?}",
+            out.trajectory.duration(),
+            out.notes
+        );
+    }
 }
