@@ -1,7 +1,7 @@
 //! The strict planner: minimum time with every limit honoured (beyond the paper).
 //!
 //! Every joint motion is a chain of jerk-limited [`crate::profile`] runs, so position, velocity,
-//! acceleration and jerk limits hold exactly by construction; `check` re-verifies every output
+//! acceleration and jerk limits hold exactly by construction; [`check`] re-verifies every output
 //! with the exact per-piece extrema before it is returned.
 //!
 //! - [`unconstrained`]: each joint stops exactly at its turns and passes its other via values
@@ -108,7 +108,7 @@ pub(crate) fn dwell(p: f64, t: f64) -> Profile {
 
 /// Check a strict output exactly (per-piece extrema): limits, position range, via points, boundary
 /// conditions. A failure here is a bug, reported as [`Error::infeasible`] rather than returned.
-pub(crate) fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
+pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let lim = task.limits();
     let rt = 1e-9;
     for (j, p) in traj.joints().iter().enumerate() {
