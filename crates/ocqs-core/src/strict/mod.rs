@@ -1,18 +1,20 @@
 //! The strict planner: minimum time with every limit honoured (beyond the paper).
 //!
 //! Every joint motion is a chain of jerk-limited [`crate::profile`] runs, so position, velocity,
-//! acceleration and jerk limits hold exactly by construction; `check` re-verifies every output
+//! acceleration and jerk limits hold exactly by construction; [`check`] re-verifies every output
 //! with the exact per-piece extrema before it is returned.
 //!
 //! - [`unconstrained`]: each joint stops exactly at its turns and passes its other via values
 //!   while moving monotonically; the turn accelerations are chosen per joint to minimise its time;
 //!   the joints are then brought to the slowest one's time.
-//! - [`constrained`]: all joints pass via point i at one instant t_i; per segment, time-synchronised
-//!   runs between chosen via states, with a coordinate search over the via states.
+//! - [`constrained`]: all joints pass via point i at one instant t_i; a portfolio of a profile
+//!   design (time-synchronised runs between searched via states) and the Lin 1983 splines.
+//! - [`torque`]: the torque limits (§III.7) applied to either mode's output.
 //!
-//! Design and numbers: `docs/notes-strict.md` §3–4.
+//! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod constrained;
+pub mod torque;
 pub mod unconstrained;
 
 use crate::error::{Error, Location, Result};
@@ -22,11 +24,16 @@ use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
 
 /// Plan with every limit honoured, in the path mode of `options`.
+///
+/// With a robot and torque limits, the mode's trajectory then goes through `torque::apply`
+/// (§III.7): returned unchanged when it meets them, else slowed locally or uniformly until it
+/// does; without them the mode's output is returned as it is.
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
-    match options.path {
+    let out = match options.path {
         PathMode::Unconstrained => unconstrained::plan(task),
         PathMode::Constrained => constrained::plan(task),
-    }
+    }?;
+    torque::apply(task, options.path, options.torque_rate, out)
 }
 
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
@@ -101,7 +108,7 @@ pub(crate) fn dwell(p: f64, t: f64) -> Profile {
 
 /// Check a strict output exactly (per-piece extrema): limits, position range, via points, boundary
 /// conditions. A failure here is a bug, reported as [`Error::infeasible`] rather than returned.
-pub(crate) fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
+pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let lim = task.limits();
     let rt = 1e-9;
     for (j, p) in traj.joints().iter().enumerate() {
@@ -210,3 +217,5 @@ pub(crate) fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod torque_tests;

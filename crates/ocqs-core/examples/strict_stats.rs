@@ -1,0 +1,345 @@
+//! Measurements of the strict planner (not a test: the numbers of `docs/strict.md`; the output
+//! is kept in `benches/results/strict_stats.txt`).
+//!
+//! `cargo run --release -p ocqs-core --example strict_stats [n] [n_single] [n_c] [n_c_single]`
+//!
+//! 1. Both path modes over seeded random tasks (`n`, default 2000, unconstrained; the first
+//!    `n_c`, default `n`, constrained) (joints 1–7, via points
+//!    2–50, limits log-uniform over two orders of magnitude, a third with nonzero boundary
+//!    velocities), each through [`ocqs_core::plan`] (so every output is verified): counts
+//!    ok / infeasible / failed check, the gap to the jerk floor and to the velocity–acceleration
+//!    floor (min, p10, median, p90, max), plans per second with rayon (all tasks) and on one
+//!    thread (the first `n_single`, default 500; constrained `n_c_single`, default 100).
+//! 2. Release time per PUMA 600 plan (both modes; kinematic, Table 2 torque, joint 1 at 3 N·m;
+//!    planner alone and `plan` with its verification incl. torque at 1 kHz), and a 100-via task.
+
+use ocqs_core::bounds::lower_bound;
+use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
+use ocqs_core::strict::plan_strict;
+use ocqs_core::task::{BoundarySpec, LimitsSpec};
+use ocqs_core::{plan, Method, PathMode, PlanOptions, Task, TaskSpec};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// SplitMix64: a small seeded generator, so every run measures the same tasks.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn int(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next() % (hi - lo + 1) as u64) as usize
+    }
+    /// Log-uniform over [lo, hi]: limits spread evenly over the orders of magnitude.
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (self.uniform(lo.ln(), hi.ln())).exp()
+    }
+}
+
+fn random_task(rng: &mut Rng, nj: usize, nv: usize, moving: bool) -> TaskSpec {
+    let via: Vec<Vec<f64>> = (0..nv)
+        .map(|_| (0..nj).map(|_| rng.uniform(-3.0, 3.0)).collect())
+        .collect();
+    let lim = |rng: &mut Rng| {
+        (0..nj)
+            .map(|_| rng.log_uniform(0.1, 10.0))
+            .collect::<Vec<_>>()
+    };
+    let (v, a, j) = (lim(rng), lim(rng), lim(rng));
+    let bnd = |rng: &mut Rng, scale: &[f64], f: f64| -> Option<Vec<f64>> {
+        moving.then(|| {
+            scale
+                .iter()
+                .map(|s| f * rng.uniform(-1.0, 1.0) * s)
+                .collect()
+        })
+    };
+    TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: via,
+        limits: LimitsSpec {
+            velocity: v.clone(),
+            acceleration: a.clone(),
+            jerk: j,
+            ..Default::default()
+        },
+        boundary: BoundarySpec {
+            start_velocity: bnd(rng, &v, 0.3),
+            end_velocity: bnd(rng, &v, 0.3),
+            start_acceleration: None,
+            end_acceleration: None,
+        },
+        ..Default::default()
+    }
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[i]
+}
+
+fn opts(path: PathMode) -> PlanOptions {
+    PlanOptions {
+        method: Method::Strict,
+        path,
+        ..Default::default()
+    }
+}
+
+/// Median wall time of `reps` calls (seconds).
+fn time_it(reps: usize, mut f: impl FnMut()) -> f64 {
+    let mut ts: Vec<f64> = (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    ts.sort_by(f64::total_cmp);
+    ts[ts.len() / 2]
+}
+
+/// One random task of the suite, and whether its boundary velocities are nonzero.
+struct Case {
+    task: Task,
+    moving: bool,
+}
+
+fn suite(n: usize) -> Vec<Case> {
+    let mut rng = Rng(0x0c95_2024);
+    (0..n)
+        .map(|_| {
+            let nj = rng.int(1, 7);
+            let nv = rng.int(2, 50);
+            let moving = rng.int(0, 2) == 0;
+            let spec = random_task(&mut rng, nj, nv, moving);
+            Case {
+                task: Task::new(spec).expect("random task is valid"),
+                moving,
+            }
+        })
+        .collect()
+}
+
+/// What became of one task.
+enum Outcome {
+    /// Verified: (gap to the jerk floor, gap to the v+a floor), relative.
+    Ok(f64, f64),
+    /// `Error::Infeasible` that is not an internal failure (a boundary state that cannot be met).
+    Infeasible(String),
+    /// Planned but the verifier rejects it, or an internal check failure.
+    FailedCheck(String),
+    /// Planned below the jerk floor (a bug in the planner or the floor).
+    BelowFloor(f64),
+}
+
+fn outcome(task: &Task, path: PathMode) -> Outcome {
+    match plan(task, &opts(path)) {
+        Ok(r) if !r.verification.ok => {
+            Outcome::FailedCheck(format!("{:?}", r.verification.violations.first()))
+        }
+        Ok(r) => {
+            let g = r.duration / r.bounds.jerk - 1.0;
+            if g < -1e-9 {
+                Outcome::BelowFloor(g)
+            } else {
+                Outcome::Ok(g, r.duration / r.bounds.velocity_acceleration - 1.0)
+            }
+        }
+        Err(e) => {
+            let s = format!("{e}");
+            if s.contains("internal") {
+                Outcome::FailedCheck(s)
+            } else {
+                Outcome::Infeasible(s)
+            }
+        }
+    }
+}
+
+fn dist(name: &str, g: &mut [f64]) {
+    g.sort_by(f64::total_cmp);
+    println!(
+        "  {name:26} n {:5}  min {:7.3} %  p10 {:7.3} %  median {:7.3} %  p90 {:7.3} %  max {:8.3} %",
+        g.len(),
+        100.0 * quantile(g, 0.0),
+        100.0 * quantile(g, 0.1),
+        100.0 * quantile(g, 0.5),
+        100.0 * quantile(g, 0.9),
+        100.0 * quantile(g, 1.0),
+    );
+}
+
+fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
+    let cases = suite(n_tasks);
+    let n_single = n_single.min(n_tasks);
+    let threads = rayon::current_num_threads();
+    {
+        let t0 = Instant::now();
+        let res: Vec<Outcome> = cases.par_iter().map(|c| outcome(&c.task, path)).collect();
+        let par = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        for c in &cases[..n_single] {
+            let _ = outcome(&c.task, path);
+        }
+        let single = t0.elapsed().as_secs_f64();
+        let (mut ok, mut inf, mut bad, mut below) = (0, 0, 0, 0);
+        let (mut gj, mut gj_still, mut gj_moving, mut gva) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut reasons: std::collections::BTreeMap<String, usize> = Default::default();
+        let mut bad_examples = Vec::new();
+        for (c, o) in cases.iter().zip(&res) {
+            match o {
+                Outcome::Ok(j, va) => {
+                    ok += 1;
+                    gj.push(*j);
+                    gva.push(*va);
+                    if c.moving {
+                        gj_moving.push(*j)
+                    } else {
+                        gj_still.push(*j)
+                    }
+                }
+                Outcome::Infeasible(s) => {
+                    inf += 1;
+                    let key: String = s.split(':').take(2).collect::<Vec<_>>().join(":");
+                    *reasons.entry(key).or_default() += 1;
+                }
+                Outcome::FailedCheck(s) => {
+                    bad += 1;
+                    if bad_examples.len() < 3 {
+                        bad_examples.push(s.clone());
+                    }
+                }
+                Outcome::BelowFloor(g) => {
+                    below += 1;
+                    if bad_examples.len() < 3 {
+                        bad_examples.push(format!("below the jerk floor by {g}"));
+                    }
+                }
+            }
+        }
+        println!(
+            "== strict {}, {n_tasks} random tasks (joints 1-7, via 2-50, {} with moving boundary) ==",
+            path.as_str(),
+            cases.iter().filter(|c| c.moving).count()
+        );
+        println!(
+            "ok (verified) {ok}   infeasible {inf}   failed check {bad}   below floor {below}"
+        );
+        for (k, n) in &reasons {
+            println!("  infeasible {n:5}  {k}");
+        }
+        for s in &bad_examples {
+            println!("  failed: {s}");
+        }
+        println!("gap to the jerk floor (duration / floor - 1):");
+        dist("all verified", &mut gj);
+        dist("zero boundary velocity", &mut gj_still);
+        dist("moving boundary", &mut gj_moving);
+        println!("gap to the velocity-acceleration floor:");
+        dist("all verified", &mut gva);
+        println!(
+            "speed (plan + verify): rayon {threads} threads {:.1} plans/s ({n_tasks} tasks, {:.2} s); \
+             single thread {:.1} plans/s (first {n_single} tasks, {:.2} s)\n",
+            n_tasks as f64 / par,
+            par,
+            n_single as f64 / single,
+            single
+        );
+    }
+}
+
+fn main() {
+    let arg = |i: usize, d: usize| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    println!("== release timings (median of repeats; planner only, then plan() with verify) ==");
+    for (name, spec) in [
+        ("PUMA kinematic", puma600_kinematic_spec()),
+        ("PUMA + robot, Table 2 torque", puma600_spec()),
+        ("PUMA + robot, joint-1 3 N·m", {
+            let mut s = puma600_spec();
+            if let Some(t) = s.limits.torque.as_mut() {
+                t[0] = 3.0;
+            }
+            s
+        }),
+    ] {
+        let task = Task::new(spec).unwrap();
+        for path in [PathMode::Unconstrained, PathMode::Constrained] {
+            let o = opts(path);
+            let res = plan(&task, &o);
+            let (d, ok) = res
+                .as_ref()
+                .map(|r| (r.duration, r.verification.ok))
+                .unwrap_or((f64::NAN, false));
+            let reps = 11;
+            let tp = time_it(reps, || {
+                let _ = plan_strict(&task, &o);
+            });
+            let tv = time_it(reps, || {
+                let _ = plan(&task, &o);
+            });
+            println!(
+                "{name:30} {:13}: {d:.4} s, verified {ok}; planner {:.2} ms, plan+verify {:.2} ms",
+                path.as_str(),
+                1e3 * tp,
+                1e3 * tv
+            );
+        }
+    }
+    let mut rng = Rng(100);
+    let task = Task::new(random_task(&mut rng, 6, 100, false)).unwrap();
+    let b0 = Instant::now();
+    let b = lower_bound(&task);
+    let tb = b0.elapsed().as_secs_f64();
+    println!(
+        "100-via task (6 joints): floors v/a {:.4} s, jerk {:.4} s ({:.2} ms)",
+        b.velocity_acceleration,
+        b.jerk,
+        1e3 * tb
+    );
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let o = opts(path);
+        // the constrained portfolio's spline member is slow here: one timed `plan` call only
+        let tp = match path {
+            PathMode::Unconstrained => time_it(5, || {
+                let _ = plan_strict(&task, &o);
+            }),
+            PathMode::Constrained => f64::NAN,
+        };
+        let t0 = Instant::now();
+        let res = plan(&task, &o);
+        let tv = t0.elapsed().as_secs_f64();
+        match res {
+            Ok(r) => println!(
+                "100-via {:13}: {:.4} s (gap {:.3} %), verified {}; planner {:.2} ms, plan+verify {:.2} ms",
+                path.as_str(),
+                r.duration,
+                100.0 * (r.duration / b.jerk - 1.0),
+                r.verification.ok,
+                1e3 * tp,
+                1e3 * tv
+            ),
+            Err(e) => println!("100-via {:13}: {e}; {:.2} ms", path.as_str(), 1e3 * tv),
+        }
+    }
+    println!();
+    let n = arg(1, 2000);
+    random_suite(PathMode::Unconstrained, n, arg(2, 500));
+    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100));
+}
