@@ -1,6 +1,7 @@
 //! Strict planner, constrained path: every joint is at via point i at one common instant t_i.
 //!
-//! [`plan`] is a portfolio of two designs, each checked exactly by [`check`]; the faster wins.
+//! [`plan`] is a portfolio of three designs, each checked exactly by `check`; the fastest wins
+//! (the third, the LP design, lives in [`super::constrained_lp`]).
 //!
 //! **Profile design.** The segment between via points i and i+1 lasts `h_i` for every joint. Per
 //! joint, the state at each via point is chosen: at a *turn* (local extremum of the joint's values)
@@ -25,6 +26,7 @@
 #[path = "constrained_search.rs"]
 mod search;
 
+use super::constrained_lp::LpOptions;
 use super::unconstrained::reversed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::error::{Error, Location, Result};
@@ -368,23 +370,38 @@ impl<'a> Planner<'a> {
     }
 }
 
-/// Plan the constrained path: a portfolio of two designs, each checked exactly, the faster wins.
+/// Plan the constrained path: a portfolio of three designs, each checked exactly, the fastest
+/// wins.
 ///
 /// - the profile design of this module (jerk-limited runs between searched via states);
 /// - the Lin et al. (1983) spline baseline ([`crate::lin1983`]): slower on typical tasks, but it
 ///   plans some tasks with boundary velocities that the profile design cannot (a joint whose
-///   boundary segment cannot be slowed to the common time), and it bounds the result from above.
+///   boundary segment cannot be slowed to the common time), and it bounds the result from above;
+/// - the LP design of [`super::constrained_lp`] (per joint a linear program over piecewise
+///   cubics with constant-jerk sub-pieces, durations by sequential LP), started from the
+///   spline design's via intervals.
 ///
-/// `MethodOutput::notes` says which design won and both times.
+/// A member that fails (or whose output fails the exact check) drops out.
+/// `MethodOutput::notes` says which design won and every member's time.
 pub fn plan(task: &Task) -> Result<MethodOutput> {
-    let spline = crate::lin1983::plan_lin1983(task)
-        .and_then(|o| check(&o.trajectory, task, true).map(|()| o));
+    plan_with(task, &LpOptions::default())
+}
+
+/// [`plan`] with the LP design's options (sub-pieces per segment, budget of LP solves).
+pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
+    let checked =
+        |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
+    let spline = checked(crate::lin1983::plan_lin1983(task));
     let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
+    let h0: Option<Vec<f64>> = spline.as_ref().ok().map(|o| {
+        let t: Vec<f64> = o.trajectory.via_times().iter().map(|r| r[0]).collect();
+        t.windows(2).map(|w| w[1] - w[0]).collect()
+    });
+    let lpd = checked(super::constrained_lp::plan_lp(task, h0.as_deref(), lp));
     let time = |r: &Result<MethodOutput>| {
         r.as_ref()
             .map_or(f64::INFINITY, |o| o.trajectory.duration())
     };
-    let (tp, ts) = (time(&prof), time(&spline));
     let fmt = |t: f64| {
         if t.is_finite() {
             format!("{t:.4} s")
@@ -392,22 +409,41 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
             "infeasible".to_string()
         }
     };
+    let members = [
+        ("the profile design", prof),
+        ("the LP design", lpd),
+        ("the Lin 1983 splines", spline),
+    ];
+    let times: Vec<f64> = members.iter().map(|(_, r)| time(r)).collect();
     let summary = format!(
-        "constrained strict portfolio: profile design {}, Lin 1983 splines {}",
-        fmt(tp),
-        fmt(ts)
+        "constrained strict portfolio: profile design {}, LP design {}, Lin 1983 splines {}",
+        fmt(times[0]),
+        fmt(times[1]),
+        fmt(times[2])
     );
-    match (prof, spline) {
-        (Ok(_), Ok(mut s)) | (Err(_), Ok(mut s)) if ts < tp => {
-            s.notes.push(format!("{summary}: the Lin 1983 splines won"));
-            Ok(s)
+    let mut best = 0;
+    for (i, t) in times.iter().enumerate() {
+        if *t < times[best] {
+            best = i;
         }
-        (Ok(mut p), _) => {
-            p.notes.push(format!("{summary}: the profile design won"));
-            Ok(p)
-        }
-        (Err(e), _) => Err(e),
     }
+    let mut first_err = None;
+    for (i, (name, r)) in members.into_iter().enumerate() {
+        match r {
+            Ok(mut o) if i == best => {
+                o.notes.push(format!("{summary}: {name} won"));
+                return Ok(o);
+            }
+            Err(e) if first_err.is_none() => first_err = Some(e),
+            _ => {}
+        }
+    }
+    Err(first_err.unwrap_or_else(|| {
+        Error::infeasible(
+            Location::field("via_points"),
+            "internal: no portfolio member",
+        )
+    }))
 }
 
 /// The profile design: via states searched by block moves, segments time-synchronised.

@@ -13,6 +13,7 @@
 //! Design and numbers: `docs/notes-strict.md` §3–4.
 
 pub mod constrained;
+pub mod constrained_lp;
 pub mod unconstrained;
 
 use crate::error::{Error, Location, Result};

@@ -1,0 +1,968 @@
+//! Strict planner, constrained path: the **LP design** (a member of the portfolio of
+//! [`super::constrained::plan`]).
+//!
+//! **Per joint, for fixed segment durations, a linear program.** With the durations `h_i` of the
+//! segments between via points fixed, the joints are independent. Each joint's motion is a C2
+//! piecewise cubic with `k` equal sub-pieces per segment (`τ_i = h_i / k`). The variables are the
+//! knot states `(p_m, v_m, a_m)` and one constant jerk `u_m` per sub-piece; the piece is
+//! `p(s) = p_m + v_m s + a_m s²/2 + u_m s³/6`, so for fixed `τ` the transitions
+//!
+//! ```text
+//! p_{m+1} = p_m + v_m τ + a_m τ²/2 + u_m τ³/6,   v_{m+1} = v_m + a_m τ + u_m τ²/2,
+//! a_{m+1} = a_m + u_m τ
+//! ```
+//!
+//! are linear equalities. The via values are fixed at segment ends (knots `i·k`), the boundary
+//! velocity and acceleration at the first and last knot. Every limit becomes a *linear sufficient
+//! condition*:
+//!
+//! - jerk `|u_m| ≤ J`: exact (the jerk is constant on a piece);
+//! - acceleration `|a_m| ≤ A` at the knots: exact (the acceleration is linear on a piece);
+//! - velocity: `v` is quadratic on a piece with Bézier control points `v_m`, `v_m + a_m τ/2`,
+//!   `v_{m+1}`; the curve lies in their convex hull, and after one de Casteljau split at `τ/2`
+//!   (five control points, all linear in the variables) the hull is four times tighter, so
+//!   `|control point| ≤ V` is sufficient and nearly necessary for small `τ`;
+//! - position range: the cubic's four Bézier control points `p_m`, `p_m + v_m τ/3`,
+//!   `p_m + 2 v_m τ/3 + a_m τ²/6`, `p_{m+1}` inside `[lo, hi]`.
+//!
+//! Instead of a bare feasibility problem the LP **maximises a margin** `μ`: velocity,
+//! acceleration and jerk limits are scaled to `(1 − μ)·limit` (position stays hard). The optimum
+//! `μ_j(h)` is a continuous measure of how feasible the durations are for joint j (`μ_j ≥ 0` ⇔
+//! feasible), it is always defined (a negative margin exists whenever the via values lie in the
+//! range), and its derivative in `h_i` follows from the LP duals by the envelope theorem:
+//! with the rows `A(τ) x ≤ b` and duals `z`, `dμ/dτ = −zᵀ (∂A/∂τ) x`.
+//!
+//! **Outer problem**: minimise `Σ h_i` subject to `min_j μ_j(h) ≥ 0`. Start from given durations
+//! (the Lin 1983 via intervals, else a per-segment guess), scale them globally to the boundary
+//! (`c ↦ min_j μ_j(c·h)` by safeguarded secant: with rest boundaries a feasible `h` stays feasible
+//! when scaled up, since `v, a, j` scale by `1/c, 1/c², 1/c³`), then sequential linear programming
+//! in `h`: linearise every joint's margin, minimise `Σ d` subject to `μ_j + ∇μ_jᵀ d ≥ 0` in a trust
+//! region `|d_i| ≤ Δ h_i`, scale the step back to the boundary, keep it only if the total falls
+//! (trust region grows), else shrink the trust region. A budget of LP solves bounds the work.
+//!
+//! **Exactness.** The LP runs with every limit tightened by [`TIGHTEN`]; the trajectory is
+//! assembled from the LP's knot states and jerks (via positions inserted exactly), and the
+//! portfolio checks it with the exact per-piece extrema of `strict::check` before it can win.
+//! The family is a restriction of the true problem (jerk switches only on the sub-piece grid,
+//! conservative velocity hulls), so its time is an upper bound, never below the floors.
+
+use crate::error::{Error, Location, Result};
+use crate::plan::{JointRow, MethodOutput};
+use crate::task::{AngleUnit, Task};
+use crate::trajectory::{Piecewise, Trajectory};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+/// Relative tightening of the velocity, acceleration and jerk limits inside the LP, so that the
+/// interior-point tolerance (≈1e-8 relative) cannot carry the assembled trajectory over a limit.
+pub const TIGHTEN: f64 = 1e-6;
+
+/// Options of the LP design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LpOptions {
+    /// Sub-pieces per segment (`k`); at least 3 (the last segment must meet a boundary state).
+    pub pieces: usize,
+    /// Budget of per-joint LP solves for the whole outer search.
+    pub max_lps: usize,
+}
+
+impl Default for LpOptions {
+    fn default() -> Self {
+        LpOptions {
+            pieces: 8,
+            max_lps: 1500,
+        }
+    }
+}
+
+/// One joint's data in LP units (see [`JointLp::solve`]).
+struct JointLp {
+    v: f64,
+    a: f64,
+    j: f64,
+    range: Option<[f64; 2]>,
+    q: Vec<f64>,
+    /// boundary (v0, a0, v1, a1)
+    bnd: [f64; 4],
+}
+
+/// One entry of the constraint matrix: `coef · τ_piece^pow` (piece `usize::MAX`: constant).
+#[derive(Clone, Copy)]
+struct Entry {
+    row: usize,
+    col: usize,
+    coef: f64,
+    pow: i32,
+    piece: usize,
+}
+
+/// Result of one joint's LP at one duration vector.
+#[derive(Clone, Debug)]
+struct JointEval {
+    mu: f64,
+    /// dμ/dh_i
+    grad: Vec<f64>,
+    /// piece coefficients in joint units (power basis), if solved
+    coeffs: Vec<[f64; 4]>,
+}
+
+impl JointLp {
+    /// Build and solve the margin LP for segment durations `h` with `k` pieces each.
+    ///
+    /// Units: `p̂ = (p − q0)/P`, `v̂ = v/V`, `â = a/A`, `û = u/J` with `P = V·mean(τ)`, so the
+    /// limits are `±1` and the transition coefficients are of order one.
+    fn solve(&self, h: &[f64], k: usize) -> JointEval {
+        let nseg = h.len();
+        let n = k * nseg;
+        let taus: Vec<f64> = (0..n).map(|m| h[m / k] / k as f64).collect();
+        let tmean = taus.iter().sum::<f64>() / n as f64;
+        let (vl, al, jl) = (
+            self.v * (1.0 - TIGHTEN),
+            self.a * (1.0 - TIGHTEN),
+            self.j * (1.0 - TIGHTEN),
+        );
+        let pu = (vl * tmean).max(1e-300);
+        let q0 = self.q[0];
+        let ip = |m: usize| m;
+        let iv = |m: usize| n + 1 + m;
+        let ia = |m: usize| 2 * (n + 1) + m;
+        let iu = |m: usize| 3 * (n + 1) + m;
+        let imu = 4 * n + 3;
+        let nvar = imu + 1;
+        let mut ent: Vec<Entry> = Vec::with_capacity(40 * n);
+        let mut b: Vec<f64> = Vec::new();
+        let c = usize::MAX;
+        let push = |ent: &mut Vec<Entry>, row: usize, col: usize, coef: f64, pow: i32, pc| {
+            ent.push(Entry {
+                row,
+                col,
+                coef,
+                pow,
+                piece: pc,
+            })
+        };
+        // --- equalities ---
+        let mut row = 0usize;
+        let fix = |ent: &mut Vec<Entry>, b: &mut Vec<f64>, row: &mut usize, col, val| {
+            push(ent, *row, col, 1.0, 0, c);
+            b.push(val);
+            *row += 1;
+        };
+        fix(&mut ent, &mut b, &mut row, ip(0), 0.0);
+        for i in 1..=nseg {
+            fix(&mut ent, &mut b, &mut row, ip(i * k), (self.q[i] - q0) / pu);
+        }
+        fix(&mut ent, &mut b, &mut row, iv(0), self.bnd[0] / vl);
+        fix(&mut ent, &mut b, &mut row, ia(0), self.bnd[1] / al);
+        fix(&mut ent, &mut b, &mut row, iv(n), self.bnd[2] / vl);
+        fix(&mut ent, &mut b, &mut row, ia(n), self.bnd[3] / al);
+        let push = |ent: &mut Vec<Entry>, row: usize, col: usize, coef: f64, pow: i32, pc| {
+            ent.push(Entry {
+                row,
+                col,
+                coef,
+                pow,
+                piece: pc,
+            })
+        };
+        for m in 0..n {
+            // p̂1 − p̂0 − (V/P)τ v̂0 − (A/2P)τ² â0 − (J/6P)τ³ û = 0
+            push(&mut ent, row, ip(m + 1), 1.0, 0, c);
+            push(&mut ent, row, ip(m), -1.0, 0, c);
+            push(&mut ent, row, iv(m), -vl / pu, 1, m);
+            push(&mut ent, row, ia(m), -al / (2.0 * pu), 2, m);
+            push(&mut ent, row, iu(m), -jl / (6.0 * pu), 3, m);
+            b.push(0.0);
+            row += 1;
+            // v̂1 − v̂0 − (A/V)τ â0 − (J/2V)τ² û = 0
+            push(&mut ent, row, iv(m + 1), 1.0, 0, c);
+            push(&mut ent, row, iv(m), -1.0, 0, c);
+            push(&mut ent, row, ia(m), -al / vl, 1, m);
+            push(&mut ent, row, iu(m), -jl / (2.0 * vl), 2, m);
+            b.push(0.0);
+            row += 1;
+            // â1 − â0 − (J/A)τ û = 0
+            push(&mut ent, row, ia(m + 1), 1.0, 0, c);
+            push(&mut ent, row, ia(m), -1.0, 0, c);
+            push(&mut ent, row, iu(m), -jl / al, 1, m);
+            b.push(0.0);
+            row += 1;
+        }
+        let n_eq = row;
+        // --- inequalities (row · x ≤ b) ---
+        // ±(linear form) + μ ≤ 1
+        let margin2 = |ent: &mut Vec<Entry>, b: &mut Vec<f64>, row: &mut usize, f: &[Entry]| {
+            for s in [1.0, -1.0] {
+                for e in f {
+                    push(ent, *row, e.col, s * e.coef, e.pow, e.piece);
+                }
+                push(ent, *row, imu, 1.0, 0, c);
+                b.push(1.0);
+                *row += 1;
+            }
+        };
+        let lin = |col: usize, coef: f64, pow: i32, piece: usize| Entry {
+            row: 0,
+            col,
+            coef,
+            pow,
+            piece,
+        };
+        for m in 1..n {
+            margin2(&mut ent, &mut b, &mut row, &[lin(iv(m), 1.0, 0, c)]);
+            margin2(&mut ent, &mut b, &mut row, &[lin(ia(m), 1.0, 0, c)]);
+        }
+        for m in 0..n {
+            margin2(&mut ent, &mut b, &mut row, &[lin(iu(m), 1.0, 0, c)]);
+            // velocity control points after a split at τ/2 (b1 = v̂0 + (A/2V)τ â0):
+            // (b0+b1)/2, (b0+2b1+b2)/4, (b1+b2)/2
+            let r = al / vl;
+            margin2(
+                &mut ent,
+                &mut b,
+                &mut row,
+                &[lin(iv(m), 1.0, 0, c), lin(ia(m), r / 4.0, 1, m)],
+            );
+            margin2(
+                &mut ent,
+                &mut b,
+                &mut row,
+                &[
+                    lin(iv(m), 0.75, 0, c),
+                    lin(iv(m + 1), 0.25, 0, c),
+                    lin(ia(m), r / 4.0, 1, m),
+                ],
+            );
+            margin2(
+                &mut ent,
+                &mut b,
+                &mut row,
+                &[
+                    lin(iv(m), 0.5, 0, c),
+                    lin(iv(m + 1), 0.5, 0, c),
+                    lin(ia(m), r / 4.0, 1, m),
+                ],
+            );
+        }
+        if let Some([lo, hi]) = self.range {
+            let span = hi - lo;
+            let (lo, hi) = ((lo + 1e-9 * span - q0) / pu, (hi - 1e-9 * span - q0) / pu);
+            let inside = |ent: &mut Vec<Entry>, b: &mut Vec<f64>, row: &mut usize, f: &[Entry]| {
+                for (s, bound) in [(1.0, hi), (-1.0, -lo)] {
+                    for e in f {
+                        push(ent, *row, e.col, s * e.coef, e.pow, e.piece);
+                    }
+                    b.push(bound);
+                    *row += 1;
+                }
+            };
+            let r = vl / pu;
+            for m in 0..n {
+                if m % k != 0 {
+                    inside(&mut ent, &mut b, &mut row, &[lin(ip(m), 1.0, 0, c)]);
+                }
+                // c1 = p̂ + (V/3P)τ v̂, c2 = p̂ + (2V/3P)τ v̂ + (A/6P)τ² â
+                inside(
+                    &mut ent,
+                    &mut b,
+                    &mut row,
+                    &[lin(ip(m), 1.0, 0, c), lin(iv(m), r / 3.0, 1, m)],
+                );
+                inside(
+                    &mut ent,
+                    &mut b,
+                    &mut row,
+                    &[
+                        lin(ip(m), 1.0, 0, c),
+                        lin(iv(m), 2.0 * r / 3.0, 1, m),
+                        lin(ia(m), al / (6.0 * pu), 2, m),
+                    ],
+                );
+            }
+        }
+        // μ ≥ −100 keeps the LP bounded below in μ when a joint is far from feasible
+        push(&mut ent, row, imu, -1.0, 0, c);
+        b.push(100.0);
+        row += 1;
+        let nrow = row;
+        let val = |e: &Entry| {
+            if e.piece == c {
+                e.coef
+            } else {
+                e.coef * taus[e.piece].powi(e.pow)
+            }
+        };
+        let a = csc(nrow, nvar, &ent, val);
+        let p = CscMatrix::<f64>::zeros((nvar, nvar));
+        let mut qv = vec![0.0; nvar];
+        qv[imu] = -1.0;
+        let cones = [
+            SupportedConeT::ZeroConeT(n_eq),
+            SupportedConeT::NonnegativeConeT(nrow - n_eq),
+        ];
+        let fail = JointEval {
+            mu: f64::NEG_INFINITY,
+            grad: vec![0.0; nseg],
+            coeffs: vec![],
+        };
+        let Ok(mut solver) = DefaultSolver::new(&p, &qv, &a, &b, &cones, settings()) else {
+            return fail;
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        if !matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            return fail;
+        }
+        let x = &sol.x;
+        let z = &sol.z;
+        // envelope theorem: dμ/dτ_m = −Σ_r z_r (∂A_r/∂τ_m · x)
+        let mut dtau = vec![0.0; n];
+        for e in &ent {
+            if e.piece != c && e.pow > 0 {
+                let d = e.coef * e.pow as f64 * taus[e.piece].powi(e.pow - 1);
+                dtau[e.piece] -= z[e.row] * d * x[e.col];
+            }
+        }
+        let mut grad = vec![0.0; nseg];
+        for (m, d) in dtau.iter().enumerate() {
+            grad[m / k] += d / k as f64;
+        }
+        let coeffs = (0..n)
+            .map(|m| {
+                let p0 = if m % k == 0 {
+                    self.q[m / k]
+                } else {
+                    q0 + pu * x[ip(m)]
+                };
+                [p0, vl * x[iv(m)], al * x[ia(m)] / 2.0, jl * x[iu(m)] / 6.0]
+            })
+            .collect();
+        JointEval {
+            mu: x[imu],
+            grad,
+            coeffs,
+        }
+    }
+}
+
+fn settings() -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .presolve_enable(false)
+        .build()
+        .expect("valid clarabel settings")
+}
+
+/// Compressed sparse column matrix from entries (duplicates summed).
+fn csc(nrow: usize, ncol: usize, ent: &[Entry], val: impl Fn(&Entry) -> f64) -> CscMatrix<f64> {
+    let mut order: Vec<usize> = (0..ent.len()).collect();
+    order.sort_by_key(|&i| (ent[i].col, ent[i].row));
+    let mut colptr = vec![0usize; ncol + 1];
+    let mut rowval = Vec::with_capacity(ent.len());
+    let mut nzval: Vec<f64> = Vec::with_capacity(ent.len());
+    let mut last: Option<(usize, usize)> = None;
+    for &i in &order {
+        let e = &ent[i];
+        let v = val(e);
+        if last == Some((e.col, e.row)) {
+            *nzval.last_mut().expect("an entry was pushed") += v;
+            continue;
+        }
+        last = Some((e.col, e.row));
+        rowval.push(e.row);
+        nzval.push(v);
+        colptr[e.col + 1] += 1;
+    }
+    for c in 0..ncol {
+        colptr[c + 1] += colptr[c];
+    }
+    CscMatrix::new(nrow, ncol, colptr, rowval, nzval)
+}
+
+/// The outer search over the segment durations.
+struct Outer {
+    joints: Vec<JointLp>,
+    k: usize,
+    lps: usize,
+    max_lps: usize,
+}
+
+impl Outer {
+    fn eval(&mut self, h: &[f64]) -> Vec<JointEval> {
+        self.lps += self.joints.len();
+        self.joints.iter().map(|jl| jl.solve(h, self.k)).collect()
+    }
+    fn margin(ev: &[JointEval]) -> f64 {
+        ev.iter().map(|e| e.mu).fold(f64::INFINITY, f64::min)
+    }
+    /// The least factor `c` (near its bracket, feasible side) with `min_j μ_j(c·h) ≥ 0`, from the
+    /// evaluation at `c = 1`; returns the scaled durations and their evaluation.
+    fn to_boundary(
+        &mut self,
+        h: &[f64],
+        ev1: Vec<JointEval>,
+    ) -> Option<(Vec<f64>, Vec<JointEval>)> {
+        let scaled = |c: f64| h.iter().map(|x| x * c).collect::<Vec<f64>>();
+        let g1 = Self::margin(&ev1);
+        // bracket: (c_in, g_in < 0) infeasible, (c_f, g_f ≥ 0) feasible
+        let (mut cf, mut gf, mut evf);
+        let (mut ci, mut gi);
+        if g1 >= 0.0 {
+            (cf, gf, evf) = (1.0, g1, ev1);
+            // margin roughly scales like 1 − c^{-3}·(1 − g): predict where it vanishes
+            let mut c = (1.0 - g1).max(0.05).cbrt();
+            loop {
+                if self.lps >= self.max_lps {
+                    return Some((scaled(cf), evf));
+                }
+                let ev = self.eval(&scaled(c));
+                let g = Self::margin(&ev);
+                if g >= 0.0 {
+                    (cf, gf, evf) = (c, g, ev);
+                    c *= (1.0 - g).max(0.05).cbrt() * 0.999;
+                    if cf < 1e-6 {
+                        return None;
+                    }
+                } else {
+                    (ci, gi) = (c, g);
+                    break;
+                }
+            }
+        } else {
+            (ci, gi) = (1.0, g1);
+            let mut c = (1.0 - g1).cbrt() * 1.001;
+            loop {
+                if self.lps >= self.max_lps || c > 1e6 {
+                    return None;
+                }
+                let ev = self.eval(&scaled(c));
+                let g = Self::margin(&ev);
+                if g >= 0.0 {
+                    (cf, gf, evf) = (c, g, ev);
+                    break;
+                }
+                (ci, gi) = (c, g);
+                if std::env::var_os("OCQS_LP_TRACE").is_some() {
+                    eprintln!(
+                        "  up c {c} g {g} {:?}",
+                        ev.iter().map(|e| e.mu).collect::<Vec<_>>()
+                    );
+                }
+                c *= (1.0 - g.max(-1e3)).cbrt() * 1.001;
+            }
+        }
+        // safeguarded secant (Illinois) on the bracket [ci, cf]
+        let (mut wi, mut wf) = (1.0, 1.0);
+        let mut side = 0i32;
+        while gf > 1e-7 && (cf - ci).abs() > 1e-9 * cf && self.lps < self.max_lps {
+            let gi_w = gi * wi;
+            let gf_w = gf * wf;
+            let mut c = (ci * gf_w - cf * gi_w) / (gf_w - gi_w);
+            let lo = ci.min(cf);
+            let hi = ci.max(cf);
+            if !(c > lo && c < hi) {
+                c = 0.5 * (ci + cf);
+            }
+            let ev = self.eval(&scaled(c));
+            let g = Self::margin(&ev);
+            if g >= 0.0 {
+                (cf, gf, evf) = (c, g, ev);
+                if side == 1 {
+                    wi *= 0.5;
+                }
+                side = 1;
+                wf = 1.0;
+            } else {
+                (ci, gi) = (c, g);
+                if side == -1 {
+                    wf *= 0.5;
+                }
+                side = -1;
+                wi = 1.0;
+            }
+        }
+        Some((scaled(cf), evf))
+    }
+
+    /// One trust-region LP in the durations: minimise `Σ d` with every joint's linearised margin
+    /// non-negative and `|d_i| ≤ Δ h_i`.
+    fn step(h: &[f64], ev: &[JointEval], delta: f64) -> Option<Vec<f64>> {
+        let n = h.len();
+        let mut ent = Vec::new();
+        let mut b = Vec::new();
+        let mut row = 0;
+        for e in ev {
+            // −∇μᵀ d ≤ μ
+            for (i, g) in e.grad.iter().enumerate() {
+                if *g != 0.0 {
+                    ent.push(Entry {
+                        row,
+                        col: i,
+                        coef: -g,
+                        pow: 0,
+                        piece: usize::MAX,
+                    });
+                }
+            }
+            if !e.mu.is_finite() {
+                return None;
+            }
+            b.push(e.mu);
+            row += 1;
+        }
+        for (i, hi) in h.iter().enumerate() {
+            for s in [1.0, -1.0] {
+                ent.push(Entry {
+                    row,
+                    col: i,
+                    coef: s,
+                    pow: 0,
+                    piece: usize::MAX,
+                });
+                b.push(delta * hi);
+                row += 1;
+            }
+        }
+        let a = csc(row, n, &ent, |e| e.coef);
+        let p = CscMatrix::<f64>::zeros((n, n));
+        let q = vec![1.0; n];
+        let cones = [SupportedConeT::NonnegativeConeT(row)];
+        let mut s = DefaultSolver::new(&p, &q, &a, &b, &cones, settings()).ok()?;
+        s.solve();
+        matches!(
+            s.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        )
+        .then(|| {
+            h.iter()
+                .zip(&s.solution.x)
+                .map(|(hi, d)| (hi + d).max(hi * (1.0 - delta)))
+                .collect()
+        })
+    }
+}
+
+/// Result of the LP design: durations, per-joint pieces and the search stages.
+pub(crate) struct LpDesign {
+    pub h: Vec<f64>,
+    pub coeffs: Vec<Vec<[f64; 4]>>,
+    pub stages: Vec<(String, f64)>,
+    pub lps: usize,
+}
+
+/// Run the LP design from the segment durations `h0` (`None`: a per-segment guess).
+pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<LpDesign> {
+    let nj = task.n_joints();
+    let n = task.n_via();
+    let lim = task.limits();
+    let k = opts.pieces.max(3);
+    let joints: Vec<JointLp> = (0..nj)
+        .map(|j| JointLp {
+            v: lim.velocity[j],
+            a: lim.acceleration[j],
+            j: lim.jerk[j],
+            range: lim.position.as_ref().map(|p| p[j]),
+            q: task.joint_via(j),
+            bnd: [
+                task.start_velocity()[j],
+                task.start_acceleration()[j],
+                task.end_velocity()[j],
+                task.end_acceleration()[j],
+            ],
+        })
+        .collect();
+    let guess: Vec<f64> = match h0 {
+        Some(h) if h.len() == n - 1 && h.iter().all(|x| *x > 0.0 && x.is_finite()) => h.to_vec(),
+        _ => (0..n - 1)
+            .map(|i| {
+                joints
+                    .iter()
+                    .map(|jl| {
+                        let d = (jl.q[i + 1] - jl.q[i]).abs();
+                        d / jl.v + jl.v / jl.a + jl.a / jl.j
+                    })
+                    .fold(1e-3, f64::max)
+            })
+            .collect(),
+    };
+    let mut o = Outer {
+        joints,
+        k,
+        lps: 0,
+        max_lps: opts.max_lps.max(4 * nj),
+    };
+    let infeasible =
+        |msg: &str| Error::infeasible(Location::field("via_points"), format!("LP design: {msg}"));
+    let ev = o.eval(&guess);
+    let (mut h, mut ev) = o
+        .to_boundary(&guess, ev)
+        .ok_or_else(|| infeasible("no feasible scaling of the start durations"))?;
+    if Outer::margin(&ev) < 0.0 {
+        return Err(infeasible("no feasible start"));
+    }
+    let mut stages = vec![(
+        format!("LP design (k = {k}): start durations scaled to the limits"),
+        h.iter().sum::<f64>(),
+    )];
+    let trace = std::env::var_os("OCQS_LP_TRACE").is_some();
+    let mut delta = 0.2;
+    while delta > 1e-5 && o.lps < o.max_lps {
+        let total = h.iter().sum::<f64>();
+        let Some(h1) = Outer::step(&h, &ev, delta) else {
+            break;
+        };
+        let mut h1 = h1;
+        let mut ev1 = o.eval(&h1);
+        let g1 = Outer::margin(&ev1);
+        // Newton-like corrections from the (usually slightly infeasible) trial point: the same
+        // linearised LP at h1 in a smaller region lands closer to the true boundary than a
+        // global scaling, which would give back time in every segment
+        for _ in 0..2 {
+            if Outer::margin(&ev1) >= 0.0 || o.lps >= o.max_lps {
+                break;
+            }
+            let Some(hc) = Outer::step(&h1, &ev1, 0.5 * delta) else {
+                break;
+            };
+            h1 = hc;
+            ev1 = o.eval(&h1);
+        }
+        let before = o.lps;
+        let r = o.to_boundary(&h1, ev1);
+        if trace {
+            eprintln!(
+                "SLP delta {delta:.2e} total {total:.6} step {:.6} g1 {g1:.3e} -> {:?} ({} LPs)",
+                h1.iter().sum::<f64>(),
+                r.as_ref()
+                    .map(|(h, e)| (h.iter().sum::<f64>(), Outer::margin(e))),
+                o.lps - before
+            );
+        }
+        match r {
+            Some((h2, ev2))
+                if Outer::margin(&ev2) >= 0.0 && h2.iter().sum::<f64>() < total * (1.0 - 1e-10) =>
+            {
+                let gain = total - h2.iter().sum::<f64>();
+                h = h2;
+                ev = ev2;
+                if gain > 1e-3 * total * delta {
+                    delta = (delta * 2.0).min(0.5);
+                }
+            }
+            _ => delta *= 0.3,
+        }
+    }
+    stages.push((
+        format!(
+            "LP design: durations by sequential LP ({} LP solves)",
+            o.lps
+        ),
+        h.iter().sum::<f64>(),
+    ));
+    let coeffs = ev.into_iter().map(|e| e.coeffs).collect();
+    Ok(LpDesign {
+        h,
+        coeffs,
+        stages,
+        lps: o.lps,
+    })
+}
+
+/// Plan the constrained path with the LP design, starting from `h0` (e.g. the Lin 1983 via
+/// intervals). The output is checked by the caller.
+pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<MethodOutput> {
+    let d = design(task, h0, opts)?;
+    let k = opts.pieces.max(3);
+    let nj = task.n_joints();
+    let mut t_via = vec![0.0];
+    let mut breaks = vec![0.0];
+    for &hi in &d.h {
+        let t0 = *t_via.last().expect("non-empty");
+        for m in 1..k {
+            breaks.push(t0 + hi * m as f64 / k as f64);
+        }
+        t_via.push(t0 + hi);
+        breaks.push(t0 + hi);
+    }
+    let total = *t_via.last().expect("non-empty");
+    let pieces = d
+        .coeffs
+        .iter()
+        .map(|c| Piecewise::new(breaks.clone(), c.clone()))
+        .collect::<Result<Vec<_>>>()?;
+    let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
+    let trajectory = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
+    let table = (0..nj)
+        .map(|j| JointRow {
+            joint: j,
+            compensated_time: Some(total),
+            ..Default::default()
+        })
+        .collect();
+    Ok(MethodOutput {
+        trajectory,
+        table,
+        stages: d.stages,
+        search_history: vec![],
+        notes: vec![format!(
+            "LP design: {k} jerk pieces per segment, {} LP solves",
+            d.lps
+        )],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::puma600_kinematic_spec;
+    use crate::task::{BoundarySpec, LimitsSpec, TaskSpec};
+    use proptest::prelude::*;
+
+    fn joint(task: &Task, j: usize) -> JointLp {
+        let lim = task.limits();
+        JointLp {
+            v: lim.velocity[j],
+            a: lim.acceleration[j],
+            j: lim.jerk[j],
+            range: lim.position.as_ref().map(|p| p[j]),
+            q: task.joint_via(j),
+            bnd: [
+                task.start_velocity()[j],
+                task.start_acceleration()[j],
+                task.end_velocity()[j],
+                task.end_acceleration()[j],
+            ],
+        }
+    }
+
+    /// The paper's case through the whole portfolio: the output checks, the LP design is a
+    /// member with a reported time below the Lin 1983 baseline, and nothing is below the floor.
+    #[test]
+    fn puma_lp_design_beats_the_splines() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        // debug builds use fewer pieces so the test stays quick; release uses the defaults
+        let opts = if cfg!(debug_assertions) {
+            LpOptions {
+                pieces: 6,
+                max_lps: 600,
+            }
+        } else {
+            LpOptions::default()
+        };
+        let out = crate::strict::constrained::plan_with(&task, &opts).unwrap();
+        crate::strict::check(&out.trajectory, &task, true).unwrap();
+        let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+        let h0: Vec<f64> = {
+            let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+            t.windows(2).map(|w| w[1] - w[0]).collect()
+        };
+        let lp = plan_lp(&task, Some(&h0), &opts).unwrap();
+        crate::strict::check(&lp.trajectory, &task, true).unwrap();
+        let t_lp = lp.trajectory.duration();
+        let t_lin = lin.trajectory.duration();
+        let floor = crate::bounds::lower_bound(&task).jerk;
+        eprintln!(
+            "PUMA constrained: LP design {t_lp:.4} s, Lin 1983 {t_lin:.4} s, portfolio {:.4} s, \
+             floor {floor:.4} s; {:?}; {:?}",
+            out.trajectory.duration(),
+            lp.stages,
+            out.notes
+        );
+        assert!(t_lp < t_lin, "{t_lp} vs {t_lin}");
+        assert!(t_lp >= floor, "{t_lp} below the floor {floor}");
+        assert!(out.trajectory.duration() <= t_lp * (1.0 + 1e-12));
+        assert!(
+            out.notes.iter().any(|n| n.contains("LP design")),
+            "{:?}",
+            out.notes
+        );
+    }
+
+    /// Independent cross-check on one rest-to-rest segment of one joint: the LP family's least
+    /// time (bisection on the duration) is never below the exact jerk-limited optimum of
+    /// [`crate::profile::min_time_run`] and within a few per cent of it.
+    #[test]
+    fn single_segment_is_near_the_exact_optimum() {
+        use crate::profile::{min_time_run, KinLimits, Side};
+        for (d, v, a, jk) in [
+            (10.0, 1.0, 1.0, 1.0),
+            (1.0, 2.0, 1.5, 3.0),
+            (0.2, 1.0, 2.0, 5.0),
+            (3.0, 0.5, 4.0, 2.0),
+        ] {
+            let lim = KinLimits {
+                velocity: v,
+                acceleration: a,
+                jerk: jk,
+            };
+            let exact = min_time_run(Side::rest(), Side::rest(), d, &lim)
+                .unwrap()
+                .duration();
+            let jl = JointLp {
+                v,
+                a,
+                j: jk,
+                range: None,
+                q: vec![0.0, d],
+                bnd: [0.0; 4],
+            };
+            let k = 12;
+            let (mut lo, mut hi) = (0.5 * exact, 2.0 * exact);
+            assert!(jl.solve(&[hi], k).mu >= 0.0);
+            while hi - lo > 1e-6 * hi {
+                let mid = 0.5 * (lo + hi);
+                if jl.solve(&[mid], k).mu >= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            eprintln!(
+                "D {d}: LP {hi:.5} s, exact {exact:.5} s, +{:.2} %",
+                (hi / exact - 1.0) * 100.0
+            );
+            assert!(
+                hi >= exact * (1.0 - 1e-9),
+                "LP {hi} below the optimum {exact}"
+            );
+            assert!(hi <= exact * 1.05, "LP {hi} vs optimum {exact}");
+        }
+    }
+
+    /// The envelope-theorem gradient of the margin agrees with central differences.
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+        let vt: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+        let h: Vec<f64> = vt.windows(2).map(|w| (w[1] - w[0]) * 0.9).collect();
+        for j in 0..task.n_joints() {
+            let jl = joint(&task, j);
+            let e = jl.solve(&h, 6);
+            for i in 0..h.len() {
+                let mut hp = h.clone();
+                let eps = 1e-5 * h[i];
+                hp[i] += eps;
+                let mut hm = h.clone();
+                hm[i] -= eps;
+                let fd = (jl.solve(&hp, 6).mu - jl.solve(&hm, 6).mu) / (2.0 * eps);
+                assert!(
+                    (e.grad[i] - fd).abs() <= 1e-3 * (fd.abs() + 0.01),
+                    "joint {j} segment {i}: dμ/dh {} vs {fd}",
+                    e.grad[i]
+                );
+            }
+        }
+    }
+
+    fn small_task() -> impl Strategy<Value = TaskSpec> {
+        (1usize..=4, 2usize..=6, any::<bool>(), any::<bool>()).prop_flat_map(
+            |(nj, nv, bnd, rng)| {
+                (
+                    prop::collection::vec(prop::collection::vec(-3.0f64..3.0, nj), nv),
+                    prop::collection::vec((0.1f64..10.0, 0.1f64..10.0, 0.1f64..10.0), nj),
+                    prop::collection::vec(
+                        (-0.5f64..0.5, -0.3f64..0.3, -0.5f64..0.5, -0.3f64..0.3),
+                        nj,
+                    ),
+                )
+                    .prop_map(move |(via, lims, b)| {
+                        let f = if bnd { 1.0 } else { 0.0 };
+                        let bv = |sel: fn(&(f64, f64, f64, f64)) -> f64,
+                                  l: fn(&(f64, f64, f64)) -> f64| {
+                            Some(
+                                b.iter()
+                                    .zip(&lims)
+                                    .map(|(b, lm)| f * sel(b) * l(lm))
+                                    .collect(),
+                            )
+                        };
+                        // a position range just around the via values (it binds) or none
+                        let position = rng.then(|| {
+                            (0..nj)
+                                .map(|j| {
+                                    let lo = via.iter().map(|p| p[j]).fold(f64::INFINITY, f64::min);
+                                    let hi =
+                                        via.iter().map(|p| p[j]).fold(f64::NEG_INFINITY, f64::max);
+                                    [lo - 0.02, hi + 0.02]
+                                })
+                                .collect()
+                        });
+                        TaskSpec {
+                            angle_unit: "rad".into(),
+                            via_points: via.clone(),
+                            limits: LimitsSpec {
+                                velocity: lims.iter().map(|l| l.0).collect(),
+                                acceleration: lims.iter().map(|l| l.1).collect(),
+                                jerk: lims.iter().map(|l| l.2).collect(),
+                                position,
+                                ..Default::default()
+                            },
+                            boundary: BoundarySpec {
+                                start_velocity: bv(|b| b.0, |l| l.0),
+                                start_acceleration: bv(|b| b.1, |l| l.1),
+                                end_velocity: bv(|b| b.2, |l| l.0),
+                                end_acceleration: bv(|b| b.3, |l| l.1),
+                            },
+                            ..Default::default()
+                        }
+                    })
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(50))]
+        /// Every LP design output passes the exact check and lies above the jerk floor; a task
+        /// it cannot plan is an `Infeasible` error, never a bad trajectory.
+        #[test]
+        fn lp_outputs_pass_the_exact_check(spec in small_task()) {
+            let task = Task::new(spec).unwrap();
+            let opts = LpOptions { pieces: 5, max_lps: 150 };
+            match plan_lp(&task, None, &opts) {
+                Ok(out) => {
+                    let r = crate::strict::check(&out.trajectory, &task, true);
+                    prop_assert!(r.is_ok(), "{r:?}");
+                    let floor = crate::bounds::lower_bound(&task).jerk;
+                    prop_assert!(out.trajectory.duration() >= floor * (1.0 - 1e-9));
+                }
+                Err(Error::Infeasible { .. }) => {}
+                Err(e) => prop_assert!(false, "{e}"),
+            }
+        }
+    }
+}
+#[cfg(test)]
+#[test]
+#[ignore = "manual trace: K, M, OCQS_LP_TRACE"]
+fn zz_trace() {
+    let task = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
+    let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+    let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+    let h0: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let k: usize = std::env::var("K")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(6);
+    let m: usize = std::env::var("M")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(600);
+    let out = plan_lp(
+        &task,
+        Some(&h0),
+        &LpOptions {
+            pieces: k,
+            max_lps: m,
+        },
+    )
+    .unwrap();
+    eprintln!("{:?}", out.stages);
+    crate::strict::check(&out.trajectory, &task, true).unwrap();
+}
