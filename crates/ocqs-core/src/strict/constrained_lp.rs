@@ -62,17 +62,21 @@ pub const TIGHTEN: f64 = 1e-6;
 /// Options of the LP design.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LpOptions {
-    /// Sub-pieces per segment (`k`); at least 3 (the last segment must meet a boundary state).
+    /// Sub-pieces per segment (`k`) of the final level; at least 3 (the last segment must meet
+    /// a boundary state). The search runs on `k = 6, 12, 24, …` up to this value, each level
+    /// started from the previous one's durations (a coarse LP is several times cheaper).
     pub pieces: usize,
-    /// Budget of per-joint LP solves for the whole outer search.
-    pub max_lps: usize,
+    /// Budget of work, counted in sub-pieces per LP solve (one joint's LP with `k` pieces per
+    /// segment and `s` segments costs `k·s`): bounds the time on large tasks. Running out
+    /// keeps the best feasible durations found so far.
+    pub budget: usize,
 }
 
 impl Default for LpOptions {
     fn default() -> Self {
         LpOptions {
-            pieces: 8,
-            max_lps: 1500,
+            pieces: 12,
+            budget: 40_000,
         }
     }
 }
@@ -390,13 +394,22 @@ struct Outer {
     joints: Vec<JointLp>,
     k: usize,
     lps: usize,
-    max_lps: usize,
+    work: usize,
+    max_work: usize,
 }
 
 impl Outer {
     fn eval(&mut self, h: &[f64]) -> Vec<JointEval> {
         self.lps += self.joints.len();
-        self.joints.iter().map(|jl| jl.solve(h, self.k)).collect()
+        self.work += self.joints.len() * self.k * h.len();
+        {
+            use rayon::prelude::*;
+            let k = self.k;
+            self.joints.par_iter().map(|jl| jl.solve(h, k)).collect()
+        }
+    }
+    fn out(&self) -> bool {
+        self.work >= self.max_work
     }
     fn margin(ev: &[JointEval]) -> f64 {
         ev.iter().map(|e| e.mu).fold(f64::INFINITY, f64::min)
@@ -418,7 +431,7 @@ impl Outer {
             // margin roughly scales like 1 − c^{-3}·(1 − g): predict where it vanishes
             let mut c = (1.0 - g1).max(0.05).cbrt();
             loop {
-                if self.lps >= self.max_lps {
+                if self.out() {
                     return Some((scaled(cf), evf));
                 }
                 let ev = self.eval(&scaled(c));
@@ -438,7 +451,7 @@ impl Outer {
             (ci, gi) = (1.0, g1);
             let mut c = (1.0 - g1).cbrt() * 1.001;
             loop {
-                if self.lps >= self.max_lps || c > 1e6 {
+                if self.out() || c > 1e6 {
                     return None;
                 }
                 let ev = self.eval(&scaled(c));
@@ -448,19 +461,13 @@ impl Outer {
                     break;
                 }
                 (ci, gi) = (c, g);
-                if std::env::var_os("OCQS_LP_TRACE").is_some() {
-                    eprintln!(
-                        "  up c {c} g {g} {:?}",
-                        ev.iter().map(|e| e.mu).collect::<Vec<_>>()
-                    );
-                }
                 c *= (1.0 - g.max(-1e3)).cbrt() * 1.001;
             }
         }
         // safeguarded secant (Illinois) on the bracket [ci, cf]
         let (mut wi, mut wf) = (1.0, 1.0);
         let mut side = 0i32;
-        while gf > 1e-7 && (cf - ci).abs() > 1e-9 * cf && self.lps < self.max_lps {
+        while gf > 1e-6 && (cf - ci).abs() > 1e-8 * cf && !self.out() {
             let gi_w = gi * wi;
             let gf_w = gf * wf;
             let mut c = (ci * gf_w - cf * gi_w) / (gf_w - gi_w);
@@ -551,6 +558,8 @@ impl Outer {
 /// Result of the LP design: durations, per-joint pieces and the search stages.
 pub(crate) struct LpDesign {
     pub h: Vec<f64>,
+    /// sub-pieces per segment of the returned pieces
+    pub k: usize,
     pub coeffs: Vec<Vec<[f64; 4]>>,
     pub stages: Vec<(String, f64)>,
     pub lps: usize,
@@ -591,11 +600,19 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
             })
             .collect(),
     };
+    let mut levels = vec![];
+    let mut kl = 6.min(k);
+    while kl < k {
+        levels.push(kl);
+        kl *= 2;
+    }
+    levels.push(k);
     let mut o = Outer {
         joints,
-        k,
+        k: levels[0],
         lps: 0,
-        max_lps: opts.max_lps.max(4 * nj),
+        work: 0,
+        max_work: opts.budget.max(4 * nj * k * (n - 1)),
     };
     let infeasible =
         |msg: &str| Error::infeasible(Location::field("via_points"), format!("LP design: {msg}"));
@@ -607,67 +624,106 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
         return Err(infeasible("no feasible start"));
     }
     let mut stages = vec![(
-        format!("LP design (k = {k}): start durations scaled to the limits"),
-        h.iter().sum::<f64>(),
-    )];
-    let trace = std::env::var_os("OCQS_LP_TRACE").is_some();
-    let mut delta = 0.2;
-    while delta > 1e-5 && o.lps < o.max_lps {
-        let total = h.iter().sum::<f64>();
-        let Some(h1) = Outer::step(&h, &ev, delta) else {
-            break;
-        };
-        let mut h1 = h1;
-        let mut ev1 = o.eval(&h1);
-        let g1 = Outer::margin(&ev1);
-        // Newton-like corrections from the (usually slightly infeasible) trial point: the same
-        // linearised LP at h1 in a smaller region lands closer to the true boundary than a
-        // global scaling, which would give back time in every segment
-        for _ in 0..2 {
-            if Outer::margin(&ev1) >= 0.0 || o.lps >= o.max_lps {
-                break;
-            }
-            let Some(hc) = Outer::step(&h1, &ev1, 0.5 * delta) else {
-                break;
-            };
-            h1 = hc;
-            ev1 = o.eval(&h1);
-        }
-        let before = o.lps;
-        let r = o.to_boundary(&h1, ev1);
-        if trace {
-            eprintln!(
-                "SLP delta {delta:.2e} total {total:.6} step {:.6} g1 {g1:.3e} -> {:?} ({} LPs)",
-                h1.iter().sum::<f64>(),
-                r.as_ref()
-                    .map(|(h, e)| (h.iter().sum::<f64>(), Outer::margin(e))),
-                o.lps - before
-            );
-        }
-        match r {
-            Some((h2, ev2))
-                if Outer::margin(&ev2) >= 0.0 && h2.iter().sum::<f64>() < total * (1.0 - 1e-10) =>
-            {
-                let gain = total - h2.iter().sum::<f64>();
-                h = h2;
-                ev = ev2;
-                if gain > 1e-3 * total * delta {
-                    delta = (delta * 2.0).min(0.5);
-                }
-            }
-            _ => delta *= 0.3,
-        }
-    }
-    stages.push((
         format!(
-            "LP design: durations by sequential LP ({} LP solves)",
-            o.lps
+            "LP design (k = {}): start durations scaled to the limits",
+            levels[0]
         ),
         h.iter().sum::<f64>(),
-    ));
+    )];
+    // OCQS_LP_TRACE=1 prints every trust-region step (diagnostics only)
+    let trace = std::env::var_os("OCQS_LP_TRACE").is_some();
+    for (li, &kl) in levels.iter().enumerate() {
+        let last = li + 1 == levels.len();
+        if li > 0 {
+            // the finer family contains the coarser one only when k doubles (it does), so the
+            // previous durations stay feasible; re-scale them to the finer family's boundary
+            o.k = kl;
+            let e = o.eval(&h);
+            match o.to_boundary(&h, e) {
+                Some((h2, e2)) if Outer::margin(&e2) >= 0.0 => {
+                    h = h2;
+                    ev = e2;
+                }
+                _ => {
+                    o.k = levels[li - 1];
+                    break;
+                }
+            }
+        }
+        // a coarse level may spend half of what is left; the last level spends the rest
+        let cap = if last {
+            o.max_work
+        } else {
+            o.work + (o.max_work - o.work.min(o.max_work)) / 2
+        };
+        let tol = if last { 1e-5 } else { 1e-3 };
+        let mut delta = if li == 0 { 0.2 } else { 0.02 };
+        while delta > tol && o.work < cap {
+            let total = h.iter().sum::<f64>();
+            let Some(h1) = Outer::step(&h, &ev, delta) else {
+                break;
+            };
+            let mut h1 = h1;
+            let mut ev1 = o.eval(&h1);
+            let g1 = Outer::margin(&ev1);
+            // Newton-like corrections from the (usually slightly infeasible) trial point: the
+            // same linearised LP at h1 in a smaller region lands closer to the true boundary
+            // than a global scaling, which would give back time in every segment
+            for _ in 0..2 {
+                if Outer::margin(&ev1) >= 0.0 || o.out() {
+                    break;
+                }
+                let Some(hc) = Outer::step(&h1, &ev1, 0.5 * delta) else {
+                    break;
+                };
+                h1 = hc;
+                ev1 = o.eval(&h1);
+            }
+            let before = o.lps;
+            // a feasible trial is kept as it is (the next step moves it to the boundary);
+            // an infeasible one is scaled back to the boundary
+            let r = if Outer::margin(&ev1) >= 0.0 {
+                Some((h1.clone(), ev1))
+            } else {
+                o.to_boundary(&h1, ev1)
+            };
+            if trace {
+                eprintln!(
+                    "SLP k {kl} delta {delta:.2e} total {total:.6} step {:.6} g1 {g1:.3e} -> {:?} ({} LPs)",
+                    h1.iter().sum::<f64>(),
+                    r.as_ref()
+                        .map(|(h, e)| (h.iter().sum::<f64>(), Outer::margin(e))),
+                    o.lps - before
+                );
+            }
+            match r {
+                Some((h2, ev2))
+                    if Outer::margin(&ev2) >= 0.0
+                        && h2.iter().sum::<f64>() < total * (1.0 - 1e-10) =>
+                {
+                    let gain = total - h2.iter().sum::<f64>();
+                    h = h2;
+                    ev = ev2;
+                    if gain > 1e-3 * total * delta {
+                        delta = (delta * 2.0).min(0.5);
+                    }
+                }
+                _ => delta *= 0.3,
+            }
+        }
+        stages.push((
+            format!(
+                "LP design: durations by sequential LP at k = {kl} ({} LP solves so far)",
+                o.lps
+            ),
+            h.iter().sum::<f64>(),
+        ));
+    }
+    let k = o.k;
     let coeffs = ev.into_iter().map(|e| e.coeffs).collect();
     Ok(LpDesign {
         h,
+        k,
         coeffs,
         stages,
         lps: o.lps,
@@ -678,7 +734,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
 /// intervals). The output is checked by the caller.
 pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<MethodOutput> {
     let d = design(task, h0, opts)?;
-    let k = opts.pieces.max(3);
+    let k = d.k;
     let nj = task.n_joints();
     let mut t_via = vec![0.0];
     let mut breaks = vec![0.0];
@@ -750,35 +806,28 @@ mod tests {
         let opts = if cfg!(debug_assertions) {
             LpOptions {
                 pieces: 6,
-                max_lps: 600,
+                budget: 40_000,
             }
         } else {
             LpOptions::default()
         };
         let out = crate::strict::constrained::plan_with(&task, &opts).unwrap();
         crate::strict::check(&out.trajectory, &task, true).unwrap();
-        let lin = crate::lin1983::plan_lin1983(&task).unwrap();
-        let h0: Vec<f64> = {
-            let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-            t.windows(2).map(|w| w[1] - w[0]).collect()
-        };
-        let lp = plan_lp(&task, Some(&h0), &opts).unwrap();
-        crate::strict::check(&lp.trajectory, &task, true).unwrap();
-        let t_lp = lp.trajectory.duration();
-        let t_lin = lin.trajectory.duration();
+        let t = out.trajectory.duration();
+        let t_lin = crate::lin1983::plan_lin1983(&task)
+            .unwrap()
+            .trajectory
+            .duration();
         let floor = crate::bounds::lower_bound(&task).jerk;
         eprintln!(
-            "PUMA constrained: LP design {t_lp:.4} s, Lin 1983 {t_lin:.4} s, portfolio {:.4} s, \
-             floor {floor:.4} s; {:?}; {:?}",
-            out.trajectory.duration(),
-            lp.stages,
-            out.notes
+            "PUMA constrained: portfolio {t:.4} s, Lin 1983 {t_lin:.4} s, floor {floor:.4} s; \
+             {:?}; {:?}",
+            out.stages, out.notes
         );
-        assert!(t_lp < t_lin, "{t_lp} vs {t_lin}");
-        assert!(t_lp >= floor, "{t_lp} below the floor {floor}");
-        assert!(out.trajectory.duration() <= t_lp * (1.0 + 1e-12));
+        assert!(t < t_lin, "{t} vs {t_lin}");
+        assert!(t >= floor, "{t} below the floor {floor}");
         assert!(
-            out.notes.iter().any(|n| n.contains("LP design")),
+            out.notes.iter().any(|n| n.contains("the LP design won")),
             "{:?}",
             out.notes
         );
@@ -924,7 +973,7 @@ mod tests {
         #[test]
         fn lp_outputs_pass_the_exact_check(spec in small_task()) {
             let task = Task::new(spec).unwrap();
-            let opts = LpOptions { pieces: 5, max_lps: 150 };
+            let opts = LpOptions { pieces: 5, budget: 5_000 };
             match plan_lp(&task, None, &opts) {
                 Ok(out) => {
                     let r = crate::strict::check(&out.trajectory, &task, true);
@@ -954,15 +1003,33 @@ fn zz_trace() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(600);
+    let start = std::env::var("START").unwrap_or_default();
+    let h0: Option<Vec<f64>> = match start.as_str() {
+        "guess" => None,
+        "profile" => {
+            let p =
+                crate::strict::constrained::plan_profiles(&task, Some(&lin.trajectory)).unwrap();
+            let t: Vec<f64> = p.trajectory.via_times().iter().map(|r| r[0]).collect();
+            Some(t.windows(2).map(|w| w[1] - w[0]).collect())
+        }
+        "uniform" => Some(vec![1.0; h0.len()]),
+        _ => Some(h0),
+    };
+    eprintln!("start {h0:?}");
     let out = plan_lp(
         &task,
-        Some(&h0),
+        h0.as_deref(),
         &LpOptions {
             pieces: k,
-            max_lps: m,
+            budget: m,
         },
     )
     .unwrap();
+    let t: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
+    eprintln!(
+        "final h {:?}",
+        t.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>()
+    );
     eprintln!("{:?}", out.stages);
     crate::strict::check(&out.trajectory, &task, true).unwrap();
 }

@@ -3,6 +3,7 @@
 use crate::bounds::lower_bound;
 use crate::examples::puma600_kinematic_spec;
 use crate::plan::{PathMode, PlanOptions};
+use crate::strict::constrained_lp::LpOptions;
 use crate::strict::plan_strict;
 use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
 use proptest::prelude::*;
@@ -12,6 +13,18 @@ fn opts(path: PathMode) -> PlanOptions {
         method: crate::plan::Method::Strict,
         path,
         ..Default::default()
+    }
+}
+
+/// The LP design's options for the debug test runs (the defaults in release).
+fn light_lp() -> LpOptions {
+    if cfg!(debug_assertions) {
+        LpOptions {
+            pieces: 6,
+            budget: 20_000,
+        }
+    } else {
+        LpOptions::default()
     }
 }
 
@@ -43,7 +56,7 @@ fn puma_unconstrained_meets_the_goal() {
 #[test]
 fn puma_constrained_is_feasible_and_improves_on_stopping() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
-    let out = plan_strict(&task, &opts(PathMode::Constrained)).unwrap();
+    let out = super::constrained::plan_with(&task, &light_lp()).unwrap();
     let v = crate::verify::verify(
         &out.trajectory,
         &task,
@@ -154,7 +167,12 @@ proptest! {
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);
         prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
-        match plan_strict(&task, &opts(path)) {
+        let planned = if constrained {
+            super::constrained::plan_with(&task, &LpOptions { pieces: 4, budget: 2_000 })
+        } else {
+            plan_strict(&task, &opts(path))
+        };
+        match planned {
             Ok(out) => {
                 let t = out.trajectory.duration();
                 prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
