@@ -168,7 +168,7 @@ proptest! {
         let b = lower_bound(&task);
         prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
         let planned = if constrained {
-            super::constrained::plan_with(&task, &LpOptions { pieces: 4, budget: 2_000 })
+            super::constrained::plan_with(&task, &LpOptions { pieces: 3, budget: 600 })
         } else {
             plan_strict(&task, &opts(path))
         };
