@@ -8,12 +8,15 @@
 //!   while moving monotonically; the turn accelerations are chosen per joint to minimise its time;
 //!   the joints are then brought to the slowest one's time.
 //! - [`constrained`]: all joints pass via point i at one instant t_i; a portfolio of a profile
-//!   design (time-synchronised runs between searched via states) and the Lin 1983 splines.
+//!   design (time-synchronised runs between searched via states), the LP design
+//!   ([`constrained_lp`]: piecewise-constant jerk on a sub-grid, durations by sequential LP) and
+//!   the Lin 1983 splines.
 //! - [`torque`]: the torque limits (§III.7) applied to either mode's output.
 //!
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod constrained;
+pub mod constrained_lp;
 pub mod torque;
 pub mod unconstrained;
 
