@@ -11,7 +11,7 @@
 //! after it (for the second cubic this is the paper's wording). Segment 0 starts at via point 0:
 //! its first cubic keeps [0, peak]; only if that peak is the cubic's end does the second cubic
 //! follow, kept up to its own peak, otherwise it vanishes (the window must stay connected). The
-//! last segment is the mirror image. See `docs/notes-paper.md`.
+//! last segment is the mirror image. See `docs/paper-notes.md`.
 
 use super::scaling::CubicPiece;
 
