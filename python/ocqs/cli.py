@@ -86,7 +86,12 @@ def _demo(args) -> int:
             v = res.verification
             verdict = "every limit honoured" if v.ok else "breaks: " + ", ".join(
                 sorted({x.quantity for x in v.violations}))
-            rows.append((f"ocqs {method}", path, f"{res.duration:.3f}", verdict))
+            time = f"{res.duration:.3f}"
+            before = [t for n, t in res.stages if n == "compensated"]
+            if any(n == "torque scaled" for n, _ in res.stages) and before:
+                # the kinematic stages' time (Table 3) and what §III.7 made of it
+                time = f"{before[-1]:.3f} → {res.duration:.3f} after §III.7"
+            rows.append((f"ocqs {method}", path, time, verdict))
     rows.append(("floor, velocity + acceleration (exact)", "both", f"{bound.velocity_acceleration:.3f}", "—"))
     rows.append(("floor with jerk", "both", f"{bound.jerk:.3f}", "—"))
     w = [max(len(r[i]) for r in rows) for i in range(4)]
