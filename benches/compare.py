@@ -182,12 +182,20 @@ def _figures(case_rows, suite_rows, floor, out: pathlib.Path) -> None:
     fig, ax = plt.subplots(figsize=(9, 4.5))
     labels = [f"{r['method']}\n{r['path']}" for r in rows]
     colors = ["tab:green" if r["ok"] else "tab:red" for r in rows]
-    ax.barh(labels, [r["time"] for r in rows], color=colors)
+    times = [r["time"] for r in rows]
+    # a bar far beyond the others (the paper's plan after §III.7) would squash the rest: cut the
+    # axis at 2.5x the floor and write the value on the cut bar
+    xmax = max(2.5 * max(floor.jerk, floor.velocity_acceleration, 1e-9), 1.1 * min(times))
+    ax.barh(labels, [min(t, xmax) for t in times], color=colors)
+    for y, t in enumerate(times):
+        ax.text(min(t, xmax) * 0.99, y, f"{t:.3f} s" + (" →" if t > xmax else ""), va="center", ha="right",
+                fontsize=8, color="white")
+    ax.set_xlim(0, xmax)
     ax.axvline(floor.velocity_acceleration, color="k", ls=":", label="floor v+a (exact)")
     ax.axvline(floor.jerk, color="k", ls="--", label="floor with jerk")
     ax.set_xlabel("total time [s]  (green: every limit honoured, red: breaks limits)")
     ax.set_title("the paper's PUMA 600 case")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="lower right", framealpha=0.9)
     fig.tight_layout()
     fig.savefig(out / "compare_puma.png", dpi=110)
     plt.close(fig)

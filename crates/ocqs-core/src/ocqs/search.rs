@@ -174,7 +174,9 @@ pub fn search_joint(
                         accepted[k] = cand.clone();
                         total += delta;
                         exchanged += 1;
-                        for (b, _) in ctx.movable.iter().enumerate() {
+                        // segment k owns end points 2k − 1 and 2k (`segment_of_end_point`):
+                        // visit only those, so an exchange costs O(1), not O(n)
+                        for b in (2 * k).saturating_sub(1)..(2 * k + 1).min(end_points.len()) {
                             if super::subdivide::segment_of_end_point(b) == k {
                                 end_points[b] = trial_ends[b];
                             }
