@@ -208,8 +208,8 @@ def _figures(case_rows, suite_rows, floor, out: pathlib.Path) -> None:
             names.append(key.replace("|", "\n"))
     if data:
         try:
-            ax.boxplot(data, tick_labels=names, vert=False)
-        except TypeError:  # matplotlib < 3.9
+            ax.boxplot(data, tick_labels=names, orientation="horizontal")
+        except TypeError:  # matplotlib < 3.10
             ax.boxplot(data, labels=names, vert=False)
         ax.set_xlabel("gap to the floor [%] (verified trajectories only)")
         ax.set_title("random suite")

@@ -16,10 +16,6 @@ from ._convert import as_array
 from .errors import TaskError
 
 
-def _one_state(a: Any) -> bool:
-    return type(a) is np.ndarray and a.ndim == 1 and a.dtype == np.float64
-
-
 class Robot:
     """A serial manipulator (build with :func:`puma600`, :func:`from_dh` or :func:`from_urdf`)."""
 
@@ -86,9 +82,13 @@ class Robot:
 
     def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
         """τ = D(q) q̈ + h(q, q̇) + c(q) (paper eq. 52) by recursive Newton–Euler; (N,) or (k, N)."""
-        if _one_state(q) and _one_state(qd) and _one_state(qdd):
-            # the common per-state call: the engine checks lengths and finiteness itself
+        try:
+            # the common per-state call, three (N,) float64 arrays: the engine checks lengths and
+            # finiteness itself (TaskError); anything else fails the conversion (TypeError) and
+            # takes the general path below
             return self._core.inverse_dynamics_one(q, qd, qdd)
+        except TypeError:
+            pass
         (q, qd, qdd), single = self._states(("q", q), ("qd", qd), ("qdd", qdd))
         tau = self._core.inverse_dynamics(q, qd, qdd)
         return tau[0] if single else tau
