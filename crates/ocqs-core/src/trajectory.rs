@@ -352,6 +352,21 @@ impl Trajectory {
         Ok(ts)
     }
 
+    /// [`Trajectory::sample_times`] at `rate` Hz plus every break of every joint, sorted, without
+    /// repeats, within [0, duration]: the instants a torque check evaluates (a peak of τ often
+    /// sits at a break, where θ̈ may jump).
+    pub fn check_times(&self, rate: f64) -> Result<Vec<f64>> {
+        let mut times = self.sample_times(rate)?;
+        for p in &self.joints {
+            times.extend_from_slice(p.breaks());
+        }
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let d = self.duration;
+        times.retain(|&t| (0.0..=d).contains(&t));
+        Ok(times)
+    }
+
     /// The same motion with angles in `unit`.
     pub fn to_unit(&self, unit: AngleUnit) -> Trajectory {
         if unit == self.angle_unit {

@@ -168,14 +168,7 @@ fn via_point_before(traj: &Trajectory, j: usize, t: f64) -> usize {
 /// the torque check's instants (`rate` Hz plus every break) is infeasible — c(θ) depends on the
 /// path only, which time scaling never changes, so no K* can fix it.
 fn check_gravity(traj: &Trajectory, robot: &Robot, limits: &[f64], rate: f64) -> Result<()> {
-    let mut times = traj.sample_times(rate)?;
-    for p in traj.joints() {
-        times.extend_from_slice(p.breaks());
-    }
-    times.sort_by(f64::total_cmp);
-    times.dedup();
-    let duration = traj.duration();
-    times.retain(|&t| t <= duration);
+    let times = traj.check_times(rate)?;
     let n = traj.n_joints();
     let q = traj.eval_many(&times, 0)?;
     for (s, row) in q.chunks_exact(n).enumerate() {

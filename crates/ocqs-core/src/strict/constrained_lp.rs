@@ -92,6 +92,26 @@ struct JointLp {
     bnd: [f64; 4],
 }
 
+impl JointLp {
+    /// Joint `j` of `task`: its limits, range, via values and boundary state.
+    fn of(task: &Task, j: usize) -> JointLp {
+        let lim = task.limits();
+        JointLp {
+            v: lim.velocity[j],
+            a: lim.acceleration[j],
+            j: lim.jerk[j],
+            range: lim.position.as_ref().map(|p| p[j]),
+            q: task.joint_via(j),
+            bnd: [
+                task.start_velocity()[j],
+                task.start_acceleration()[j],
+                task.end_velocity()[j],
+                task.end_acceleration()[j],
+            ],
+        }
+    }
+}
+
 /// One entry of the constraint matrix: `coef · τ_piece^pow` (piece `usize::MAX`: constant).
 #[derive(Clone, Copy)]
 struct Entry {
@@ -569,23 +589,8 @@ pub(crate) struct LpDesign {
 pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<LpDesign> {
     let nj = task.n_joints();
     let n = task.n_via();
-    let lim = task.limits();
     let k = opts.pieces.max(3);
-    let joints: Vec<JointLp> = (0..nj)
-        .map(|j| JointLp {
-            v: lim.velocity[j],
-            a: lim.acceleration[j],
-            j: lim.jerk[j],
-            range: lim.position.as_ref().map(|p| p[j]),
-            q: task.joint_via(j),
-            bnd: [
-                task.start_velocity()[j],
-                task.start_acceleration()[j],
-                task.end_velocity()[j],
-                task.end_acceleration()[j],
-            ],
-        })
-        .collect();
+    let joints: Vec<JointLp> = (0..nj).map(|j| JointLp::of(task, j)).collect();
     let guess: Vec<f64> = match h0 {
         Some(h) if h.len() == n - 1 && h.iter().all(|x| *x > 0.0 && x.is_finite()) => h.to_vec(),
         _ => (0..n - 1)
@@ -781,20 +786,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn joint(task: &Task, j: usize) -> JointLp {
-        let lim = task.limits();
-        JointLp {
-            v: lim.velocity[j],
-            a: lim.acceleration[j],
-            j: lim.jerk[j],
-            range: lim.position.as_ref().map(|p| p[j]),
-            q: task.joint_via(j),
-            bnd: [
-                task.start_velocity()[j],
-                task.start_acceleration()[j],
-                task.end_velocity()[j],
-                task.end_acceleration()[j],
-            ],
-        }
+        JointLp::of(task, j)
     }
 
     /// The paper's case through the whole portfolio: the output checks, the LP design is a

@@ -209,14 +209,7 @@ impl<'a> Probe<'a> {
     /// section over its two neighbouring sample intervals.
     fn scan(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
         let n = traj.n_joints();
-        let mut times = traj.sample_times(rate)?;
-        for p in traj.joints() {
-            times.extend_from_slice(p.breaks());
-        }
-        times.sort_by(f64::total_cmp);
-        times.dedup();
-        let d = traj.duration();
-        times.retain(|&t| (0.0..=d).contains(&t));
+        let times = traj.check_times(rate)?;
         let mut r = vec![0.0; times.len() * n];
         for (s, &t) in times.iter().enumerate() {
             self.at(traj, t)?;

@@ -42,14 +42,7 @@ fn check_torque_with(
     col.checked(Quantity::Torque);
     let traj = ctx.traj;
     let n = ctx.n_joints;
-    let mut times = traj.sample_times(ctx.opts.torque_rate)?;
-    for p in traj.joints() {
-        times.extend_from_slice(p.breaks());
-    }
-    times.sort_by(f64::total_cmp);
-    times.dedup();
-    let duration = traj.duration();
-    times.retain(|&t| t <= duration);
+    let times = traj.check_times(ctx.opts.torque_rate)?;
 
     let mut evaluations = 0usize;
     // torques at one instant, signed, N·m
