@@ -761,7 +761,16 @@ mod tests {
                 let start = Side::Fixed { v: v_s as f64 * dt * dt / 2.0, a: a_s as f64 * dt };
                 let end = if free { Side::Free { v: 0.0 } } else { Side::turn(a_e as f64 * dt) };
                 let r = min_time_run(start, end, d, &l);
-                prop_assert!(r.is_some(), "lattice reaches d = {d} but the solver finds no run");
+                let dmin = run_min_distance(&start, &end, &l);
+                // a free end's least distance is found numerically, to ~1e-8 relative: a lattice
+                // distance sitting exactly on that minimum may fall a hair short of it
+                // (proptest-regressions/profile.txt: 0.1333333333 vs 0.1333333352)
+                let on_the_minimum = free && dmin.is_some_and(|m| m > d && m <= d * (1.0 + 1e-7));
+                prop_assume!(r.is_some() || !on_the_minimum);
+                prop_assert!(
+                    r.is_some(),
+                    "lattice reaches d = {d} but the solver finds no run (least distance {dmin:?})"
+                );
                 let r = r.unwrap();
                 check_run(&r, start, end, d, &l);
                 let t_lat = n as f64 * dt;
