@@ -22,7 +22,7 @@ def test_compare_harness_runs_and_reports_every_method(tmp_path):
         if r["method"] == "ocqs strict" and "error" not in r:
             assert r["ok"], r
         if "error" not in r:
-            assert r["time"] >= r["floor"] * (1 - 1e-9) or not r["ok"], "a verified trajectory beat a proven floor"
+            assert r["time"] >= r["floor"] * (1 - 1e-7) or not r["ok"], "a verified trajectory beat a proven floor"
     md = (tmp_path / "compare.md").read_text()
     assert "| method |" in md
 

@@ -121,7 +121,7 @@ def test_ur5_example_plans_and_verifies_with_its_urdf(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     res = ocqs.plan(task, method="strict", path="constrained")
     assert res.verification.ok, res.verification
-    assert res.trajectory.duration >= ocqs.lower_bound(task).jerk * (1 - 1e-9)
+    assert res.trajectory.duration >= ocqs.lower_bound(task).jerk * (1 - 1e-7)
 
 
 def test_a_urdf_missing_from_every_search_dir_is_exit_code_2(tmp_path):

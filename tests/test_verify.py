@@ -140,8 +140,8 @@ def test_no_floor_exceeds_an_lp_achievable_time(via):
     res = ocqs.verify(ocqs.Trajectory.from_ppoly([pieces]), task)
     assert res.ok, res
     fl = ocqs.lower_bound(task)
-    assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-12)
-    assert fl.jerk <= T * (1 + 1e-9)
+    assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-7)
+    assert fl.jerk <= T * (1 + 1e-7)
     # and the relaxation is tight on these one-joint tasks: rest-to-rest runs are exact
     assert fl.jerk >= 0.97 * T   # measured: 2.750 vs 2.761, 1.064 vs 1.065, 4.260 vs 4.279 s
 
@@ -161,8 +161,9 @@ def test_floors_never_exceed_a_verified_strict_time(via, v, a, j):
     for path in ("unconstrained", "constrained"):
         res = ocqs.plan(task, method="strict", path=path)
         assert res.verification.ok, res.verification
-        assert fl.jerk <= res.trajectory.duration * (1 + 1e-9)
-        assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-12)
+        # the jerk floor solves free-end runs numerically, to ~1e-8 relative (docs/strict.md §2)
+        assert fl.jerk <= res.trajectory.duration * (1 + 1e-7)
+        assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-7)
 
 
 def test_the_paper_case_floors():
