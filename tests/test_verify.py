@@ -166,6 +166,55 @@ def test_floors_never_exceed_a_verified_strict_time(via, v, a, j):
         assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-7)
 
 
+def test_the_constrained_floor_by_hand_and_against_an_lp():
+    # joint 1 moves 2 rad in the first segment only, joint 2 in the second only (V, A, J = 1, 2, 8):
+    # the jerk floor sees one rest-to-rest move each (D/V + V/A + A/J = 2.75 s); with common via
+    # instants each segment needs a move from rest to a cut at a free velocity: V/A = 0.5 s to reach
+    # V (over 0.25 rad), then 1.75 rad at V: 2.25 s, twice
+    task = ocqs.Task(via_points=[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]], velocity=[V, V],
+                     acceleration=[A, A], jerk=[J, J])
+    fl = ocqs.lower_bound(task)
+    assert fl.jerk == pytest.approx(2.75, rel=1e-7)
+    assert fl.constrained == pytest.approx(4.5, rel=1e-12)
+    assert fl.constrained_cuts == (0, 1, 2)
+    # an achievable constrained time: per joint the LP with the via point at the middle step
+    # (both joints pass it at T/2), verified by ocqs on the constrained path
+    n = 48
+    lo, hi = 1.0, 20.0
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        if _lp_trajectory({n // 2: 2.0, n: 2.0}, mid, n) is None:
+            lo = mid
+        else:
+            hi = mid
+    b0, c0 = _lp_trajectory({n // 2: 2.0, n: 2.0}, hi, n)
+    b1, c1 = _lp_trajectory({n // 2: 0.0, n: 2.0}, hi, n)
+    traj = ocqs.Trajectory.from_ppoly([(b0, c0), (b1, c1)], via_times=[[0, 0], [hi / 2, hi / 2], [hi, hi]])
+    assert ocqs.verify(traj, task, path="constrained").ok
+    assert fl.constrained <= hi
+    res = ocqs.plan(task, method="strict", path="constrained")
+    assert res.verification.ok
+    assert fl.constrained <= res.duration
+    assert res.gap == pytest.approx(fl.gap(res.duration, "constrained"))
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0)), min_size=2, max_size=7),
+    st.floats(0.3, 3.0), st.floats(0.3, 3.0), st.floats(0.3, 3.0),
+)
+def test_the_constrained_floor_never_exceeds_a_verified_constrained_time(via, v, a, j):
+    via = np.array(via)
+    if np.min(np.abs(np.diff(via, axis=0))) < 1e-3:
+        return
+    task = ocqs.Task(via_points=via, velocity=[v, 2 * v], acceleration=[a, 0.7 * a], jerk=[j, 0.5 * j])
+    fl = ocqs.lower_bound(task)
+    assert fl.constrained >= fl.jerk
+    res = ocqs.plan(task, method="strict", path="constrained")
+    assert res.verification.ok, res.verification
+    assert fl.constrained <= res.duration * (1 + 1e-9)
+
+
 def test_the_paper_case_floors():
     fl = ocqs.lower_bound(ocqs.examples.puma600())
     assert fl.velocity_acceleration == pytest.approx(11.253, abs=5e-4)  # the exact figure

@@ -94,6 +94,7 @@ def _demo(args) -> int:
             rows.append((f"ocqs {method}", path, time, verdict))
     rows.append(("floor, velocity + acceleration (exact)", "both", f"{bound.velocity_acceleration:.3f}", "—"))
     rows.append(("floor with jerk", "both", f"{bound.jerk:.3f}", "—"))
+    rows.append(("floor, common via instants", "constrained", f"{bound.constrained:.3f}", "—"))
     w = [max(len(r[i]) for r in rows) for i in range(4)]
     for r in rows:
         print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
@@ -190,6 +191,7 @@ def _bound(args) -> int:
     print(b)
     for name, arr in b.per_joint.items():
         print(f"per joint ({name}): " + ", ".join(f"J{j + 1} {t:.3f}" for j, t in enumerate(arr)))
+    print("constrained floor cut at via points (0-based): " + ", ".join(map(str, b.constrained_cuts)))
     return 0
 
 

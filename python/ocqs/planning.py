@@ -71,12 +71,12 @@ class PlanResult:
 
     @property
     def gap(self) -> float:
-        """Percent above the best proven floor."""
-        return self.bounds.gap(self.duration)
+        """Percent above the best proven floor for this plan's path mode."""
+        return self.bounds.gap(self.duration, self.path)
 
     def to_markdown(self) -> str:
         parts = [f"**ocqs {self.method}, {self.path} path: {self.duration:.3f} s** "
-                 f"({self.gap:.1f} % above the floor {max(self.bounds.jerk, self.bounds.velocity_acceleration):.3f} s)",
+                 f"({self.gap:.1f} % above the floor {self.bounds.floor(self.path):.3f} s)",
                  "", format_table(self.table, markdown=True), "",
                  f"Verification: {self.verification.summary()}"]
         return "\n".join(parts)
@@ -95,11 +95,14 @@ class PlanResult:
         )
 
     def __str__(self) -> str:
-        floor = max(self.bounds.jerk, self.bounds.velocity_acceleration)
+        floor = self.bounds.floor()
+        floors = (f"floors: velocity+acceleration {self.bounds.velocity_acceleration:.3f} s, "
+                  f"with jerk {self.bounds.jerk:.3f} s")
+        if self.path == "constrained":
+            floors += f", constrained path {self.bounds.constrained:.3f} s"
         lines = [
             f"ocqs plan — method {self.method}, {self.path} path",
-            f"total time {self.duration:.3f} s; floors: velocity+acceleration {self.bounds.velocity_acceleration:.3f} s, "
-            f"with jerk {self.bounds.jerk:.3f} s; gap {self.bounds.gap(self.duration):.1f} %",
+            f"total time {self.duration:.3f} s; {floors}; gap {self.gap:.1f} %",
             "",
             "Table 3 (ours):",
             format_table(self.table),

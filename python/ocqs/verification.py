@@ -66,12 +66,17 @@ class LowerBound:
     """Proven floors on the total time (seconds).
 
     ``velocity_acceleration``: exact floor from velocity and acceleration limits alone.
-    ``jerk``: a floor that includes jerk limits. ``per_joint``: dict of (N,) arrays for both.
+    ``jerk``: a floor that includes jerk limits (both path modes). ``per_joint``: dict of (N,)
+    arrays for both. ``constrained``: a floor for the constrained path mode (all joints at via
+    point i at one instant; ``>= jerk``), from cutting the task at the via points
+    ``constrained_cuts`` (0-based, first and last included).
     """
 
     velocity_acceleration: float
     jerk: float
     per_joint: Dict[str, np.ndarray]
+    constrained: float = float("nan")
+    constrained_cuts: tuple = ()
 
     @classmethod
     def _from_dict(cls, d: dict) -> "LowerBound":
@@ -82,17 +87,25 @@ class LowerBound:
                 "velocity_acceleration": np.asarray(d["per_joint_velocity_acceleration"], dtype=float),
                 "jerk": np.asarray(d["per_joint_jerk"], dtype=float),
             },
+            constrained=d["constrained"],
+            constrained_cuts=tuple(d["constrained_cuts"]),
         )
 
-    def gap(self, duration: float) -> float:
-        """How far ``duration`` is above the best floor, in percent."""
-        floor = max(self.velocity_acceleration, self.jerk)
+    def floor(self, path: str = "unconstrained") -> float:
+        """The best proven floor for ``path`` ("unconstrained" or "constrained"), seconds."""
+        best = max(self.velocity_acceleration, self.jerk)
+        return max(best, self.constrained) if path == "constrained" else best
+
+    def gap(self, duration: float, path: str = "unconstrained") -> float:
+        """How far ``duration`` is above the best floor for ``path``, in percent."""
+        floor = self.floor(path)
         return 100.0 * (duration - floor) / floor if floor > 0 else float("nan")
 
     def __str__(self) -> str:
         return (
             f"floor (velocity+acceleration, exact): {self.velocity_acceleration:.3f} s\n"
-            f"floor (with jerk):                    {self.jerk:.3f} s"
+            f"floor (with jerk):                    {self.jerk:.3f} s\n"
+            f"floor (constrained path):             {self.constrained:.3f} s"
         )
 
 

@@ -19,6 +19,8 @@
 use crate::profile::{min_time_run, run_min_distance, KinLimits, Side};
 use crate::task::Task;
 
+pub mod constrained;
+
 /// Floors on the total time (seconds).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LowerBound {
@@ -31,6 +33,11 @@ pub struct LowerBound {
     pub per_joint_jerk: Vec<f64>,
     /// 0-based index of the joint that binds the jerk floor.
     pub binding_joint: usize,
+    /// Floor for the constrained path mode (common via instants; ≥ `jerk`), from cutting the
+    /// task at via points ([`constrained::constrained_floor`]).
+    pub constrained: f64,
+    /// The via points (0-based, first and last included) of the cut that gives `constrained`.
+    pub constrained_cuts: Vec<usize>,
 }
 
 /// A joint's via sequence cut at its turns: the runs between consecutive stops.
@@ -161,10 +168,48 @@ fn joint_limits(task: &Task, j: usize) -> KinLimits {
     }
 }
 
+/// Both floors of one run over `d` (velocity–acceleration, jerk); `None` sides are stops at
+/// turns (rest, acceleration free), `Some` the task's boundary state in run coordinates.
+fn run_floors(
+    d: f64,
+    start: Option<BoundarySide>,
+    end: Option<BoundarySide>,
+    lim: &KinLimits,
+) -> (f64, f64) {
+    let (vmax, amax) = (lim.velocity, lim.acceleration);
+    // velocity–acceleration: a side moving away first stops (|v|/A) and, having overshot by
+    // v²/2A, comes back over that much more distance
+    let mut extra = 0.0;
+    let mut dd = d;
+    let mut side_v = |b: Option<BoundarySide>| match b {
+        Some(b) if b.v < 0.0 => {
+            extra += -b.v / amax;
+            dd += b.v * b.v / (2.0 * amax);
+            0.0
+        }
+        Some(b) => b.v,
+        None => 0.0,
+    };
+    let (va, vb) = (side_v(start), side_v(end));
+    let tv = extra + va_run_time(dd, va, vb, vmax, amax);
+    // both are floors of the same run, so is their maximum
+    (tv, jerk_run_time(d, start, end, lim).max(tv))
+}
+
+/// The jerk floor of one run (the larger of both floors of [`run_floors`]).
+fn jerk_run_floor(
+    d: f64,
+    start: Option<BoundarySide>,
+    end: Option<BoundarySide>,
+    lim: &KinLimits,
+) -> f64 {
+    run_floors(d, start, end, lim).1
+}
+
 /// Both floors of one joint: (velocity–acceleration, jerk).
 fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
     let lim = joint_limits(task, j);
-    let (vmax, amax) = (lim.velocity, lim.acceleration);
+    let amax = lim.acceleration;
     let runs = JointRuns::new(&task.joint_via(j));
     let (v0, v1) = (task.start_velocity()[j], task.end_velocity()[j]);
     let (a0, a1) = (task.start_acceleration()[j], task.end_acceleration()[j]);
@@ -185,25 +230,9 @@ fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
             v: s * v1,
             a: -s * a1,
         });
-        // velocity–acceleration: a side moving away first stops (|v|/A) and, having overshot by
-        // v²/2A, comes back over that much more distance
-        let mut extra = 0.0;
-        let mut dd = d;
-        let mut side_v = |b: Option<BoundarySide>| match b {
-            Some(b) if b.v < 0.0 => {
-                extra += -b.v / amax;
-                dd += b.v * b.v / (2.0 * amax);
-                0.0
-            }
-            Some(b) => b.v,
-            None => 0.0,
-        };
-        let (va, vb) = (side_v(start), side_v(end));
-        let tv = extra + va_run_time(dd, va, vb, vmax, amax);
-        let tj = jerk_run_time(d, start, end, &lim);
+        let (tv, tj) = run_floors(d, start, end, &lim);
         t_va += tv;
-        // both are floors of the same run, so is their maximum
-        t_j += tj.max(tv);
+        t_j += tj;
     }
     (t_va, t_j)
 }
@@ -222,6 +251,9 @@ pub fn lower_bound(task: &Task) -> LowerBound {
         }
         b.velocity_acceleration = b.velocity_acceleration.max(va);
     }
+    let (c, cuts) = constrained::constrained_floor(task);
+    b.constrained = c.max(b.jerk).max(b.velocity_acceleration);
+    b.constrained_cuts = cuts;
     b
 }
 

@@ -43,6 +43,8 @@ fn bounds_dict<'py>(py: Python<'py>, b: &LowerBound) -> PyResult<Bound<'py, PyDi
         b.per_joint_velocity_acceleration.clone(),
     )?;
     d.set_item("per_joint_jerk", b.per_joint_jerk.clone())?;
+    d.set_item("constrained", b.constrained)?;
+    d.set_item("constrained_cuts", b.constrained_cuts.clone())?;
     Ok(d)
 }
 

@@ -70,10 +70,11 @@ fn puma_constrained_is_feasible_and_improves_on_stopping() {
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!(
-        "constrained {t} floor {} {:?} {:?}",
-        b.jerk, out.stages, out.notes
+        "constrained {t} floor {} (constrained floor {}) {:?} {:?}",
+        b.jerk, b.constrained, out.stages, out.notes
     );
     assert!(t >= b.jerk * (1.0 - 1e-12));
+    assert!(t >= b.constrained * (1.0 - 1e-12));
     // the portfolio holds the spline baseline, so it is never slower than it
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
     assert!(t <= lin.trajectory.duration() * (1.0 + 1e-12), "{t}");
@@ -177,6 +178,7 @@ proptest! {
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);
         prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
+        prop_assert!(b.constrained >= b.jerk);
         let planned = if constrained {
             super::constrained::plan_with(&task, &LpOptions { pieces: 3, budget: 600 })
         } else {
@@ -186,6 +188,21 @@ proptest! {
             Ok(out) => {
                 let t = out.trajectory.duration();
                 prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
+                if constrained {
+                    prop_assert!(t >= b.constrained * (1.0 - 1e-9), "{t} < constrained floor {}", b.constrained);
+                }
+                // every block floor holds between the recorded passages, joint by joint
+                let bf = crate::bounds::constrained::BlockFloors::new(&task);
+                let vt = out.trajectory.via_times();
+                for j in 0..task.n_joints() {
+                    for a in 0..vt.len() {
+                        for bb in a + 1..vt.len() {
+                            let f = bf.joint_block(j, a, bb);
+                            prop_assert!(vt[bb][j] - vt[a][j] >= f * (1.0 - 1e-9) - 1e-12,
+                                "joint {j} via {a}..{bb}: {} < block floor {f}", vt[bb][j] - vt[a][j]);
+                        }
+                    }
+                }
                 prop_assert!(super::check(&out.trajectory, &task, constrained).is_ok());
                 let v = crate::verify::verify(&out.trajectory, &task, &crate::verify::VerifyOptions {
                     path, ..Default::default()
