@@ -22,7 +22,7 @@
 //! inside the block the joint covers `|q_b − q_a|` at a speed at most V. At the global start or end
 //! (a = 0 or b = n − 1) the task's boundary state is used instead of a cut, as in the parent floor.
 
-use super::{jerk_run_floor, joint_floors, joint_limits, va_run_time, BoundarySide, JointRuns};
+use super::{jerk_run_floor, joint_floors, joint_limits, BoundarySide, JointRuns};
 use crate::profile::KinLimits;
 use crate::task::Task;
 
@@ -236,7 +236,7 @@ pub fn constrained_floor(task: &Task) -> (f64, Vec<usize>) {
 /// The velocity–acceleration part of a rest-to-rest run, for tests.
 #[cfg(test)]
 fn va_rest_to_rest(d: f64, lim: &KinLimits) -> f64 {
-    va_run_time(d, 0.0, 0.0, lim.velocity, lim.acceleration)
+    super::va_run_time(d, 0.0, 0.0, lim.velocity, lim.acceleration)
 }
 
 #[cfg(test)]

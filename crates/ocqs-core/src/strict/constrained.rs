@@ -389,6 +389,17 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
 
 /// [`plan`] with the LP design's options (sub-pieces per segment, budget of LP solves).
 pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
+    plan_with_post(task, lp, &Ok)
+}
+
+/// [`plan_with`], each member's checked output passed through `post` (the torque stage) before
+/// the members are compared: a member that is slower kinematically can need less slowing for
+/// torque and win after it.
+pub fn plan_with_post(
+    task: &Task,
+    lp: &LpOptions,
+    post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
     let checked =
         |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
     let spline = checked(crate::lin1983::plan_lin1983(task));
@@ -397,7 +408,9 @@ pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
         let t: Vec<f64> = o.trajectory.via_times().iter().map(|r| r[0]).collect();
         t.windows(2).map(|w| w[1] - w[0]).collect()
     });
-    let lpd = checked(super::constrained_lp::plan_lp(task, h0.as_deref(), lp));
+    let lpd = checked(super::constrained_lp::plan_lp(task, h0.as_deref(), lp)).and_then(post);
+    let spline = spline.and_then(post);
+    let prof = prof.and_then(post);
     let time = |r: &Result<MethodOutput>| {
         r.as_ref()
             .map_or(f64::INFINITY, |o| o.trajectory.duration())

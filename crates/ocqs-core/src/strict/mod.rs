@@ -30,13 +30,17 @@ use crate::trajectory::{Piecewise, Trajectory};
 ///
 /// With a robot and torque limits, the mode's trajectory then goes through `torque::apply`
 /// (§III.7): returned unchanged when it meets them, else slowed locally or uniformly until it
-/// does; without them the mode's output is returned as it is.
+/// does; without them the mode's output is returned as it is. In the constrained mode every
+/// portfolio member goes through it, and the fastest result wins.
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
-    let out = match options.path {
-        PathMode::Unconstrained => unconstrained::plan(task),
-        PathMode::Constrained => constrained::plan(task),
-    }?;
-    torque::apply(task, options.path, options.torque_rate, out)
+    let torque = |out| torque::apply(task, options.path, options.torque_rate, out);
+    match options.path {
+        PathMode::Unconstrained => torque(unconstrained::plan(task)?),
+        // every member of the portfolio goes through the torque stage before they are compared
+        PathMode::Constrained => {
+            constrained::plan_with_post(task, &constrained_lp::LpOptions::default(), &torque)
+        }
+    }
 }
 
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
