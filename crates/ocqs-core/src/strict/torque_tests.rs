@@ -90,6 +90,16 @@ fn constrained_joint1_limit_is_met() {
         out.notes
     );
     assert!(t >= t0);
+    // every member went through the torque stage: never slower than slowing the kinematic
+    // winner alone
+    let winner = super::constrained::plan(&task).unwrap();
+    let slowed = super::torque::apply(&task, PathMode::Constrained, 1000.0, winner).unwrap();
+    verified(&task, &slowed.trajectory, PathMode::Constrained);
+    assert!(
+        t <= slowed.trajectory.duration(),
+        "{t} > {}",
+        slowed.trajectory.duration()
+    );
 }
 
 #[test]
