@@ -408,7 +408,12 @@ pub fn plan_with_post(
         let t: Vec<f64> = o.trajectory.via_times().iter().map(|r| r[0]).collect();
         t.windows(2).map(|w| w[1] - w[0]).collect()
     });
-    let lpd = checked(super::constrained_lp::plan_lp(task, h0.as_deref(), lp)).and_then(post);
+    // the LP's knot states meet its equalities to the solver's residual: re-integrate exactly
+    let lpd = super::constrained_lp::plan_lp(task, h0.as_deref(), lp).and_then(|mut o| {
+        o.trajectory = super::polish::exact_continuity(&o.trajectory, task)?;
+        Ok(o)
+    });
+    let lpd = checked(lpd).and_then(post);
     let spline = spline.and_then(post);
     let prof = prof.and_then(post);
     let time = |r: &Result<MethodOutput>| {

@@ -17,6 +17,7 @@
 
 pub mod constrained;
 pub mod constrained_lp;
+mod polish;
 pub mod torque;
 pub mod unconstrained;
 

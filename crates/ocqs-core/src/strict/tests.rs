@@ -216,3 +216,33 @@ proptest! {
         }
     }
 }
+
+/// Found by hypothesis (tests/test_verify.py): the LP design's knot states met its equalities only
+/// to ~3e-9, a velocity step the verifier (rtol 1e-9) reads as an infinite acceleration. The LP
+/// output is now re-integrated exactly (`polish`); the plan must verify with no violation.
+#[test]
+fn lp_design_output_is_exactly_continuous() {
+    let via = [
+        1.7258483004029372,
+        -1.0401700560281444,
+        -0.9146631838444239,
+        -0.5,
+        -0.25,
+        0.0,
+    ];
+    let spec = TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: via.iter().map(|&x| vec![x, -0.5 * x]).collect(),
+        limits: LimitsSpec {
+            velocity: vec![1.5, 3.0],
+            acceleration: vec![1.0, 1.0],
+            jerk: vec![1.0, 0.5],
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let task = Task::new(spec).unwrap();
+    let res = crate::plan(&task, &opts(PathMode::Constrained)).unwrap();
+    assert!(res.verification.ok, "{}", res.verification);
+    assert!(res.duration >= lower_bound(&task).constrained);
+}
