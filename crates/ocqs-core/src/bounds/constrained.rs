@@ -244,7 +244,7 @@ mod tests {
     use super::*;
     use crate::bounds::lower_bound;
     use crate::examples::puma600_kinematic_spec;
-    use crate::task::{BoundarySpec, LimitsSpec, TaskSpec};
+    use crate::strict::tests::random_task;
     use proptest::prelude::*;
 
     #[test]
@@ -279,42 +279,11 @@ mod tests {
         );
     }
 
-    fn small_task() -> impl Strategy<Value = TaskSpec> {
-        (1usize..4, 2usize..9).prop_flat_map(|(nj, nv)| {
-            (
-                proptest::collection::vec(proptest::collection::vec(-3.0f64..3.0, nj), nv),
-                proptest::collection::vec((0.1f64..10.0, 0.1f64..10.0, 0.1f64..10.0), nj),
-                proptest::collection::vec(-0.3f64..0.3, 2 * nj),
-                any::<bool>(),
-            )
-                .prop_map(move |(via, lims, bv, moving)| TaskSpec {
-                    angle_unit: "rad".into(),
-                    via_points: via,
-                    limits: LimitsSpec {
-                        velocity: lims.iter().map(|l| l.0).collect(),
-                        acceleration: lims.iter().map(|l| l.1).collect(),
-                        jerk: lims.iter().map(|l| l.2).collect(),
-                        ..Default::default()
-                    },
-                    boundary: if !moving {
-                        BoundarySpec::default()
-                    } else {
-                        BoundarySpec {
-                            start_velocity: Some((0..nj).map(|j| bv[j] * lims[j].0).collect()),
-                            end_velocity: Some((0..nj).map(|j| bv[nj + j] * lims[j].0).collect()),
-                            ..Default::default()
-                        }
-                    },
-                    ..Default::default()
-                })
-        })
-    }
-
     proptest! {
         /// The dynamic programme finds the best cut: equal to brute force over all 2^(n−2) cuts,
         /// never below the joint floor, and its cut's blocks add up to it.
         #[test]
-        fn best_cut_is_the_brute_force_maximum(spec in small_task()) {
+        fn best_cut_is_the_brute_force_maximum(spec in random_task(8)) {
             let task = Task::new(spec).unwrap();
             let bf = BlockFloors::new(&task);
             let n = task.n_via();

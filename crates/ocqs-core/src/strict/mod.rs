@@ -224,6 +224,6 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 #[cfg(test)]
 mod torque_tests;

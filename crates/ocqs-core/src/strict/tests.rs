@@ -114,7 +114,7 @@ fn puma_constrained_profile_design_only_gains() {
 
 /// A random task: joints 1–7, via points 2–`max_via`, limits over two orders of magnitude,
 /// boundary velocities (and accelerations) a fraction of the limits, of either sign.
-fn random_task(max_via: usize) -> impl Strategy<Value = TaskSpec> {
+pub(crate) fn random_task(max_via: usize) -> impl Strategy<Value = TaskSpec> {
     (1usize..=7, 2usize..=max_via, any::<bool>()).prop_flat_map(|(nj, nv, bnd)| {
         (
             prop::collection::vec(prop::collection::vec(-3.0f64..3.0, nj), nv),
