@@ -62,20 +62,21 @@ pub const TIGHTEN: f64 = 1e-6;
 /// Options of the LP design.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LpOptions {
-    /// Sub-pieces per segment (`k`) of the final level; at least 3 (the last segment must meet
-    /// a boundary state). The search runs on `k = 6, 12, 24, …` up to this value, each level
-    /// started from the previous one's durations (a coarse LP is several times cheaper).
+    /// Equal sub-pieces per segment (`k`) of the last uniform level; at least 3 (the last
+    /// segment must meet a boundary state). The search runs on `k = 6, 12, 24, …` up to this
+    /// value, each level started from the previous one's durations (a coarse LP is several
+    /// times cheaper), then refines every joint's grid adaptively (see `refine_grids`).
     pub pieces: usize,
-    /// Budget of work, counted in sub-pieces per LP solve (one joint's LP with `k` pieces per
-    /// segment and `s` segments costs `k·s`): bounds the time on large tasks. Running out
-    /// keeps the best feasible durations found so far.
+    /// Budget of work, counted in sub-pieces per LP solve (one joint's LP costs its number of
+    /// sub-pieces): bounds the time on large tasks. Running out keeps the best feasible
+    /// durations found so far.
     pub budget: usize,
 }
 
 impl Default for LpOptions {
     fn default() -> Self {
         LpOptions {
-            pieces: 12,
+            pieces: 6,
             budget: 40_000,
         }
     }
@@ -130,17 +131,53 @@ struct JointEval {
     grad: Vec<f64>,
     /// piece coefficients in joint units (power basis), if solved
     coeffs: Vec<[f64; 4]>,
+    /// per piece: normalised jerk `u/J` (limit ±(1 − μ))
+    jerk: Vec<f64>,
+    /// per knot: normalised acceleration `a/A`
+    acc: Vec<f64>,
+    /// per piece: `|∂μ/∂τ|·τ` (envelope theorem), the margin's sensitivity to the piece
+    sens: Vec<f64>,
+    /// per piece: summed duals of the velocity hull's interior control-point rows
+    hull_dual: Vec<f64>,
+    /// per piece: summed duals of the position hull's interior control-point rows
+    pos_dual: Vec<f64>,
+}
+
+/// One joint's sub-piece grid: per segment the fractions of its duration (each summing to 1).
+/// Only the via instants are shared between joints; inside a segment each joint has its own.
+type Grid = Vec<Vec<f64>>;
+
+/// `k` equal sub-pieces in each of `nseg` segments.
+fn uniform_grid(nseg: usize, k: usize) -> Grid {
+    vec![vec![1.0 / k as f64; k]; nseg]
 }
 
 impl JointLp {
-    /// Build and solve the margin LP for segment durations `h` with `k` pieces each.
+    /// Build and solve the margin LP for segment durations `h` on the sub-piece grid `grid`.
     ///
     /// Units: `p̂ = (p − q0)/P`, `v̂ = v/V`, `â = a/A`, `û = u/J` with `P = V·mean(τ)`, so the
     /// limits are `±1` and the transition coefficients are of order one.
-    fn solve(&self, h: &[f64], k: usize) -> JointEval {
+    fn solve(&self, h: &[f64], grid: &[Vec<f64>]) -> JointEval {
         let nseg = h.len();
-        let n = k * nseg;
-        let taus: Vec<f64> = (0..n).map(|m| h[m / k] / k as f64).collect();
+        debug_assert_eq!(grid.len(), nseg);
+        // piece m belongs to segment seg[m]; knot start[i] is the start of segment i
+        let mut seg = Vec::new();
+        let mut taus = Vec::new();
+        let mut fracs = Vec::new();
+        let mut start = vec![0usize];
+        for (i, g) in grid.iter().enumerate() {
+            for &f in g {
+                seg.push(i);
+                taus.push(h[i] * f);
+                fracs.push(f);
+            }
+            start.push(seg.len());
+        }
+        let n = seg.len();
+        let mut via_knot = vec![false; n + 1];
+        for &s in &start {
+            via_knot[s] = true;
+        }
         let tmean = taus.iter().sum::<f64>() / n as f64;
         let (vl, al, jl) = (
             self.v * (1.0 - TIGHTEN),
@@ -176,21 +213,18 @@ impl JointLp {
         };
         fix(&mut ent, &mut b, &mut row, ip(0), 0.0);
         for i in 1..=nseg {
-            fix(&mut ent, &mut b, &mut row, ip(i * k), (self.q[i] - q0) / pu);
+            fix(
+                &mut ent,
+                &mut b,
+                &mut row,
+                ip(start[i]),
+                (self.q[i] - q0) / pu,
+            );
         }
         fix(&mut ent, &mut b, &mut row, iv(0), self.bnd[0] / vl);
         fix(&mut ent, &mut b, &mut row, ia(0), self.bnd[1] / al);
         fix(&mut ent, &mut b, &mut row, iv(n), self.bnd[2] / vl);
         fix(&mut ent, &mut b, &mut row, ia(n), self.bnd[3] / al);
-        let push = |ent: &mut Vec<Entry>, row: usize, col: usize, coef: f64, pow: i32, pc| {
-            ent.push(Entry {
-                row,
-                col,
-                coef,
-                pow,
-                piece: pc,
-            })
-        };
         for m in 0..n {
             // p̂1 − p̂0 − (V/P)τ v̂0 − (A/2P)τ² â0 − (J/6P)τ³ û = 0
             push(&mut ent, row, ip(m + 1), 1.0, 0, c);
@@ -238,11 +272,13 @@ impl JointLp {
             margin2(&mut ent, &mut b, &mut row, &[lin(iv(m), 1.0, 0, c)]);
             margin2(&mut ent, &mut b, &mut row, &[lin(ia(m), 1.0, 0, c)]);
         }
+        let mut hull_rows = Vec::with_capacity(n);
         for m in 0..n {
             margin2(&mut ent, &mut b, &mut row, &[lin(iu(m), 1.0, 0, c)]);
             // velocity control points after a split at τ/2 (b1 = v̂0 + (A/2V)τ â0):
             // (b0+b1)/2, (b0+2b1+b2)/4, (b1+b2)/2
             let r = al / vl;
+            hull_rows.push(row);
             margin2(
                 &mut ent,
                 &mut b,
@@ -270,6 +306,7 @@ impl JointLp {
                 ],
             );
         }
+        let mut pos_rows = Vec::new();
         if let Some([lo, hi]) = self.range {
             let span = hi - lo;
             let (lo, hi) = ((lo + 1e-9 * span - q0) / pu, (hi - 1e-9 * span - q0) / pu);
@@ -284,9 +321,10 @@ impl JointLp {
             };
             let r = vl / pu;
             for m in 0..n {
-                if m % k != 0 {
+                if !via_knot[m] {
                     inside(&mut ent, &mut b, &mut row, &[lin(ip(m), 1.0, 0, c)]);
                 }
+                pos_rows.push(row);
                 // c1 = p̂ + (V/3P)τ v̂, c2 = p̂ + (2V/3P)τ v̂ + (A/6P)τ² â
                 inside(
                     &mut ent,
@@ -330,6 +368,11 @@ impl JointLp {
             mu: f64::NEG_INFINITY,
             grad: vec![0.0; nseg],
             coeffs: vec![],
+            jerk: vec![],
+            acc: vec![],
+            sens: vec![],
+            hull_dual: vec![],
+            pos_dual: vec![],
         };
         let Ok(mut solver) = DefaultSolver::new(&p, &qv, &a, &b, &cones, settings()) else {
             return fail;
@@ -352,24 +395,45 @@ impl JointLp {
                 dtau[e.piece] -= z[e.row] * d * x[e.col];
             }
         }
+        // τ_m = h_seg(m) · f_m
         let mut grad = vec![0.0; nseg];
         for (m, d) in dtau.iter().enumerate() {
-            grad[m / k] += d / k as f64;
+            grad[seg[m]] += d * fracs[m];
         }
         let coeffs = (0..n)
             .map(|m| {
-                let p0 = if m % k == 0 {
-                    self.q[m / k]
+                let p0 = if via_knot[m] {
+                    self.q[seg[m]]
                 } else {
                     q0 + pu * x[ip(m)]
                 };
                 [p0, vl * x[iv(m)], al * x[ia(m)] / 2.0, jl * x[iu(m)] / 6.0]
             })
             .collect();
+        // rows 2–5 of the six hull rows are the interior control points (the first pair is
+        // the one next to v̂0, the last pair next to v̂1; all three pairs are interior here)
+        let hull_dual = hull_rows
+            .iter()
+            .map(|&r0| (r0..r0 + 6).map(|r| z[r]).sum())
+            .collect();
+        // the position hull's interior control points c1, c2 (four rows per piece)
+        let pos_dual = if pos_rows.is_empty() {
+            vec![0.0; n]
+        } else {
+            pos_rows
+                .iter()
+                .map(|&r0| (r0..r0 + 4).map(|r| z[r]).sum())
+                .collect()
+        };
         JointEval {
             mu: x[imu],
             grad,
             coeffs,
+            jerk: (0..n).map(|m| x[iu(m)]).collect(),
+            acc: (0..=n).map(|m| x[ia(m)]).collect(),
+            sens: dtau.iter().zip(&taus).map(|(d, t)| (d * t).abs()).collect(),
+            hull_dual,
+            pos_dual,
         }
     }
 }
@@ -412,7 +476,8 @@ fn csc(nrow: usize, ncol: usize, ent: &[Entry], val: impl Fn(&Entry) -> f64) -> 
 /// The outer search over the segment durations.
 struct Outer {
     joints: Vec<JointLp>,
-    k: usize,
+    /// every joint's current sub-piece grid
+    grids: Vec<Grid>,
     lps: usize,
     work: usize,
     max_work: usize,
@@ -421,11 +486,18 @@ struct Outer {
 impl Outer {
     fn eval(&mut self, h: &[f64]) -> Vec<JointEval> {
         self.lps += self.joints.len();
-        self.work += self.joints.len() * self.k * h.len();
+        self.work += self
+            .grids
+            .iter()
+            .map(|g| g.iter().map(Vec::len).sum::<usize>())
+            .sum::<usize>();
         {
             use rayon::prelude::*;
-            let k = self.k;
-            self.joints.par_iter().map(|jl| jl.solve(h, k)).collect()
+            self.joints
+                .par_iter()
+                .zip(&self.grids)
+                .map(|(jl, g)| jl.solve(h, g))
+                .collect()
         }
     }
     fn out(&self) -> bool {
@@ -517,6 +589,76 @@ impl Outer {
         Some((scaled(cf), evf))
     }
 
+    /// Sequential LP in the durations from `(h, ev)` (feasible) with trust region `delta0`,
+    /// until the region is below `tol` or the work reaches `cap`; returns the best durations.
+    #[allow(clippy::too_many_arguments)]
+    fn slp(
+        &mut self,
+        mut h: Vec<f64>,
+        mut ev: Vec<JointEval>,
+        delta0: f64,
+        tol: f64,
+        cap: usize,
+        name: &str,
+        trace: bool,
+    ) -> (Vec<f64>, Vec<JointEval>) {
+        let mut delta = delta0;
+        while delta > tol && self.work < cap {
+            let total = h.iter().sum::<f64>();
+            let Some(h1) = Outer::step(&h, &ev, delta) else {
+                break;
+            };
+            let mut h1 = h1;
+            let mut ev1 = self.eval(&h1);
+            let g1 = Outer::margin(&ev1);
+            // Newton-like corrections from the (usually slightly infeasible) trial point: the
+            // same linearised LP at h1 in a smaller region lands closer to the true boundary
+            // than a global scaling, which would give back time in every segment
+            for _ in 0..2 {
+                if Outer::margin(&ev1) >= 0.0 || self.out() {
+                    break;
+                }
+                let Some(hc) = Outer::step(&h1, &ev1, 0.5 * delta) else {
+                    break;
+                };
+                h1 = hc;
+                ev1 = self.eval(&h1);
+            }
+            let before = self.lps;
+            // a feasible trial is kept as it is (the next step moves it to the boundary);
+            // an infeasible one is scaled back to the boundary
+            let r = if Outer::margin(&ev1) >= 0.0 {
+                Some((h1.clone(), ev1))
+            } else {
+                self.to_boundary(&h1, ev1)
+            };
+            if trace {
+                eprintln!(
+                    "SLP {name} delta {delta:.2e} total {total:.6} step {:.6} g1 {g1:.3e} -> {:?} ({} LPs)",
+                    h1.iter().sum::<f64>(),
+                    r.as_ref()
+                        .map(|(h, e)| (h.iter().sum::<f64>(), Outer::margin(e))),
+                    self.lps - before
+                );
+            }
+            match r {
+                Some((h2, ev2))
+                    if Outer::margin(&ev2) >= 0.0
+                        && h2.iter().sum::<f64>() < total * (1.0 - 1e-10) =>
+                {
+                    let gain = total - h2.iter().sum::<f64>();
+                    h = h2;
+                    ev = ev2;
+                    if gain > 1e-3 * total * delta {
+                        delta = (delta * 2.0).min(0.5);
+                    }
+                }
+                _ => delta *= 0.3,
+            }
+        }
+        (h, ev)
+    }
+
     /// One trust-region LP in the durations: minimise `Σ d` with every joint's linearised margin
     /// non-negative and `|d_i| ≤ Δ h_i`.
     fn step(h: &[f64], ev: &[JointEval], delta: f64) -> Option<Vec<f64>> {
@@ -575,11 +717,84 @@ impl Outer {
     }
 }
 
+/// A piece matters to a joint's margin when `|∂μ/∂τ|·τ` (the margin's change per relative change
+/// of the piece) or the dual of one of its velocity hull rows exceeds this. The duals of the
+/// margin rows sum to one (stationarity in μ), and a binding joint's `Σ τ ∂μ/∂τ` is of order
+/// three (the jerk margin scales like `1 − c⁻³`), so this is small but far above the
+/// interior-point noise of inactive rows.
+const SENS_MIN: f64 = 1e-4;
+
+/// Rounds of adaptive splits after the uniform levels.
+const REFINE_ROUNDS: usize = 4;
+
+/// Split the sub-pieces that restrict a joint: one round of adaptive refinement.
+///
+/// Only joints whose margin is nearly binding (`μ < 0.02`) are refined, and in them only pieces
+/// whose duration matters (`|∂μ/∂τ|·τ` at least 1e-3 of the joint's largest). Such a piece is
+/// split when
+/// - its jerk is not saturated (`|u| < (1 − μ)J`) and it is not part of a zero-jerk plateau
+///   (a velocity or acceleration arc: the jerk and a neighbour's both ≈ 0): the bang-bang
+///   switch lies inside it; the split is placed where a switch from the left neighbour's jerk
+///   to the right one's gives the same acceleration change (`θ = (u − u_R)/(u_L − u_R)`,
+///   clamped to [0.2, 0.8]), else at the middle;
+/// - or a velocity hull row binds (dual > 0) with a nonzero acceleration at a knot: the hull
+///   over-estimates the velocity peak inside the piece, and halving tightens it fourfold.
+///
+/// A split keeps every old knot, so the new family contains the old one: the durations stay
+/// feasible and the total cannot rise. Returns the new grids and the number of splits.
+fn refine_grids(grids: &[Grid], ev: &[JointEval]) -> (Vec<Grid>, usize) {
+    let mut out = Vec::with_capacity(grids.len());
+    let mut splits = 0;
+    for (g, e) in grids.iter().zip(ev) {
+        if e.mu >= 0.02 || e.jerk.is_empty() {
+            out.push(g.clone());
+            continue;
+        }
+        let lim = 1.0 - e.mu;
+        let sens = &e.sens;
+        let u = &e.jerk;
+        let n = u.len();
+        let mut ng = Vec::with_capacity(g.len());
+        let mut m = 0;
+        for gi in g {
+            let mut row = Vec::with_capacity(2 * gi.len());
+            for &f in gi {
+                let um = u[m];
+                let ul = if m > 0 { u[m - 1] } else { um };
+                let ur = if m + 1 < n { u[m + 1] } else { um };
+                let eps = 1e-3;
+                let active = sens[m] > SENS_MIN;
+                let plateau = um.abs() < eps && (ul.abs() < eps || ur.abs() < eps);
+                let unsat = um.abs() < lim * (1.0 - eps) && !plateau;
+                let hull =
+                    e.hull_dual[m] > SENS_MIN && (e.acc[m].abs() > eps || e.acc[m + 1].abs() > eps);
+                let pos = e.pos_dual[m] > SENS_MIN;
+                if (active && (unsat || hull)) || pos {
+                    let theta = if unsat && (ul - ur).abs() > eps {
+                        ((um - ur) / (ul - ur)).clamp(0.2, 0.8)
+                    } else {
+                        0.5
+                    };
+                    row.push(f * theta);
+                    row.push(f * (1.0 - theta));
+                    splits += 1;
+                } else {
+                    row.push(f);
+                }
+                m += 1;
+            }
+            ng.push(row);
+        }
+        out.push(ng);
+    }
+    (out, splits)
+}
+
 /// Result of the LP design: durations, per-joint pieces and the search stages.
 pub(crate) struct LpDesign {
     pub h: Vec<f64>,
-    /// sub-pieces per segment of the returned pieces
-    pub k: usize,
+    /// every joint's sub-piece grid of the returned pieces
+    pub grids: Vec<Grid>,
     pub coeffs: Vec<Vec<[f64; 4]>>,
     pub stages: Vec<(String, f64)>,
     pub lps: usize,
@@ -612,9 +827,11 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
         kl *= 2;
     }
     levels.push(k);
+    // stages: the uniform levels, then rounds of adaptive splits
+    let nstage = levels.len() + REFINE_ROUNDS;
     let mut o = Outer {
         joints,
-        k: levels[0],
+        grids: vec![uniform_grid(n - 1, levels[0]); nj],
         lps: 0,
         work: 0,
         max_work: opts.budget.max(4 * nj * k * (n - 1)),
@@ -637,12 +854,50 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
     )];
     // OCQS_LP_TRACE=1 prints every trust-region step (diagnostics only)
     let trace = std::env::var_os("OCQS_LP_TRACE").is_some();
-    for (li, &kl) in levels.iter().enumerate() {
-        let last = li + 1 == levels.len();
-        if li > 0 {
-            // the finer family contains the coarser one only when k doubles (it does), so the
-            // previous durations stay feasible; re-scale them to the finer family's boundary
-            o.k = kl;
+    let mut ev_grids = o.grids.clone();
+    let mut prev_total = f64::INFINITY;
+    // stage nstage is the final polish on the last grid (tight tolerance, all that is left)
+    let mut li = 0;
+    while li <= nstage {
+        let last = li == nstage;
+        let name;
+        if last {
+            name = "the final grid".to_string();
+        } else if li < levels.len() {
+            name = format!("k = {}", levels[li]);
+        } else {
+            let total = h.iter().sum::<f64>();
+            // a round that gained almost nothing ends the refinement
+            if total > prev_total * (1.0 - 1e-6) {
+                li = nstage;
+                continue;
+            }
+            prev_total = total;
+            let splits: usize;
+            (o.grids, splits) = refine_grids(&o.grids, &ev);
+            name = format!(
+                "adaptive round {} ({splits} splits, {} pieces)",
+                li + 1 - levels.len(),
+                o.grids
+                    .iter()
+                    .map(|g| g.iter().map(Vec::len).sum::<usize>())
+                    .sum::<usize>()
+            );
+            if splits == 0 {
+                li = nstage;
+                continue;
+            }
+        }
+        if o.out() {
+            break;
+        }
+        if li > 0 && !last {
+            // every new grid contains the previous one (k doubles; a split keeps the old
+            // knots), so the previous durations stay feasible; re-scale them to the finer
+            // family's boundary
+            if li < levels.len() {
+                o.grids = vec![uniform_grid(n - 1, levels[li]); nj];
+            }
             let e = o.eval(&h);
             match o.to_boundary(&h, e) {
                 Some((h2, e2)) if Outer::margin(&e2) >= 0.0 => {
@@ -650,112 +905,73 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
                     ev = e2;
                 }
                 _ => {
-                    o.k = levels[li - 1];
+                    o.grids = ev_grids.clone();
                     break;
                 }
             }
         }
-        // a coarse level may spend half of what is left; the last level spends the rest
+        ev_grids = o.grids.clone();
+        // what is left is shared equally by the remaining stages (a stage that stops early
+        // leaves its share to the next ones); the final polish spends the rest
         let cap = if last {
             o.max_work
         } else {
-            o.work + (o.max_work - o.work.min(o.max_work)) / 2
+            o.work + (o.max_work - o.work.min(o.max_work)) / (nstage + 1 - li)
         };
-        let tol = if last { 1e-5 } else { 1e-3 };
-        let mut delta = if li == 0 { 0.2 } else { 0.02 };
-        while delta > tol && o.work < cap {
-            let total = h.iter().sum::<f64>();
-            let Some(h1) = Outer::step(&h, &ev, delta) else {
-                break;
-            };
-            let mut h1 = h1;
-            let mut ev1 = o.eval(&h1);
-            let g1 = Outer::margin(&ev1);
-            // Newton-like corrections from the (usually slightly infeasible) trial point: the
-            // same linearised LP at h1 in a smaller region lands closer to the true boundary
-            // than a global scaling, which would give back time in every segment
-            for _ in 0..2 {
-                if Outer::margin(&ev1) >= 0.0 || o.out() {
-                    break;
-                }
-                let Some(hc) = Outer::step(&h1, &ev1, 0.5 * delta) else {
-                    break;
-                };
-                h1 = hc;
-                ev1 = o.eval(&h1);
-            }
-            let before = o.lps;
-            // a feasible trial is kept as it is (the next step moves it to the boundary);
-            // an infeasible one is scaled back to the boundary
-            let r = if Outer::margin(&ev1) >= 0.0 {
-                Some((h1.clone(), ev1))
-            } else {
-                o.to_boundary(&h1, ev1)
-            };
-            if trace {
-                eprintln!(
-                    "SLP k {kl} delta {delta:.2e} total {total:.6} step {:.6} g1 {g1:.3e} -> {:?} ({} LPs)",
-                    h1.iter().sum::<f64>(),
-                    r.as_ref()
-                        .map(|(h, e)| (h.iter().sum::<f64>(), Outer::margin(e))),
-                    o.lps - before
-                );
-            }
-            match r {
-                Some((h2, ev2))
-                    if Outer::margin(&ev2) >= 0.0
-                        && h2.iter().sum::<f64>() < total * (1.0 - 1e-10) =>
-                {
-                    let gain = total - h2.iter().sum::<f64>();
-                    h = h2;
-                    ev = ev2;
-                    if gain > 1e-3 * total * delta {
-                        delta = (delta * 2.0).min(0.5);
-                    }
-                }
-                _ => delta *= 0.3,
-            }
-        }
+        let tol = if last { 1e-5 } else { 1e-2 };
+        let delta0 = if li == 0 { 0.2 } else { 0.02 };
+        (h, ev) = o.slp(h, ev, delta0, tol, cap, &name, trace);
         stages.push((
             format!(
-                "LP design: durations by sequential LP at k = {kl} ({} LP solves so far)",
+                "LP design: durations by sequential LP at {name} ({} LP solves so far)",
                 o.lps
             ),
             h.iter().sum::<f64>(),
         ));
+        li += 1;
     }
-    let k = o.k;
     let coeffs = ev.into_iter().map(|e| e.coeffs).collect();
     Ok(LpDesign {
         h,
-        k,
+        grids: ev_grids,
         coeffs,
         stages,
         lps: o.lps,
     })
 }
 
+/// A joint's break times from the via instants `t_via` and its grid: the via instants exactly,
+/// the interior knots at the cumulative fractions.
+fn grid_breaks(t_via: &[f64], grid: &[Vec<f64>]) -> Vec<f64> {
+    let mut br = vec![t_via[0]];
+    for (i, g) in grid.iter().enumerate() {
+        let (t0, t1) = (t_via[i], t_via[i + 1]);
+        let mut f = 0.0;
+        for &fm in &g[..g.len() - 1] {
+            f += fm;
+            br.push(t0 + (t1 - t0) * f);
+        }
+        br.push(t1);
+    }
+    br
+}
+
 /// Plan the constrained path with the LP design, starting from `h0` (e.g. the Lin 1983 via
 /// intervals). The output is checked by the caller.
 pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<MethodOutput> {
     let d = design(task, h0, opts)?;
-    let k = d.k;
     let nj = task.n_joints();
     let mut t_via = vec![0.0];
-    let mut breaks = vec![0.0];
     for &hi in &d.h {
         let t0 = *t_via.last().expect("non-empty");
-        for m in 1..k {
-            breaks.push(t0 + hi * m as f64 / k as f64);
-        }
         t_via.push(t0 + hi);
-        breaks.push(t0 + hi);
     }
     let total = *t_via.last().expect("non-empty");
     let pieces = d
         .coeffs
         .iter()
-        .map(|c| Piecewise::new(breaks.clone(), c.clone()))
+        .zip(&d.grids)
+        .map(|(c, g)| Piecewise::new(grid_breaks(&t_via, g), c.clone()))
         .collect::<Result<Vec<_>>>()?;
     let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
     let trajectory = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
@@ -772,7 +988,12 @@ pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resu
         stages: d.stages,
         search_history: vec![],
         notes: vec![format!(
-            "LP design: {k} jerk pieces per segment, {} LP solves",
+            "LP design: {} jerk pieces per joint and segment (mean), {} LP solves",
+            d.grids
+                .iter()
+                .map(|g| g.iter().map(Vec::len).sum::<usize>())
+                .sum::<usize>() as f64
+                / (nj * d.h.len()) as f64,
             d.lps
         )],
     })
@@ -855,10 +1076,10 @@ mod tests {
             };
             let k = 12;
             let (mut lo, mut hi) = (0.5 * exact, 2.0 * exact);
-            assert!(jl.solve(&[hi], k).mu >= 0.0);
+            assert!(jl.solve(&[hi], &uniform_grid(1, k)).mu >= 0.0);
             while hi - lo > 1e-6 * hi {
                 let mid = 0.5 * (lo + hi);
-                if jl.solve(&[mid], k).mu >= 0.0 {
+                if jl.solve(&[mid], &uniform_grid(1, k)).mu >= 0.0 {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -885,14 +1106,15 @@ mod tests {
         let h: Vec<f64> = vt.windows(2).map(|w| (w[1] - w[0]) * 0.9).collect();
         for j in 0..task.n_joints() {
             let jl = joint(&task, j);
-            let e = jl.solve(&h, 6);
+            let g6 = uniform_grid(h.len(), 6);
+            let e = jl.solve(&h, &g6);
             for i in 0..h.len() {
                 let mut hp = h.clone();
                 let eps = 1e-5 * h[i];
                 hp[i] += eps;
                 let mut hm = h.clone();
                 hm[i] -= eps;
-                let fd = (jl.solve(&hp, 6).mu - jl.solve(&hm, 6).mu) / (2.0 * eps);
+                let fd = (jl.solve(&hp, &g6).mu - jl.solve(&hm, &g6).mu) / (2.0 * eps);
                 assert!(
                     (e.grad[i] - fd).abs() <= 1e-3 * (fd.abs() + 0.01),
                     "joint {j} segment {i}: dμ/dh {} vs {fd}",
