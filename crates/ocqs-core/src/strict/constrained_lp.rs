@@ -1124,6 +1124,150 @@ mod tests {
         }
     }
 
+    /// PUMA durations slightly inside the k = 6 boundary and every joint's grid after one and
+    /// two adaptive rounds (from the uniform k = 6 evaluation there).
+    fn puma_refined() -> (Task, Vec<f64>, Vec<Vec<Grid>>, Vec<Vec<JointEval>>) {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let d = design(
+            &task,
+            None,
+            &LpOptions {
+                pieces: 6,
+                budget: 20_000,
+            },
+        )
+        .unwrap();
+        let h = d.h;
+        let joints: Vec<JointLp> = (0..task.n_joints()).map(|j| joint(&task, j)).collect();
+        let mut grids = vec![vec![uniform_grid(h.len(), 6); joints.len()]];
+        let mut evs = vec![];
+        for _ in 0..2 {
+            let g = grids.last().unwrap();
+            let ev: Vec<JointEval> = joints
+                .iter()
+                .zip(g)
+                .map(|(jl, g)| jl.solve(&h, g))
+                .collect();
+            let (ng, splits) = refine_grids(g, &ev);
+            assert!(splits > 0);
+            evs.push(ev);
+            grids.push(ng);
+        }
+        (task, h, grids, evs)
+    }
+
+    /// A refined grid keeps every old knot (so it contains the old family), and at the same
+    /// durations no joint's margin falls; so the time never rises from one round to the next.
+    #[test]
+    fn refinement_contains_the_old_grid_and_never_lowers_the_margin() {
+        let (task, h, grids, evs) = puma_refined();
+        let mut t_via = vec![0.0];
+        for hi in &h {
+            t_via.push(t_via.last().unwrap() + hi);
+        }
+        for j in 0..task.n_joints() {
+            let jl = joint(&task, j);
+            for r in 0..2 {
+                let old = grid_breaks(&t_via, &grids[r][j]);
+                let new = grid_breaks(&t_via, &grids[r + 1][j]);
+                for t in &old {
+                    assert!(
+                        new.iter().any(|s| (s - t).abs() <= 1e-12 * t_via[h.len()]),
+                        "joint {j} round {r}: knot {t} lost"
+                    );
+                }
+                for g in &grids[r + 1][j] {
+                    assert!((g.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+                    assert!(g.iter().all(|f| *f > 0.0));
+                }
+                let mu_new = jl.solve(&h, &grids[r + 1][j]).mu;
+                assert!(
+                    mu_new >= evs[r][j].mu - 1e-7,
+                    "joint {j} round {r}: margin {} -> {mu_new}",
+                    evs[r][j].mu
+                );
+            }
+        }
+        // the whole design: every stage's total is at most the previous one's
+        let d = design(&task, None, &LpOptions::default()).unwrap();
+        for w in d.stages.windows(2) {
+            assert!(w[1].1 <= w[0].1 * (1.0 + 1e-12), "{:?}", d.stages);
+        }
+    }
+
+    /// The envelope-theorem gradient agrees with central differences on refined
+    /// (non-uniform, per-joint) grids too.
+    #[test]
+    fn gradient_matches_finite_differences_on_refined_grids() {
+        let (task, h, grids, _) = puma_refined();
+        // slightly inside the boundary so that the duals are unique
+        let h: Vec<f64> = h.iter().map(|x| x * 0.97).collect();
+        for j in 0..task.n_joints() {
+            let jl = joint(&task, j);
+            let g = &grids[2][j];
+            let e = jl.solve(&h, g);
+            for i in 0..h.len() {
+                let eps = 1e-5 * h[i];
+                let mut hp = h.clone();
+                hp[i] += eps;
+                let mut hm = h.clone();
+                hm[i] -= eps;
+                let fd = (jl.solve(&hp, g).mu - jl.solve(&hm, g).mu) / (2.0 * eps);
+                assert!(
+                    (e.grad[i] - fd).abs() <= 1e-3 * (fd.abs() + 0.01),
+                    "joint {j} segment {i}: dμ/dh {} vs {fd}",
+                    e.grad[i]
+                );
+            }
+        }
+    }
+
+    /// One rest-to-rest segment through the whole design: never below the exact optimum of
+    /// [`crate::profile::min_time_run`], and the adaptive grid brings it within 0.5 %.
+    #[test]
+    fn single_segment_design_is_near_the_exact_optimum() {
+        use crate::profile::{min_time_run, KinLimits, Side};
+        for (d, v, a, jk) in [
+            (10.0, 1.0, 1.0, 1.0),
+            (1.0, 2.0, 1.5, 3.0),
+            (0.2, 1.0, 2.0, 5.0),
+            (3.0, 0.5, 4.0, 2.0),
+        ] {
+            let lim = KinLimits {
+                velocity: v,
+                acceleration: a,
+                jerk: jk,
+            };
+            let exact = min_time_run(Side::rest(), Side::rest(), d, &lim)
+                .unwrap()
+                .duration();
+            let task = Task::new(TaskSpec {
+                angle_unit: "rad".into(),
+                via_points: vec![vec![0.0], vec![d]],
+                limits: LimitsSpec {
+                    velocity: vec![v],
+                    acceleration: vec![a],
+                    jerk: vec![jk],
+                    ..Default::default()
+                },
+                ..Default::default()
+            })
+            .unwrap();
+            let out = plan_lp(&task, None, &LpOptions::default()).unwrap();
+            crate::strict::check(&out.trajectory, &task, true).unwrap();
+            let t = out.trajectory.duration();
+            eprintln!(
+                "D {d}: design {t:.5} s, exact {exact:.5} s, +{:.3} %",
+                (t / exact - 1.0) * 100.0
+            );
+            assert!(
+                t >= exact * (1.0 - 1e-9),
+                "design {t} below the optimum {exact}"
+            );
+            assert!(t <= exact * 1.005, "design {t} vs optimum {exact}");
+        }
+    }
+
     fn small_task() -> impl Strategy<Value = TaskSpec> {
         (1usize..=4, 2usize..=6, any::<bool>(), any::<bool>()).prop_flat_map(
             |(nj, nv, bnd, rng)| {
