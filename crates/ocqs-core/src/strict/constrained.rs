@@ -378,8 +378,8 @@ impl<'a> Planner<'a> {
 ///   plans some tasks with boundary velocities that the profile design cannot (a joint whose
 ///   boundary segment cannot be slowed to the common time), and it bounds the result from above;
 /// - the LP design of [`super::constrained_lp`] (per joint a linear program over piecewise
-///   cubics with constant-jerk sub-pieces, durations by sequential LP), started from the
-///   spline design's via intervals.
+///   cubics with constant-jerk sub-pieces on adaptive per-joint grids, durations by sequential
+///   LP), started from the via intervals of the faster of the other two members.
 ///
 /// A member that fails (or whose output fails the exact check) drops out.
 /// `MethodOutput::notes` says which design won and every member's time.
@@ -393,7 +393,14 @@ pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
         |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
     let spline = checked(crate::lin1983::plan_lin1983(task));
     let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
-    let h0: Option<Vec<f64>> = spline.as_ref().ok().map(|o| {
+    // the LP design starts from the via intervals of the faster of the other two members
+    let start = match (&spline, &prof) {
+        (Ok(s), Ok(p)) if p.trajectory.duration() < s.trajectory.duration() => Some(p),
+        (Ok(s), _) => Some(s),
+        (Err(_), Ok(p)) => Some(p),
+        _ => None,
+    };
+    let h0: Option<Vec<f64>> = start.map(|o| {
         let t: Vec<f64> = o.trajectory.via_times().iter().map(|r| r[0]).collect();
         t.windows(2).map(|w| w[1] - w[0]).collect()
     });

@@ -141,6 +141,8 @@ struct JointEval {
     hull_dual: Vec<f64>,
     /// per piece: summed duals of the position hull's interior control-point rows
     pos_dual: Vec<f64>,
+    /// pieces solved without velocity hull rows whose exact velocity peak is over the limit
+    over: Vec<usize>,
 }
 
 /// One joint's sub-piece grid: per segment the fractions of its duration (each summing to 1).
@@ -153,11 +155,40 @@ fn uniform_grid(nseg: usize, k: usize) -> Grid {
 }
 
 impl JointLp {
+    #[cfg(test)]
+    /// [`Self::solve_rows`] with the velocity hull rows on every piece.
+    fn solve(&self, h: &[f64], grid: &[Vec<f64>]) -> JointEval {
+        let n = grid.iter().map(Vec::len).sum();
+        self.solve_rows(h, grid, &vec![true; n])
+    }
+
+    /// [`Self::solve_rows`] with the velocity hull rows added lazily: only on the pieces in
+    /// `hull` (kept across calls) and on those whose exact velocity peak went over the limit
+    /// (added to `hull`, then solved again). The result satisfies the velocity limit exactly
+    /// on the pieces without hull rows and by the hull on the others.
+    fn solve_lazy(&self, h: &[f64], grid: &[Vec<f64>], hull: &mut [bool]) -> (JointEval, usize) {
+        let mut solves = 1;
+        loop {
+            let e = self.solve_rows(h, grid, hull);
+            if e.over.is_empty() {
+                return (e, solves);
+            }
+            for &m in &e.over {
+                hull[m] = true;
+            }
+            solves += 1;
+        }
+    }
+
     /// Build and solve the margin LP for segment durations `h` on the sub-piece grid `grid`.
     ///
     /// Units: `p̂ = (p − q0)/P`, `v̂ = v/V`, `â = a/A`, `û = u/J` with `P = V·mean(τ)`, so the
     /// limits are `±1` and the transition coefficients are of order one.
-    fn solve(&self, h: &[f64], grid: &[Vec<f64>]) -> JointEval {
+    ///
+    /// `hull[m]`: piece m carries the velocity hull rows (a sufficient condition for its
+    /// interior); without them only the knot velocities are constrained, and the pieces whose
+    /// exact interior extremum is over the limit are listed in [`JointEval::over`].
+    fn solve_rows(&self, h: &[f64], grid: &[Vec<f64>], hull: &[bool]) -> JointEval {
         let nseg = h.len();
         debug_assert_eq!(grid.len(), nseg);
         // piece m belongs to segment seg[m]; knot start[i] is the start of segment i
@@ -275,10 +306,14 @@ impl JointLp {
         let mut hull_rows = Vec::with_capacity(n);
         for m in 0..n {
             margin2(&mut ent, &mut b, &mut row, &[lin(iu(m), 1.0, 0, c)]);
+            if !hull[m] {
+                hull_rows.push(None);
+                continue;
+            }
             // velocity control points after a split at τ/2 (b1 = v̂0 + (A/2V)τ â0):
             // (b0+b1)/2, (b0+2b1+b2)/4, (b1+b2)/2
             let r = al / vl;
-            hull_rows.push(row);
+            hull_rows.push(Some(row));
             margin2(
                 &mut ent,
                 &mut b,
@@ -373,6 +408,7 @@ impl JointLp {
             sens: vec![],
             hull_dual: vec![],
             pos_dual: vec![],
+            over: vec![],
         };
         let Ok(mut solver) = DefaultSolver::new(&p, &qv, &a, &b, &cones, settings()) else {
             return fail;
@@ -414,7 +450,27 @@ impl JointLp {
         // the one next to v̂0, the last pair next to v̂1; all three pairs are interior here)
         let hull_dual = hull_rows
             .iter()
-            .map(|&r0| (r0..r0 + 6).map(|r| z[r]).sum())
+            .map(|r0| r0.map_or(0.0, |r0| (r0..r0 + 6).map(|r| z[r]).sum()))
+            .collect();
+        // pieces without hull rows whose exact velocity extremum exceeds the scaled limit
+        // (v̂ is quadratic on a piece: v̂0 + (A/V) â0 s + (J/2V) û s²)
+        let mu = x[imu];
+        let over = (0..n)
+            .filter(|&m| {
+                if hull[m] {
+                    return false;
+                }
+                let (v0, a0, u) = (x[iv(m)] * vl, x[ia(m)] * al, x[iu(m)] * jl);
+                if u == 0.0 {
+                    return false;
+                }
+                let s = -a0 / u;
+                if !(s > 0.0 && s < taus[m]) {
+                    return false;
+                }
+                let peak = v0 + a0 * s + 0.5 * u * s * s;
+                peak.abs() > (1.0 - mu) * vl * (1.0 + 1e-9)
+            })
             .collect();
         // the position hull's interior control points c1, c2 (four rows per piece)
         let pos_dual = if pos_rows.is_empty() {
@@ -426,7 +482,8 @@ impl JointLp {
                 .collect()
         };
         JointEval {
-            mu: x[imu],
+            mu,
+            over,
             grad,
             coeffs,
             jerk: (0..n).map(|m| x[iu(m)]).collect(),
@@ -478,6 +535,8 @@ struct Outer {
     joints: Vec<JointLp>,
     /// every joint's current sub-piece grid
     grids: Vec<Grid>,
+    /// every joint's pieces that carry velocity hull rows (grown lazily)
+    hulls: Vec<Vec<bool>>,
     lps: usize,
     work: usize,
     max_work: usize,
@@ -491,14 +550,17 @@ impl Outer {
             .iter()
             .map(|g| g.iter().map(Vec::len).sum::<usize>())
             .sum::<usize>();
-        {
+        let (ev, solves): (Vec<JointEval>, Vec<usize>) = {
             use rayon::prelude::*;
             self.joints
                 .par_iter()
                 .zip(&self.grids)
-                .map(|(jl, g)| jl.solve(h, g))
-                .collect()
-        }
+                .zip(self.hulls.par_iter_mut())
+                .map(|((jl, g), hl)| jl.solve_lazy(h, g, hl))
+                .unzip()
+        };
+        self.lps += solves.iter().sum::<usize>() - solves.len();
+        ev
     }
     fn out(&self) -> bool {
         self.work >= self.max_work
@@ -790,6 +852,29 @@ fn refine_grids(grids: &[Grid], ev: &[JointEval]) -> (Vec<Grid>, usize) {
     (out, splits)
 }
 
+/// Hull flags of a finer grid `new` (containing `old`): every new piece inherits the flag of the
+/// old piece it lies in, so a piece that needed hull rows keeps them after a split.
+fn inherit_flags(old: &Grid, new: &Grid, flags: &[bool]) -> Vec<bool> {
+    let mut out = Vec::new();
+    let mut m_old = 0;
+    for (go, gn) in old.iter().zip(new) {
+        let (mut end_old, mut pos) = (0.0, 0.0);
+        let mut k = 0;
+        for &f in gn {
+            // advance to the old piece containing the middle of this new piece
+            let mid = pos + 0.5 * f;
+            while k < go.len() && end_old + go[k] <= mid {
+                end_old += go[k];
+                k += 1;
+            }
+            out.push(flags[m_old + k.min(go.len() - 1)]);
+            pos += f;
+        }
+        m_old += go.len();
+    }
+    out
+}
+
 /// Result of the LP design: durations, per-joint pieces and the search stages.
 pub(crate) struct LpDesign {
     pub h: Vec<f64>,
@@ -832,6 +917,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
     let mut o = Outer {
         joints,
         grids: vec![uniform_grid(n - 1, levels[0]); nj],
+        hulls: vec![vec![false; levels[0] * (n - 1)]; nj],
         lps: 0,
         work: 0,
         max_work: opts.budget.max(4 * nj * k * (n - 1)),
@@ -855,6 +941,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
     // OCQS_LP_TRACE=1 prints every trust-region step (diagnostics only)
     let trace = std::env::var_os("OCQS_LP_TRACE").is_some();
     let mut ev_grids = o.grids.clone();
+    let mut ev_hulls = o.hulls.clone();
     let mut prev_total = f64::INFINITY;
     // stage nstage is the final polish on the last grid (tight tolerance, all that is left)
     let mut li = 0;
@@ -898,9 +985,18 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
             if li < levels.len() {
                 o.grids = vec![uniform_grid(n - 1, levels[li]); nj];
             }
+            o.hulls = (0..nj)
+                .map(|j| inherit_flags(&ev_grids[j], &o.grids[j], &ev_hulls[j]))
+                .collect();
             let e = o.eval(&h);
+            let total = h.iter().sum::<f64>();
             match o.to_boundary(&h, e) {
-                Some((h2, e2)) if Outer::margin(&e2) >= 0.0 => {
+                // (lazily added hull rows could in principle cost a little margin; a finer
+                // grid that would lengthen the motion is not taken)
+                Some((h2, e2))
+                    if Outer::margin(&e2) >= 0.0
+                        && h2.iter().sum::<f64>() <= total * (1.0 + 1e-12) =>
+                {
                     h = h2;
                     ev = e2;
                 }
@@ -911,6 +1007,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
             }
         }
         ev_grids = o.grids.clone();
+        ev_hulls = o.hulls.clone();
         // what is left is shared equally by the remaining stages (a stage that stops early
         // leaves its share to the next ones); the final polish spends the rest
         let cap = if last {
@@ -1268,6 +1365,64 @@ mod tests {
         }
     }
 
+    /// Lazily added velocity hull rows: the margin is at least the all-rows margin (fewer
+    /// rows), and the velocity is still within the scaled limit exactly on every piece
+    /// (interior extrema included), on a velocity-limited segment and on every PUMA joint.
+    #[test]
+    fn lazy_hull_rows_keep_the_velocity_exact() {
+        let one = JointLp {
+            v: 1.0,
+            a: 1.0,
+            j: 1.0,
+            range: None,
+            q: vec![0.0, 10.0],
+            bnd: [0.0; 4],
+        };
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+        let vt: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+        let h: Vec<f64> = vt.windows(2).map(|w| (w[1] - w[0]) * 0.9).collect();
+        let mut cases = vec![(one, vec![12.3], uniform_grid(1, 5))];
+        for j in 0..task.n_joints() {
+            cases.push((joint(&task, j), h.clone(), uniform_grid(h.len(), 6)));
+        }
+        let mut added = 0;
+        for (jl, h, g) in &cases {
+            let full = jl.solve(h, g);
+            let n = g.iter().map(Vec::len).sum();
+            let mut flags = vec![false; n];
+            let (e, solves) = jl.solve_lazy(h, g, &mut flags);
+            added += solves - 1;
+            assert!(
+                e.mu >= full.mu - 1e-7,
+                "lazy {} vs all rows {}",
+                e.mu,
+                full.mu
+            );
+            let vmax = (1.0 - e.mu) * jl.v * (1.0 + 1e-7);
+            let mut t_via = vec![0.0];
+            for hi in h {
+                t_via.push(t_via.last().unwrap() + hi);
+            }
+            let br = grid_breaks(&t_via, g);
+            for (m, c) in e.coeffs.iter().enumerate() {
+                let tau = br[m + 1] - br[m];
+                let mut peak = c[1]
+                    .abs()
+                    .max((c[1] + 2.0 * c[2] * tau + 3.0 * c[3] * tau * tau).abs());
+                if c[3] != 0.0 {
+                    let s = -c[2] / (3.0 * c[3]);
+                    if s > 0.0 && s < tau {
+                        peak = peak.max((c[1] + 2.0 * c[2] * s + 3.0 * c[3] * s * s).abs());
+                    }
+                }
+                assert!(peak <= vmax, "piece {m}: |v| {peak} over {vmax}");
+            }
+        }
+        // the velocity-limited segment needs some rows
+        assert!(added > 0);
+    }
+
     fn small_task() -> impl Strategy<Value = TaskSpec> {
         (1usize..=4, 2usize..=6, any::<bool>(), any::<bool>()).prop_flat_map(
             |(nj, nv, bnd, rng)| {
@@ -1390,4 +1545,68 @@ fn zz_trace() {
     );
     eprintln!("{:?}", out.stages);
     crate::strict::check(&out.trajectory, &task, true).unwrap();
+}
+
+/// Manual measurement (not a timed test): the constrained portfolio on PUMA 600 and on a
+/// deterministic random 20-via, 6-joint task; times, wall clock and the verifier's verdict.
+/// `cargo test --release -p ocqs-core --lib zz_bench -- --ignored --nocapture`
+#[cfg(test)]
+#[test]
+#[ignore = "manual measurement"]
+fn zz_bench() {
+    use crate::task::{LimitsSpec, TaskSpec};
+    use crate::{verify, PathMode, VerifyOptions};
+    let mut g = 2024u64;
+    let mut rnd = |lo: f64, hi: f64| {
+        g = g
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((g >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let (nj, nv) = (6, 20);
+    let via = (0..nv)
+        .map(|_| (0..nj).map(|_| rnd(-3.0, 3.0)).collect())
+        .collect();
+    let mut lim = || (0..nj).map(|_| rnd(0.5, 5.0)).collect::<Vec<f64>>();
+    let (v, a, j) = (lim(), lim(), lim());
+    let random = Task::new(TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: via,
+        limits: LimitsSpec {
+            velocity: v,
+            acceleration: a,
+            jerk: j,
+            ..Default::default()
+        },
+        ..Default::default()
+    })
+    .unwrap();
+    let puma = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
+    let vopts = VerifyOptions {
+        path: PathMode::Constrained,
+        ..Default::default()
+    };
+    for (name, task) in [("PUMA 600", &puma), ("random 20 via, 6 joints", &random)] {
+        let t0 = std::time::Instant::now();
+        let mut o = LpOptions::default();
+        if let Some(b) = std::env::var("M").ok().and_then(|s| s.parse().ok()) {
+            o.budget = b;
+        }
+        if let Some(k) = std::env::var("K").ok().and_then(|s| s.parse().ok()) {
+            o.pieces = k;
+        }
+        let out = crate::strict::constrained::plan_with(task, &o).unwrap();
+        let wall = t0.elapsed().as_secs_f64();
+        crate::strict::check(&out.trajectory, task, true).unwrap();
+        let ok = verify(&out.trajectory, task, &vopts).unwrap().ok;
+        eprintln!(
+            "{name}: {:.4} s (jerk floor {:.4} s), verified {ok}, plan() {wall:.2} s wall; {:?}",
+            out.trajectory.duration(),
+            crate::bounds::lower_bound(task).jerk,
+            out.notes
+        );
+        for (s, t) in &out.stages {
+            eprintln!("  {s}: {t:.4}");
+        }
+    }
 }
