@@ -1085,7 +1085,7 @@ pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resu
         stages: d.stages,
         search_history: vec![],
         notes: vec![format!(
-            "LP design: {} jerk pieces per joint and segment (mean), {} LP solves",
+            "LP design: {:.1} jerk pieces per joint and segment (mean, adaptive grids), {} LP solves",
             d.grids
                 .iter()
                 .map(|g| g.iter().map(Vec::len).sum::<usize>())
