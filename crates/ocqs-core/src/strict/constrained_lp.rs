@@ -1128,7 +1128,7 @@ mod tests {
             .unwrap()
             .trajectory
             .duration();
-        let floor = crate::bounds::lower_bound(&task).jerk;
+        let floor = crate::bounds::lower_bound(&task).constrained;
         eprintln!(
             "PUMA constrained: portfolio {t:.4} s, Lin 1983 {t_lin:.4} s, floor {floor:.4} s; \
              {:?}; {:?}",
@@ -1491,8 +1491,18 @@ mod tests {
                 Ok(out) => {
                     let r = crate::strict::check(&out.trajectory, &task, true);
                     prop_assert!(r.is_ok(), "{r:?}");
-                    let floor = crate::bounds::lower_bound(&task).jerk;
+                    let floor = crate::bounds::lower_bound(&task).constrained;
                     prop_assert!(out.trajectory.duration() >= floor * (1.0 - 1e-9));
+                    // re-integrated exactly (as the portfolio does), it passes the verifier too
+                    let exact = crate::strict::polish::exact_continuity(&out.trajectory, &task);
+                    prop_assert!(exact.is_ok(), "{exact:?}");
+                    let exact = exact.unwrap();
+                    prop_assert!(crate::strict::check(&exact, &task, true).is_ok());
+                    let v = crate::verify::verify(&exact, &task, &crate::verify::VerifyOptions {
+                        path: crate::plan::PathMode::Constrained,
+                        ..Default::default()
+                    }).unwrap();
+                    prop_assert!(v.ok, "{:?}", v.violations);
                 }
                 Err(Error::Infeasible { .. }) => {}
                 Err(e) => prop_assert!(false, "{e}"),
