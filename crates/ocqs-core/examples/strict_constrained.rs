@@ -1,5 +1,6 @@
 //! Measurements of the constrained strict planner (not a test): the PUMA 600 time and speed, the
-//! gap to the jerk floor over a deterministic random suite, and the speed on 100 via points.
+//! gap to the floors (jerk floor; constrained floor, `bounds::constrained`) over a deterministic
+//! random suite, and the speed on 100 via points.
 //! `cargo run --release -p ocqs-core --example strict_constrained [suite size]`.
 
 use ocqs_core::examples::puma600_kinematic_spec;
@@ -65,9 +66,11 @@ fn main() {
     let ms = t0.elapsed().as_secs_f64() * 1e3 / reps as f64;
     let v = verify(&out.trajectory, &task, &vopts).unwrap();
     println!(
-        "PUMA constrained {:.4} s (jerk floor {:.4} s), verified {}, {ms:.1} ms per plan (first {:.1} ms)",
+        "PUMA constrained {:.4} s (jerk floor {:.4} s, constrained floor {:.4} s), verified {}, \
+         {ms:.1} ms per plan (first {:.1} ms)",
         out.trajectory.duration(),
         lower_bound(&task).jerk,
+        lower_bound(&task).constrained,
         v.ok,
         first * 1e3
     );
@@ -84,7 +87,8 @@ fn main() {
         .unwrap_or(40);
     let mut g = Lcg(2024);
     let mut gaps = Vec::new();
-    let mut failed = 0;
+    let mut gaps_c = Vec::new();
+    let (mut failed, mut below) = (0, 0);
     let t0 = Instant::now();
     for _ in 0..size {
         let nj = 1 + (g.next() * 7.0) as usize;
@@ -96,22 +100,38 @@ fn main() {
                 if !ok {
                     failed += 1;
                 }
-                gaps.push(o.trajectory.duration() / lower_bound(&task).jerk - 1.0);
+                let b = lower_bound(&task);
+                let t = o.trajectory.duration();
+                if t < b.constrained * (1.0 - 1e-9) {
+                    below += 1;
+                }
+                gaps.push(t / b.jerk - 1.0);
+                gaps_c.push(t / b.constrained - 1.0);
             }
             Err(_) => failed += 1,
         }
     }
     let suite_ms = t0.elapsed().as_secs_f64() * 1e3 / size as f64;
-    gaps.sort_by(f64::total_cmp);
-    let q = |f: f64| gaps[((gaps.len() - 1) as f64 * f).round() as usize] * 100.0;
     println!(
-        "random suite ({size} tasks, 1-7 joints, 2-12 via points): gap to the jerk floor median {:.2} %, \
-         quartiles {:.2} / {:.2} %, max {:.2} %, failures {failed}, {suite_ms:.1} ms per plan",
-        q(0.5),
-        q(0.25),
-        q(0.75),
-        q(1.0)
+        "random suite ({size} tasks, 1-7 joints, 2-12 via points): failures {failed}, \
+         below the constrained floor {below}, {suite_ms:.1} ms per plan"
     );
+    for (name, g) in [
+        ("jerk floor", &mut gaps),
+        ("constrained floor", &mut gaps_c),
+    ] {
+        g.sort_by(f64::total_cmp);
+        let q = |f: f64| g[((g.len() - 1) as f64 * f).round() as usize] * 100.0;
+        println!(
+            "  gap to the {name}: p10 {:.2} %, quartiles {:.2} / {:.2} / {:.2} %, p90 {:.2} %, max {:.2} %",
+            q(0.1),
+            q(0.25),
+            q(0.5),
+            q(0.75),
+            q(0.9),
+            q(1.0)
+        );
+    }
 
     let mut g = Lcg(7);
     let big = random_task(&mut g, 6, 100);
@@ -119,9 +139,10 @@ fn main() {
     let o = plan_strict(&big, &opts).unwrap();
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     println!(
-        "100 via points, 6 joints: {:.3} s (floor {:.3} s), {ms:.0} ms, verified {}",
+        "100 via points, 6 joints: {:.3} s (jerk floor {:.3} s, constrained floor {:.3} s), {ms:.0} ms, verified {}",
         o.trajectory.duration(),
         lower_bound(&big).jerk,
+        lower_bound(&big).constrained,
         verify(&o.trajectory, &big, &vopts).unwrap().ok
     );
 }
