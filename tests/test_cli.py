@@ -33,6 +33,11 @@ def test_bound_prints_the_floors():
     r = run("bound", PUMA)
     assert r.returncode == 0, r.stderr
     assert "floor" in r.stdout
+    # the three floors, as the library computes them, and the constrained floor's cut
+    b = ocqs.lower_bound(ocqs.load_task(PUMA))
+    for value in (b.velocity_acceleration, b.jerk, b.constrained):
+        assert f"{value:.3f} s" in r.stdout
+    assert "cut at via points (0-based): " + ", ".join(map(str, b.constrained_cuts)) in r.stdout
 
 
 def _not_blank_png(path: pathlib.Path):
