@@ -172,6 +172,11 @@ impl JointBlocks {
     }
 }
 
+/// The longest block (in via intervals) the cut search considers: exact for tasks of up to
+/// `MAX_BLOCK + 1` via points; beyond, `lower_bound` of 100 / 1000 random via points (6 joints)
+/// costs 1.8 / 29 ms instead of 6 / 124 ms, and gave the same floor to the last digit printed.
+pub const MAX_BLOCK: usize = 48;
+
 /// The block floors `F_j(a, b)` of a task, and their best cut.
 pub struct BlockFloors {
     joints: Vec<JointBlocks>,
@@ -200,8 +205,11 @@ impl BlockFloors {
             .fold(0.0, f64::max)
     }
 
-    /// The largest `Σ_r max_j F_j(c_r, c_{r+1})` over all cuts, and the cut (dynamic programming
-    /// over the via points, O(n² · joints · log n)).
+    /// The largest `Σ_r max_j F_j(c_r, c_{r+1})` over all cuts whose blocks span at most
+    /// [`MAX_BLOCK`] via intervals, and the cut (dynamic programming over the via points,
+    /// O(n · MAX_BLOCK · joints · log n)). Any cut gives a floor, so the window only trades
+    /// tightness for time on long tasks; the whole task as one block is §2's joint floor, which
+    /// the caller takes the maximum with.
     pub fn best_cut(&self) -> (f64, Vec<usize>) {
         let n = self.joints.first().map_or(0, |jb| jb.q.len());
         if n < 2 {
@@ -211,7 +219,7 @@ impl BlockFloors {
         let mut from = vec![0usize; n];
         best[0] = 0.0;
         for b in 1..n {
-            for a in 0..b {
+            for a in b.saturating_sub(MAX_BLOCK)..b {
                 let t = best[a] + self.block(a, b);
                 if t > best[b] {
                     best[b] = t;
