@@ -1,7 +1,11 @@
 //! Measurements of the strict planner (not a test: the numbers of `docs/strict.md`; the output
 //! is kept in `benches/results/strict_stats.txt`).
 //!
-//! `cargo run --release -p ocqs-core --example strict_stats [n] [n_single] [n_c] [n_c_single]`
+//! `cargo run --release -p ocqs-core --example strict_stats [n] [n_single] [n_c] [n_c_single]
+//! [max_via_c]` (`max_via_c`: the constrained suite takes the first `n_c` tasks with at most that
+//! many via points; `STRICT_STATS_SUITES_ONLY=1`: the random suites alone, no timings).
+//! Every `Infeasible` is classified by the independent boundary test
+//! (`strict::boundary::obstruction`): genuine, or a planner limitation.
 //!
 //! 1. Both path modes over seeded random tasks (`n`, default 2000, unconstrained; the first
 //!    `n_c`, default `n`, constrained) (joints 1–7, via points
@@ -15,6 +19,7 @@
 
 use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
+use ocqs_core::strict::boundary::obstruction;
 use ocqs_core::strict::plan_strict;
 use ocqs_core::task::{BoundarySpec, LimitsSpec};
 use ocqs_core::{plan, Method, PathMode, PlanOptions, Task, TaskSpec};
@@ -135,8 +140,9 @@ fn suite(n: usize) -> Vec<Case> {
 enum Outcome {
     /// Verified: (gap to the jerk floor, gap to the v+a floor), relative.
     Ok(f64, f64),
-    /// `Error::Infeasible` that is not an internal failure (a boundary state that cannot be met).
-    Infeasible(String),
+    /// `Error::Infeasible` that is not an internal failure (a boundary state that cannot be met),
+    /// and whether the independent test (`strict::boundary::obstruction`) confirms it.
+    Infeasible(String, bool),
     /// Planned but the verifier rejects it, or an internal check failure.
     FailedCheck(String),
     /// Planned below the jerk floor (a bug in the planner or the floor).
@@ -161,7 +167,7 @@ fn outcome(task: &Task, path: PathMode) -> Outcome {
             if s.contains("internal") {
                 Outcome::FailedCheck(s)
             } else {
-                Outcome::Infeasible(s)
+                Outcome::Infeasible(s, obstruction(task).is_some())
             }
         }
     }
@@ -180,8 +186,18 @@ fn dist(name: &str, g: &mut [f64]) {
     );
 }
 
-fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
-    let cases = suite(n_tasks);
+fn random_suite(path: PathMode, n_tasks: usize, n_single: usize, max_via: usize) {
+    // the first `n_tasks` tasks of the suite with at most `max_via` via points
+    let cases: Vec<Case> = if max_via >= 50 {
+        suite(n_tasks)
+    } else {
+        suite(2000)
+            .into_iter()
+            .filter(|c| c.task.n_via() <= max_via)
+            .take(n_tasks)
+            .collect()
+    };
+    let n_tasks = cases.len();
     let n_single = n_single.min(n_tasks);
     let threads = rayon::current_num_threads();
     {
@@ -193,12 +209,13 @@ fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
             let _ = outcome(&c.task, path);
         }
         let single = t0.elapsed().as_secs_f64();
-        let (mut ok, mut inf, mut bad, mut below) = (0, 0, 0, 0);
+        let (mut ok, mut inf, mut bad, mut below, mut genuine) = (0, 0, 0, 0, 0);
         let (mut gj, mut gj_still, mut gj_moving, mut gva) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut reasons: std::collections::BTreeMap<String, usize> = Default::default();
         let mut bad_examples = Vec::new();
-        for (c, o) in cases.iter().zip(&res) {
+        let mut limitations = Vec::new();
+        for (i, (c, o)) in cases.iter().zip(&res).enumerate() {
             match o {
                 Outcome::Ok(j, va) => {
                     ok += 1;
@@ -210,15 +227,28 @@ fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
                         gj_still.push(*j)
                     }
                 }
-                Outcome::Infeasible(s) => {
+                Outcome::Infeasible(s, confirmed) => {
                     inf += 1;
+                    if *confirmed {
+                        genuine += 1;
+                    } else if limitations.len() < 5 {
+                        limitations.push(format!("task {i}: {s}"));
+                    }
                     let key: String = s.split(':').take(2).collect::<Vec<_>>().join(":");
+                    let key = format!(
+                        "{key} [{}]",
+                        if *confirmed {
+                            "genuine"
+                        } else {
+                            "planner limitation"
+                        }
+                    );
                     *reasons.entry(key).or_default() += 1;
                 }
                 Outcome::FailedCheck(s) => {
                     bad += 1;
                     if bad_examples.len() < 3 {
-                        bad_examples.push(s.clone());
+                        bad_examples.push(format!("task {i}: {s}"));
                     }
                 }
                 Outcome::BelowFloor(g) => {
@@ -230,18 +260,24 @@ fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
             }
         }
         println!(
-            "== strict {}, {n_tasks} random tasks (joints 1-7, via 2-50, {} with moving boundary) ==",
+            "== strict {}, {n_tasks} random tasks (joints 1-7, via 2-{}, {} with moving boundary) ==",
             path.as_str(),
+            max_via.min(50),
             cases.iter().filter(|c| c.moving).count()
         );
         println!(
-            "ok (verified) {ok}   infeasible {inf}   failed check {bad}   below floor {below}"
+            "ok (verified) {ok}   infeasible {inf} (genuine {genuine}, planner limitation {})   \
+             failed check {bad}   below floor {below}",
+            inf - genuine
         );
         for (k, n) in &reasons {
             println!("  infeasible {n:5}  {k}");
         }
         for s in &bad_examples {
             println!("  failed: {s}");
+        }
+        for s in &limitations {
+            println!("  limitation: {s}");
         }
         println!("gap to the jerk floor (duration / floor - 1):");
         dist("all verified", &mut gj);
@@ -267,6 +303,13 @@ fn main() {
             .and_then(|s| s.parse().ok())
             .unwrap_or(d)
     };
+    let n = arg(1, 2000);
+    if std::env::var_os("STRICT_STATS_SUITES_ONLY").is_some() {
+        // the random suites alone (e.g. the boundary classification): no timings
+        random_suite(PathMode::Unconstrained, n, arg(2, 500), 50);
+        random_suite(PathMode::Constrained, arg(3, n), arg(4, 100), arg(5, 50));
+        return;
+    }
     println!("== release timings (median of repeats; planner only, then plan() with verify) ==");
     for (name, spec) in [
         ("PUMA kinematic", puma600_kinematic_spec()),
@@ -339,7 +382,6 @@ fn main() {
         }
     }
     println!();
-    let n = arg(1, 2000);
-    random_suite(PathMode::Unconstrained, n, arg(2, 500));
-    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100));
+    random_suite(PathMode::Unconstrained, n, arg(2, 500), 50);
+    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100), arg(5, 50));
 }

@@ -15,6 +15,7 @@
 //!
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
+pub mod boundary;
 pub mod constrained;
 pub mod constrained_lp;
 pub mod torque;

@@ -1,0 +1,141 @@
+//! An independent test of the boundary states: can a joint starting in `(q0, v0, a0)` (ending in
+//! `(qe, v1, a1)`) stay within its velocity limit and its position range at all?
+//!
+//! It shares nothing with the planner (no runs, no turns): from a moving state, the velocity that
+//! is lowest at every instant is the one of the hardest brake (jerk `−J` until `a = −A`, then
+//! `a = −A`; any admissible motion has `v' ≥ −A`, `v'' ≥ −J`, so its velocity is at least this
+//! one everywhere). Hence the joint cannot come to `v = 0` sooner, nor after a shorter distance,
+//! than this brake does (its velocity may still have `a ≠ 0` there, the joint then moves back).
+//! If that least distance carries it past the position limit, or the brake's velocity (the least
+//! possible) exceeds `V`, no trajectory whatsoever meets the boundary state: the task is
+//! genuinely infeasible. The end is the same question for the time-reversed motion
+//! `q̂(t) = q(T − t)` (velocity `−v1`, acceleration `a1`).
+//!
+//! These are necessary conditions, each boundary on its own; they are what the unconstrained
+//! planner is measured against (`docs/strict.md` §3, the boundary tests).
+
+use crate::task::Task;
+
+/// Why one boundary state cannot be met, for one joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstruction {
+    pub joint: usize,
+    /// `start_velocity`, `start_acceleration`, `end_velocity` or `end_acceleration`.
+    pub field: &'static str,
+    pub reason: String,
+}
+
+/// The least distance and the least time in which a joint moving at speed `u ≥ 0` with
+/// acceleration `w` (both along its motion) can reach `v = 0`, under `|a| ≤ a_max`, `|j| ≤ j_max`:
+/// the hardest brake. `(0, 0)` when `u = 0` and `w ≤ 0` (already not moving forward).
+pub fn least_stop(u: f64, w: f64, a_max: f64, j_max: f64) -> (f64, f64) {
+    if u <= 0.0 && w <= 0.0 {
+        return (0.0, 0.0);
+    }
+    // phase 1: jerk −J from w down to −A; v(t) = u + w t − J t²/2 first reaches 0 at t_z
+    let t1 = ((w + a_max) / j_max).max(0.0);
+    let t_z = (w + (w * w + 2.0 * j_max * u).sqrt()) / j_max;
+    let p = |t: f64| u * t + 0.5 * w * t * t - j_max * t * t * t / 6.0;
+    if t_z <= t1 {
+        return (p(t_z), t_z);
+    }
+    // phase 2: hold at −A
+    let v1 = u + w * t1 - 0.5 * j_max * t1 * t1;
+    (p(t1) + v1 * v1 / (2.0 * a_max), t1 + v1 / a_max)
+}
+
+/// The least peak speed a joint at speed `u ≥ 0` with acceleration `w` along its motion reaches:
+/// `u + w²/2J` when `w > 0` (the acceleration cannot drop faster than at rate J), else `u`.
+pub fn least_peak_speed(u: f64, w: f64, j_max: f64) -> f64 {
+    if w > 0.0 {
+        u + w * w / (2.0 * j_max)
+    } else {
+        u
+    }
+}
+
+/// One boundary state `(q, v, a)` (for the end: the reversed one) against the limits of joint j.
+fn one_side(
+    task: &Task,
+    j: usize,
+    q: f64,
+    v: f64,
+    a: f64,
+    fields: (&'static str, &'static str),
+) -> Option<Obstruction> {
+    if v == 0.0 && a == 0.0 {
+        return None;
+    }
+    let l = task.limits();
+    let (vm, am, jm) = (l.velocity[j], l.acceleration[j], l.jerk[j]);
+    let s = if v != 0.0 { v.signum() } else { a.signum() };
+    let (u, w) = (v.abs(), s * a);
+    let peak = least_peak_speed(u, w, jm);
+    if peak > vm * (1.0 + 1e-9) {
+        return Some(Obstruction {
+            joint: j,
+            field: fields.1,
+            reason: format!(
+                "moving at {u} with acceleration {w} along the motion, the speed reaches at \
+                 least {peak} > the velocity limit {vm}"
+            ),
+        });
+    }
+    let pos = l.position.as_ref()?;
+    let [lo, hi] = pos[j];
+    let room = if s > 0.0 { hi - q } else { q - lo };
+    let (need, _) = least_stop(u, w, am, jm);
+    (need > room + 1e-9 * (hi - lo)).then(|| Obstruction {
+        joint: j,
+        field: fields.0,
+        reason: format!(
+            "stopping from {u} rad/s (acceleration {w} along the motion) needs at least {need} \
+             rad, {room} rad left before the position limit"
+        ),
+    })
+}
+
+/// The first boundary state of `task` that no trajectory can meet (joint order, start before
+/// end), or `None` when every boundary state passes these necessary conditions.
+pub fn obstruction(task: &Task) -> Option<Obstruction> {
+    let nv = task.n_via();
+    (0..task.n_joints()).find_map(|j| {
+        let q = task.joint_via(j);
+        one_side(
+            task,
+            j,
+            q[0],
+            task.start_velocity()[j],
+            task.start_acceleration()[j],
+            ("start_velocity", "start_acceleration"),
+        )
+        .or_else(|| {
+            one_side(
+                task,
+                j,
+                q[nv - 1],
+                -task.end_velocity()[j],
+                task.end_acceleration()[j],
+                ("end_velocity", "end_acceleration"),
+            )
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn least_stop_by_hand() {
+        // from 1 m/s at a = 0 with A = 1, J large: about v²/2A = 0.5 m in about 1 s
+        let (d, t) = least_stop(1.0, 0.0, 1.0, 1e6);
+        assert!((d - 0.5).abs() < 1e-5 && (t - 1.0).abs() < 1e-5, "{d} {t}");
+        // A not reached: v = J t²/2 = 1 at t = √2 (J = 1), d = t³/3 = 2√2/3
+        let (d, t) = least_stop(1.0, 0.0, 10.0, 1.0);
+        assert!((t - 2f64.sqrt()).abs() < 1e-12);
+        assert!((d - 2.0 * 2f64.sqrt() / 3.0).abs() < 1e-12, "{d}");
+        // at rest, or already accelerating backward from rest: no distance
+        assert_eq!(least_stop(0.0, -1.0, 1.0, 1.0), (0.0, 0.0));
+    }
+}
