@@ -10,11 +10,14 @@
 //! by k, k², k³) when its boundary values are zero, otherwise one run is stretched (lower peak
 //! velocity) or the joint dwells at rest.
 
+use super::boundary::least_peak_speed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
 use crate::plan::{JointRow, MethodOutput};
-use crate::profile::{min_time_run, stretch_run, KinLimits, Phase, Profile, Run, Side, State};
+use crate::profile::{
+    min_time_run, run_min_distance, stretch_run, KinLimits, Phase, Profile, Run, Side, State,
+};
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::Trajectory;
 
@@ -39,6 +42,77 @@ pub(crate) fn reversed(p: &Profile) -> Profile {
     }
 }
 
+/// The `(velocity, acceleration)` field names of the start and of the end.
+const START: (&str, &str) = ("start_velocity", "start_acceleration");
+const END: (&str, &str) = ("end_velocity", "end_acceleration");
+
+/// How a joint leaves its start state `(v, a)` (the end: how it reaches its end state, seen as
+/// the start of the time-reversed motion, `(−v1, a1)`).
+#[derive(Debug)]
+enum Lead {
+    /// At rest with zero acceleration.
+    Rest,
+    /// Straight into the first run, whose start side this is (run coordinates).
+    Direct(Side),
+    /// Moving away from the first run (or the joint has none): first a run in direction `dir`
+    /// from this side to a new stop (placed by [`JointMotion::settle`]: at least the hardest
+    /// stop's distance, often with a turn acceleration), then on.
+    Away { side: Side, dir: f64 },
+    /// The velocity must change sign whatever the jerk (the acceleration opposes it and is too
+    /// strong to be cancelled before `v = 0`), or it moves away while already decelerating: the
+    /// time-optimal brake to rest with zero acceleration, then on from there.
+    Brake(Profile),
+}
+
+/// Classify a boundary state (joint coordinates `p0, v, a`; `run_dir` the direction of the first
+/// run, `None` when there is none). `Error::Infeasible` naming the acceleration (or velocity)
+/// field when even the least peak speed `|v| + a²/2J` (acceleration along the velocity) exceeds
+/// the velocity limit: no trajectory meets that state.
+fn lead(
+    p0: f64,
+    v: f64,
+    a: f64,
+    run_dir: Option<f64>,
+    lim: &KinLimits,
+    j: usize,
+    fields: (&str, &str),
+) -> Result<Lead> {
+    if v == 0.0 && a == 0.0 {
+        return Ok(Lead::Rest);
+    }
+    let s = if v != 0.0 { v.signum() } else { a.signum() };
+    let (u, w) = (s * v, s * a);
+    let peak = least_peak_speed(u, w, lim.jerk);
+    if peak > lim.velocity * (1.0 + 1e-12) {
+        let field = if a != 0.0 { fields.1 } else { fields.0 };
+        return Err(Error::infeasible(
+            Location::field(field).joint(j),
+            format!(
+                "moving at {u} rad/s with acceleration {w} along the motion, the speed reaches \
+                 at least {peak} > the velocity limit {}",
+                lim.velocity
+            ),
+        ));
+    }
+    let side = Side::Fixed { v: u, a: w };
+    if side.is_direct(lim) {
+        if run_dir == Some(s) {
+            return Ok(Lead::Direct(side));
+        }
+        if w >= 0.0 {
+            return Ok(Lead::Away { side, dir: s });
+        }
+    }
+    brake(p0, v, a, lim).map(Lead::Brake).ok_or_else(|| {
+        Error::infeasible(
+            Location::field(fields.0).joint(j),
+            format!(
+                "cannot brake from velocity {v} with acceleration {a} within the velocity limit"
+            ),
+        )
+    })
+}
+
 /// One joint's motion: an optional brake at the start, runs between stops, an optional brake
 /// (played backward) at the end.
 #[derive(Debug, Clone)]
@@ -57,6 +131,10 @@ pub(crate) struct JointMotion {
     pub runs: Vec<Run>,
     /// A dwell at rest inserted after the pre-brake (synchronisation).
     pub dwell_after_pre: f64,
+    /// A dwell at stop k (at rest there, zero acceleration), before run k (synchronisation).
+    pub dwell_at: Option<(usize, f64)>,
+    /// Direction (±1) of run 0; the runs alternate.
+    pub dir0: f64,
     pub constant: f64,
 }
 
@@ -88,22 +166,24 @@ impl JointMotion {
         self.pre.as_ref().map_or(0.0, |p| p.duration())
             + self.post.as_ref().map_or(0.0, |p| p.duration())
             + self.dwell_after_pre
+            + self.dwell_at.map_or(0.0, |d| d.1)
     }
     pub fn duration(&self) -> f64 {
         self.edges() + self.runs.iter().map(|r| r.duration()).sum::<f64>()
     }
 
-    /// Set up joint j: cut at turns, resolve the boundary states (directly into the first/last
-    /// run when they point along it, else through a brake to rest), all turn accelerations 0.
+    /// Set up joint j: cut at turns, resolve the boundary states (see [`Lead`]), place the stops
+    /// that the boundary states move ([`JointMotion::settle`]), turn accelerations 0 elsewhere.
     pub fn new(task: &Task, j: usize) -> Result<JointMotion> {
         let lim = joint_limits(task, j);
         let q = task.joint_via(j);
         let cut = JointRuns::new(&q);
         let (v0, a0) = (task.start_velocity()[j], task.start_acceleration()[j]);
         let (v1, a1) = (task.end_velocity()[j], task.end_acceleration()[j]);
-        let n = cut.n_runs();
-        let mut pos: Vec<f64> = cut.stops.iter().map(|&k| cut.values[k]).collect();
+        let n0 = cut.n_runs();
+        let stops: Vec<f64> = cut.stops.iter().map(|&k| cut.values[k]).collect();
         let (q0, qe) = (q[0], q[q.len() - 1]);
+        let range = task.limits().position.as_ref().map(|p| p[j]);
         let mut m = JointMotion {
             j,
             lim,
@@ -113,90 +193,291 @@ impl JointMotion {
             pos: vec![],
             first: Side::rest(),
             last: Side::rest(),
-            x: vec![0.0; n + 1],
+            x: vec![],
             runs: vec![],
             dwell_after_pre: 0.0,
+            dwell_at: None,
+            dir0: 1.0,
             constant: q0,
         };
-        let braking = |p0: f64, v: f64, a: f64, field: &str| {
-            brake(p0, v, a, &lim).ok_or_else(|| {
-                Error::infeasible(
-                    Location::field(field).joint(j),
-                    format!("cannot brake from velocity {v} with acceleration {a} within the velocity limit"),
-                )
+        let in_range = |lo_p: f64, hi_p: f64| {
+            range.map_or(true, |[lo, hi]| {
+                let tol = 1e-10 * (hi - lo);
+                lo_p >= lo - tol && hi_p <= hi + tol
             })
         };
-        let still = v0 == 0.0 && a0 == 0.0 && v1 == 0.0 && a1 == 0.0;
-        if n == 0 {
-            if still {
-                return Ok(m);
-            }
-            let pre = braking(q0, v0, a0, "start_velocity")?;
-            let post = reversed(&braking(qe, -v1, a1, "end_velocity")?);
-            let (pb, pe) = (pre.end().p, post.start.p);
-            m.pre = Some(pre);
-            m.post = Some(post);
-            m.pos = if pb != pe { vec![pb, pe] } else { vec![] };
-            m.x = vec![0.0; m.pos.len()];
-        } else {
-            let s0 = (pos[1] - pos[0]).signum();
-            let first = Side::Fixed {
-                v: s0 * v0,
-                a: s0 * a0,
-            };
-            if first.is_direct(&lim) {
-                m.first = first;
+        let brake_range = |p: &Profile, field: &str| {
+            let r = p.range();
+            if in_range(r.p_min, r.p_max) {
+                Ok(())
             } else {
-                let pre = braking(q0, v0, a0, "start_velocity")?;
-                pos[0] = pre.end().p;
-                m.pre = Some(pre);
+                Err(Error::infeasible(
+                    Location::field(field).joint(j),
+                    format!(
+                        "the brake from velocity {} with acceleration {} to rest needs [{}, {}], \
+                         outside the position range {:?} (planner limitation when the \
+                         acceleration opposes the velocity: it brakes to a = 0)",
+                        p.start.v, p.start.a, r.p_min, r.p_max, range
+                    ),
+                ))
             }
-            let sl = (pos[n] - pos[n - 1]).signum();
-            let last = Side::Fixed {
-                v: sl * v1,
-                a: -sl * a1,
-            };
-            if last.is_direct(&lim) {
-                m.last = last;
-            } else {
-                let post = reversed(&braking(qe, -v1, a1, "end_velocity")?);
-                pos[n] = post.start.p;
-                m.post = Some(post);
+        };
+        // the start: run 0's direction (when known) and the stops so far
+        let s0 = (n0 > 0).then(|| (stops[1] - stops[0]).signum());
+        let mut dir0 = s0;
+        let mut pos = vec![q0];
+        let mut placeholders = Vec::new();
+        match lead(q0, v0, a0, s0, &lim, j, START)? {
+            Lead::Rest => {}
+            Lead::Direct(side) => m.first = side,
+            Lead::Away { side, dir } => {
+                m.first = side;
+                pos.push(q0);
+                placeholders.push(1);
+                dir0 = Some(dir);
             }
-            // a brake must not carry the joint past the next stop
-            for r in 0..n {
-                let s = (m.cut.values[m.cut.stops[r + 1]] - m.cut.values[m.cut.stops[r]]).signum();
-                if (pos[r + 1] - pos[r]) * s <= 0.0 {
-                    let field = if r == 0 {
-                        "start_velocity"
-                    } else {
-                        "end_velocity"
-                    };
+            Lead::Brake(p) => {
+                brake_range(&p, START.0)?;
+                pos[0] = p.end().p;
+                if n0 > 0 && (stops[1] - pos[0]) * s0.unwrap_or(0.0) <= 0.0 {
                     return Err(Error::infeasible(
-                        Location::field(field).joint(j),
-                        "braking the boundary velocity carries the joint past its next turn",
+                        Location::field(START.0).joint(j),
+                        "braking the boundary velocity to rest carries the joint past its next \
+                         turn (planner limitation: the acceleration opposes the velocity)",
                     ));
                 }
+                m.pre = Some(p);
             }
-            m.pos = pos;
+        }
+        pos.extend_from_slice(&stops[1..]);
+        if n0 == 0 && pos.len() > 1 {
+            // moved away from a joint that never moves between via values: come back
+            pos.push(qe);
+        }
+        // the end, as the start of the time-reversed motion
+        let n = pos.len() - 1;
+        let last_dir = dir0.map(|d| if n % 2 == 1 { d } else { -d });
+        let back = (n > 0).then(|| -last_dir.unwrap_or(0.0));
+        match lead(qe, -v1, a1, back, &lim, j, END)? {
+            Lead::Rest => {
+                if n == 0 && pos[0] != qe {
+                    dir0 = Some((qe - pos[0]).signum());
+                    pos.push(qe);
+                }
+            }
+            Lead::Direct(side) => m.last = side,
+            Lead::Away { side, dir } => {
+                m.last = side;
+                if n == 0 {
+                    // the placeholder stop sits at qe: pos = [start, qe, qe]
+                    pos.extend([qe, qe]);
+                    dir0 = Some(dir);
+                } else {
+                    pos.insert(n, qe);
+                }
+                placeholders.push(pos.len() - 2);
+            }
+            Lead::Brake(p) => {
+                brake_range(&p, END.0)?;
+                let pe = p.end().p;
+                let post = reversed(&p);
+                if n == 0 {
+                    if pos[0] != pe {
+                        dir0 = Some((pe - pos[0]).signum());
+                        pos.push(pe);
+                    }
+                } else {
+                    if (pe - pos[n - 1]) * last_dir.unwrap_or(0.0) <= 0.0 {
+                        return Err(Error::infeasible(
+                            Location::field(END.0).joint(j),
+                            "braking the boundary velocity (time reversed) carries the joint \
+                             past its previous turn (planner limitation: the acceleration \
+                             opposes the velocity)",
+                        ));
+                    }
+                    pos[n] = pe;
+                }
+                m.post = Some(post);
+            }
+        }
+        m.pos = pos;
+        m.dir0 = dir0.unwrap_or(1.0);
+        m.x = vec![0.0; m.pos.len()];
+        // a single run that its two moving boundaries cannot share: go past its end, come back
+        // (and, when the end moves too, turn once more to arrive moving)
+        if m.n() == 1 && m.run_signed(0, &m.x).is_none() {
+            let (p0, p1) = (m.pos[0], m.pos[1]);
+            let (fs, ls) = (m.first != Side::rest(), m.last != Side::rest());
+            if fs && ls {
+                m.pos = vec![p0, p1, p0, p1];
+                placeholders = vec![1, 2];
+            } else if fs {
+                m.pos = vec![p0, p1, p1];
+                placeholders = vec![1];
+            } else {
+                m.pos = vec![p0, p0, p1];
+                m.dir0 = -m.dir0;
+                placeholders = vec![1];
+            }
+            m.x = vec![0.0; m.pos.len()];
+        }
+        for &k in &placeholders {
+            m.settle(k, range)?;
+        }
+        // a boundary run too short to meet its boundary state: overshoot the turn it ends at
+        let n = m.n();
+        if n >= 2 {
+            if m.run_signed(0, &m.x).is_none() {
+                m.settle(1, range)?;
+            }
+            if m.run_signed(n - 1, &m.x).is_none() {
+                m.settle(n - 1, range)?;
+            }
         }
         m.runs = (0..m.n())
             .map(|r| {
-                m.run(r, &m.x).ok_or_else(|| {
-                    let (field, at) = if r == 0 {
-                        ("start_velocity", 0)
-                    } else {
-                        ("end_velocity", task.n_via() - 1)
-                    };
+                m.run_signed(r, &m.x).ok_or_else(|| {
+                    let field = if r == 0 { START.0 } else { END.0 };
                     Error::infeasible(
-                        Location::field(field).joint(j).via_point(at),
-                        "the boundary velocity and acceleration cannot be brought to rest \
-                         before the next turn within the limits",
+                        Location::field(field).joint(j),
+                        format!(
+                            "internal: run {r} from {} to {} cannot meet its sides",
+                            m.pos[r],
+                            m.pos[r + 1]
+                        ),
                     )
                 })
             })
             .collect::<Result<_>>()?;
         Ok(m)
+    }
+
+    /// Direction of run r (±1): the runs alternate, every stop between them being a turn.
+    fn dir(&self, r: usize) -> f64 {
+        if r % 2 == 0 {
+            self.dir0
+        } else {
+            -self.dir0
+        }
+    }
+
+    /// Run r at its signed length (`None` when the length is not positive or too short for the
+    /// sides).
+    fn run_signed(&self, r: usize, x: &[f64]) -> Option<Run> {
+        let d = self.dir(r) * (self.pos[r + 1] - self.pos[r]);
+        if d <= 0.0 {
+            return None;
+        }
+        let (s, e) = self.sides(r, x);
+        min_time_run(s, e, d, &self.lim)
+    }
+
+    /// Place stop k (a turn between runs k−1 and k) and choose its acceleration: push it outward
+    /// (in the direction of run k−1, which lengthens both runs by the same amount) by the least
+    /// amount that makes both runs feasible, for each candidate acceleration (a grid, plus the
+    /// ones of the hardest stop from each neighbouring boundary side), inside the position range;
+    /// keep the fastest. `Error::Infeasible` naming the boundary field when no candidate fits.
+    fn settle(&mut self, k: usize, range: Option<[f64; 2]>) -> Result<()> {
+        let n = self.n();
+        let lim = self.lim;
+        let out = self.dir(k - 1);
+        let d_in = out * (self.pos[k] - self.pos[k - 1]);
+        let d_out = out * (self.pos[k] - self.pos[k + 1]);
+        let s_prev = if k == 1 {
+            self.first
+        } else {
+            Side::turn(self.x[k - 1])
+        };
+        let e_next = if k + 1 == n {
+            self.last
+        } else {
+            Side::turn(self.x[k + 1])
+        };
+        let xmax = lim.acceleration.min((2.0 * lim.jerk * lim.velocity).sqrt());
+        let mut cands: Vec<f64> = (0..=12).map(|i| xmax * i as f64 / 12.0).collect();
+        for side in [s_prev, e_next] {
+            if let Side::Fixed { v, a } = side {
+                let nat = (v + a * a.abs() / (2.0 * lim.jerk)).max(0.0);
+                cands.push((2.0 * lim.jerk * nat).sqrt().min(xmax));
+            }
+        }
+        cands.push(self.x[k]);
+        let scale = self.pos.iter().fold(1.0f64, |s, p| s.max(p.abs()));
+        let eps = 1e-12 * scale;
+        let room = range.map(|[lo, hi]| {
+            let tol = 1e-10 * (hi - lo);
+            if out > 0.0 {
+                hi + tol - self.pos[k]
+            } else {
+                self.pos[k] - lo + tol
+            }
+        });
+        let mut best: Option<(f64, f64, f64)> = None; // (time, x, extension)
+        let (mut need_in, mut need_out) = (f64::INFINITY, f64::INFINITY);
+        for &x in &cands {
+            let t = Side::turn(x);
+            let (Some(m1), Some(m2)) = (
+                run_min_distance(&s_prev, &t, &lim),
+                run_min_distance(&t, &e_next, &lim),
+            ) else {
+                continue;
+            };
+            need_in = need_in.min(m1 - d_in);
+            need_out = need_out.min(m2 - d_out);
+            // (plus a margin when it moves: the stop's position is rounded)
+            let ext = 0.0f64
+                .max(m1 - d_in)
+                .max(m2 - d_out)
+                .max(eps - d_in)
+                .max(eps - d_out);
+            let ext = if ext > 0.0 { ext + eps } else { 0.0 };
+            if room.is_some_and(|r| ext > r) {
+                continue;
+            }
+            let (Some(r1), Some(r2)) = (
+                min_time_run(s_prev, t, d_in + ext, &lim),
+                min_time_run(t, e_next, d_out + ext, &lim),
+            ) else {
+                continue;
+            };
+            let time = r1.duration() + r2.duration();
+            if best.map_or(true, |b| time < b.0) {
+                best = Some((time, x, ext));
+            }
+        }
+        if let Some((_, x, ext)) = best {
+            self.pos[k] += out * ext;
+            self.x[k] = x;
+            return Ok(());
+        }
+        // which boundary asks for too much room
+        let start_side = k == 1 && self.first != Side::rest();
+        let end_side = k + 1 == n && self.last != Side::rest();
+        let room = room.unwrap_or(f64::INFINITY);
+        let (field, side, need) = if start_side && (!end_side || need_in > room) {
+            (START.0, s_prev, need_in)
+        } else if end_side {
+            (END.0, e_next, need_out)
+        } else {
+            (START.0, s_prev, need_in)
+        };
+        let (u, w) = match side {
+            Side::Fixed { v, a } => (v, a),
+            Side::Free { v } => (v, 0.0),
+        };
+        Err(Error::infeasible(
+            Location::field(field).joint(self.j),
+            format!(
+                "stopping from {u} rad/s (acceleration {w} along the motion{}) needs {need} rad \
+                 beyond {}, {room} rad left before the position limit",
+                if field == END.0 {
+                    ", time reversed"
+                } else {
+                    ""
+                },
+                self.pos[k]
+            ),
+        ))
     }
 
     /// Choose the turn accelerations (coordinate descent, golden section per turn).
@@ -299,20 +580,48 @@ impl JointMotion {
                 out.push(dwell(p.end().p, self.dwell_after_pre));
             }
         }
+        let dwell_here = |k: usize, out: &mut Vec<Profile>| {
+            if let Some((kd, t)) = self.dwell_at {
+                if kd == k && t > 0.0 {
+                    out.push(dwell(self.pos[k], t));
+                }
+            }
+        };
         for (r, run) in self.runs.iter().enumerate() {
+            dwell_here(r, &mut out);
             let p = run.profile().oriented(self.pos[r], self.sign(r));
             out.push(match scale {
                 Some(k) => p.time_scaled(k),
                 None => p,
             });
         }
+        dwell_here(self.runs.len(), &mut out);
         if let Some(p) = &self.post {
             out.push(p.clone());
         }
         out
     }
 
+    /// A stop where the joint is at rest with zero acceleration (a dwell fits there), if any.
+    fn rest_stop(&self) -> Option<usize> {
+        let n = self.n();
+        if n == 0 {
+            return None;
+        }
+        if self.first == Side::rest() {
+            return Some(0);
+        }
+        if let Some(k) = (1..n).find(|&k| self.x[k] == 0.0) {
+            return Some(k);
+        }
+        (self.last == Side::rest()).then_some(n)
+    }
+
     /// Bring the joint to duration `t` exactly (≥ its own time); returns its profiles.
+    ///
+    /// A joint with zero boundary values is played slower (exact time scaling). Otherwise, in
+    /// order: stretch one run (longest first); dwell after the start brake; dwell at a stop at
+    /// rest; make one turn a rest (its acceleration 0, the two runs re-solved) and dwell there.
     pub fn synchronise(&mut self, t: f64) -> Result<Vec<Profile>> {
         let own = self.duration();
         if t <= own * (1.0 + 1e-15) || self.n() == 0 && self.pre.is_none() {
@@ -336,6 +645,27 @@ impl JointMotion {
             self.dwell_after_pre = extra;
             return Ok(self.profiles(None));
         }
+        if let Some(k) = self.rest_stop() {
+            self.dwell_at = Some((k, extra));
+            return Ok(self.profiles(None));
+        }
+        for k in 1..self.n() {
+            let mut xs = self.x.clone();
+            xs[k] = 0.0;
+            let (Some(r1), Some(r2)) = (self.run(k - 1, &xs), self.run(k, &xs)) else {
+                continue;
+            };
+            let more = r1.duration() + r2.duration()
+                - self.runs[k - 1].duration()
+                - self.runs[k].duration();
+            if more <= extra {
+                self.x = xs;
+                self.runs[k - 1] = r1;
+                self.runs[k] = r2;
+                self.dwell_at = Some((k, (extra - more).max(0.0)));
+                return Ok(self.profiles(None));
+            }
+        }
         Err(Error::infeasible(
             Location::field("duration").joint(self.j),
             format!(
@@ -345,44 +675,115 @@ impl JointMotion {
         ))
     }
 
-    /// When the joint passes each via point, given its profiles laid end to end.
+    /// When the joint passes each via point, given its profiles laid end to end: the first
+    /// instant, after the previous via point's, at which it is at the via value (a stop exactly
+    /// at a turn value within 1e-12 of the values' scale); the last via point at the end.
     pub(crate) fn via_times(&self, profiles: &[Profile], total: f64) -> Vec<f64> {
         let nv = self.cut.dedup_of_via.len();
         let mut out = vec![0.0; nv];
-        if self.n() == 0 {
-            out[nv - 1] = total;
-            return out;
-        }
-        // start time of each run
-        let offset = usize::from(self.pre.is_some()) + usize::from(self.dwell_after_pre > 0.0);
-        let mut starts = Vec::with_capacity(profiles.len());
-        let mut t = 0.0;
-        for p in profiles {
-            starts.push(t);
-            t += p.duration();
-        }
-        let m = self.cut.values.len() - 1;
-        for (i, &k) in self.cut.dedup_of_via.iter().enumerate() {
-            if k == 0 {
-                continue;
-            }
-            if k == m {
-                out[i] = total;
-                continue;
-            }
-            // the run holding dedup index k: stops[r] < k ≤ stops[r+1]
-            let r = self.cut.stops.partition_point(|&s| s < k) - 1;
-            let pr = &profiles[offset + r];
-            out[i] = if self.cut.stops[r + 1] == k {
-                starts[offset + r] + pr.duration()
+        let scale = self.cut.values.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        let mut passage = Passage::new(profiles, 1e-12 * scale);
+        for i in 1..nv.saturating_sub(1) {
+            let k = self.cut.dedup_of_via[i];
+            out[i] = if k == self.cut.dedup_of_via[i - 1] {
+                out[i - 1]
             } else {
-                let target = self.cut.values[k];
-                starts[offset + r]
-                    + pr.time_at_position(target, self.sign(r))
-                        .unwrap_or(pr.duration())
+                passage.next(self.cut.values[k]).unwrap_or(total)
             };
         }
+        if nv > 1 {
+            out[nv - 1] = total;
+        }
         out
+    }
+}
+
+/// The phases of profiles laid end to end, and a cursor: finds successive first passages.
+struct Passage {
+    /// (start time, start state, jerk, duration) of every phase.
+    phases: Vec<(f64, State, f64, f64)>,
+    /// Current phase and the time inside it.
+    at: (usize, f64),
+    tol: f64,
+}
+
+impl Passage {
+    fn new(profiles: &[Profile], tol: f64) -> Passage {
+        let mut phases = Vec::new();
+        let mut t = 0.0;
+        for p in profiles {
+            let mut s = p.start;
+            for ph in &p.phases {
+                if ph.duration > 0.0 {
+                    phases.push((t, s, ph.jerk, ph.duration));
+                }
+                s = s.advance(ph.jerk, ph.duration);
+                t += ph.duration;
+            }
+        }
+        Passage {
+            phases,
+            at: (0, 0.0),
+            tol,
+        }
+    }
+
+    /// The first instant from the cursor on at which the position is `target` (each phase is
+    /// split where its velocity vanishes, so the pieces are monotone; bisection inside).
+    fn next(&mut self, target: f64) -> Option<f64> {
+        let (i0, tau0) = self.at;
+        for i in i0..self.phases.len() {
+            let (t0, s, jk, dur) = self.phases[i];
+            let from = if i == i0 { tau0 } else { 0.0 };
+            let mut cuts = vec![from];
+            // v(τ) = v + a τ + j τ²/2 = 0
+            let (qa, qb, qc) = (0.5 * jk, s.a, s.v);
+            let mut roots = Vec::new();
+            if qa == 0.0 {
+                if qb != 0.0 {
+                    roots.push(-qc / qb);
+                }
+            } else {
+                let d = qb * qb - 4.0 * qa * qc;
+                if d >= 0.0 {
+                    let sq = d.sqrt();
+                    roots.push((-qb - sq) / (2.0 * qa));
+                    roots.push((-qb + sq) / (2.0 * qa));
+                }
+            }
+            roots.sort_by(f64::total_cmp);
+            cuts.extend(roots.into_iter().filter(|&r| r > from && r < dur));
+            cuts.push(dur);
+            let f = |tau: f64| s.advance(jk, tau).p - target;
+            for w in cuts.windows(2) {
+                let (mut lo, mut hi) = (w[0], w[1]);
+                let (flo, fhi) = (f(lo), f(hi));
+                if flo.abs() <= self.tol {
+                    self.at = (i, lo);
+                    return Some(t0 + lo);
+                }
+                if flo * fhi < 0.0 {
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if mid <= lo || mid >= hi {
+                            break;
+                        }
+                        if (f(mid) < 0.0) == (flo < 0.0) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    self.at = (i, hi);
+                    return Some(t0 + hi);
+                }
+                if fhi.abs() <= self.tol {
+                    self.at = (i, hi);
+                    return Some(t0 + hi);
+                }
+            }
+        }
+        None
     }
 }
 
