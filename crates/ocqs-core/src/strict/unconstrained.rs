@@ -135,6 +135,8 @@ pub(crate) struct JointMotion {
     pub dwell_at: Option<(usize, f64)>,
     /// Direction (±1) of run 0; the runs alternate.
     pub dir0: f64,
+    /// The joint's position range, if any.
+    pub range: Option<[f64; 2]>,
     pub constant: f64,
 }
 
@@ -198,6 +200,7 @@ impl JointMotion {
             dwell_after_pre: 0.0,
             dwell_at: None,
             dir0: 1.0,
+            range: None,
             constant: q0,
         };
         let in_range = |lo_p: f64, hi_p: f64| {
@@ -303,35 +306,22 @@ impl JointMotion {
         m.pos = pos;
         m.dir0 = dir0.unwrap_or(1.0);
         m.x = vec![0.0; m.pos.len()];
+        m.range = range;
         // a single run that its two moving boundaries cannot share: go past its end, come back
-        // (and, when the end moves too, turn once more to arrive moving)
         if m.n() == 1 && m.run_signed(0, &m.x).is_none() {
-            let (p0, p1) = (m.pos[0], m.pos[1]);
-            let (fs, ls) = (m.first != Side::rest(), m.last != Side::rest());
-            if fs && ls {
-                m.pos = vec![p0, p1, p0, p1];
-                placeholders = vec![1, 2];
-            } else if fs {
-                m.pos = vec![p0, p1, p1];
-                placeholders = vec![1];
-            } else {
-                m.pos = vec![p0, p0, p1];
-                m.dir0 = -m.dir0;
-                placeholders = vec![1];
-            }
-            m.x = vec![0.0; m.pos.len()];
+            m.insert_turns(false)?;
         }
         for &k in &placeholders {
-            m.settle(k, range)?;
+            m.settle(k, false)?;
         }
         // a boundary run too short to meet its boundary state: overshoot the turn it ends at
         let n = m.n();
         if n >= 2 {
             if m.run_signed(0, &m.x).is_none() {
-                m.settle(1, range)?;
+                m.settle(1, false)?;
             }
             if m.run_signed(n - 1, &m.x).is_none() {
-                m.settle(n - 1, range)?;
+                m.settle(n - 1, false)?;
             }
         }
         m.runs = (0..m.n())
@@ -372,12 +362,48 @@ impl JointMotion {
         min_time_run(s, e, d, &self.lim)
     }
 
+    /// Replace the single run by three (two when a boundary is at rest): past its end to a stop,
+    /// back behind its start to a stop, then to the end meeting the end state — the way to meet
+    /// two moving boundaries too close to each other. `rest_only`: both new stops at rest (a
+    /// dwell fits there). Sets the runs.
+    fn insert_turns(&mut self, rest_only: bool) -> Result<()> {
+        let (p0, p1) = (self.pos[0], self.pos[1]);
+        let (fs, ls) = (self.first != Side::rest(), self.last != Side::rest());
+        let placeholders: &[usize] = if fs && ls {
+            // both new stops start at p0: the first one goes out as far as the start needs
+            self.pos = vec![p0, p0, p0, p1];
+            &[1, 2]
+        } else if fs {
+            self.pos = vec![p0, p1, p1];
+            &[1]
+        } else {
+            self.pos = vec![p0, p0, p1];
+            self.dir0 = -self.dir0;
+            &[1]
+        };
+        self.x = vec![0.0; self.pos.len()];
+        for &k in placeholders {
+            self.settle(k, rest_only)?;
+        }
+        self.runs = (0..self.n())
+            .map(|r| self.run_signed(r, &self.x))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                Error::infeasible(
+                    Location::field(START.0).joint(self.j),
+                    "internal: the runs of the extra turns cannot meet their sides",
+                )
+            })?;
+        Ok(())
+    }
+
     /// Place stop k (a turn between runs k−1 and k) and choose its acceleration: push it outward
     /// (in the direction of run k−1, which lengthens both runs by the same amount) by the least
     /// amount that makes both runs feasible, for each candidate acceleration (a grid, plus the
     /// ones of the hardest stop from each neighbouring boundary side), inside the position range;
     /// keep the fastest. `Error::Infeasible` naming the boundary field when no candidate fits.
-    fn settle(&mut self, k: usize, range: Option<[f64; 2]>) -> Result<()> {
+    fn settle(&mut self, k: usize, rest_only: bool) -> Result<()> {
+        let range = self.range;
         let n = self.n();
         let lim = self.lim;
         let out = self.dir(k - 1);
@@ -402,6 +428,9 @@ impl JointMotion {
             }
         }
         cands.push(self.x[k]);
+        if rest_only {
+            cands = vec![0.0];
+        }
         let scale = self.pos.iter().fold(1.0f64, |s, p| s.max(p.abs()));
         let eps = 1e-12 * scale;
         let room = range.map(|[lo, hi]| {
@@ -650,19 +679,31 @@ impl JointMotion {
             return Ok(self.profiles(None));
         }
         for k in 1..self.n() {
-            let mut xs = self.x.clone();
-            xs[k] = 0.0;
-            let (Some(r1), Some(r2)) = (self.run(k - 1, &xs), self.run(k, &xs)) else {
+            // turn k at rest (pushed outward if its runs then need more room), a dwell there
+            let mut alt = self.clone();
+            alt.x[k] = 0.0;
+            if alt.settle(k, true).is_err() {
+                continue;
+            }
+            let (Some(r1), Some(r2)) = (alt.run_signed(k - 1, &alt.x), alt.run_signed(k, &alt.x))
+            else {
                 continue;
             };
-            let more = r1.duration() + r2.duration()
-                - self.runs[k - 1].duration()
-                - self.runs[k].duration();
-            if more <= extra {
-                self.x = xs;
-                self.runs[k - 1] = r1;
-                self.runs[k] = r2;
-                self.dwell_at = Some((k, (extra - more).max(0.0)));
+            alt.runs[k - 1] = r1;
+            alt.runs[k] = r2;
+            let own2 = alt.duration();
+            if own2 <= t {
+                alt.dwell_at = Some((k, t - own2));
+                *self = alt;
+                return Ok(self.profiles(None));
+            }
+        }
+        // a single run between two moving boundaries: two extra turns at rest, a dwell there
+        if self.n() == 1 && self.pre.is_none() && self.post.is_none() {
+            let mut alt = self.clone();
+            if alt.insert_turns(true).is_ok() && alt.duration() <= t {
+                alt.dwell_at = Some((1, t - alt.duration()));
+                *self = alt;
                 return Ok(self.profiles(None));
             }
         }
