@@ -220,6 +220,8 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
 }
 
 #[cfg(test)]
+mod boundary_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod torque_tests;

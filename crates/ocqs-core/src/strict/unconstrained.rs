@@ -105,7 +105,7 @@ fn lead(
     }
     brake(p0, v, a, lim).map(Lead::Brake).ok_or_else(|| {
         Error::infeasible(
-            Location::field(fields.0).joint(j),
+            Location::field(if a != 0.0 { fields.1 } else { fields.0 }).joint(j),
             format!(
                 "cannot brake from velocity {v} with acceleration {a} within the velocity limit"
             ),
@@ -441,8 +441,28 @@ impl JointMotion {
                 self.pos[k] - lo + tol
             }
         });
-        let mut best: Option<(f64, f64, f64)> = None; // (time, x, extension)
+        // (time, x, extension, a neighbouring stop pushed out too: (index, amount))
+        let mut best: Option<(f64, f64, f64, Option<(usize, f64)>)> = None;
         let (mut need_in, mut need_out) = (f64::INFINITY, f64::INFINITY);
+        // a neighbouring turn i pushed out by p lengthens the run beyond it (run `beyond`):
+        // the extra time of that run, if it stays feasible and inside the range
+        let push = |i: usize, beyond: usize, p: f64| -> Option<f64> {
+            let o = self.dir(i - 1);
+            let q = self.pos[i] + o * p;
+            if range.is_some_and(|[lo, hi]| {
+                let tol = 1e-10 * (hi - lo);
+                q < lo - tol || q > hi + tol
+            }) {
+                return None;
+            }
+            let mut alt = self.clone();
+            alt.pos[i] = q;
+            let new = alt.run_signed(beyond, &alt.x)?.duration();
+            let old = self
+                .run_signed(beyond, &self.x)
+                .map_or(new, |r| r.duration());
+            Some(new - old)
+        };
         for &x in &cands {
             let t = Side::turn(x);
             let (Some(m1), Some(m2)) = (
@@ -453,36 +473,81 @@ impl JointMotion {
             };
             need_in = need_in.min(m1 - d_in);
             need_out = need_out.min(m2 - d_out);
+            let margin = |e: f64| if e > 0.0 { e + eps } else { 0.0 };
             // (plus a margin when it moves: the stop's position is rounded)
-            let ext = 0.0f64
-                .max(m1 - d_in)
-                .max(m2 - d_out)
-                .max(eps - d_in)
-                .max(eps - d_out);
-            let ext = if ext > 0.0 { ext + eps } else { 0.0 };
-            if room.is_some_and(|r| ext > r) {
-                continue;
+            let both = margin(
+                0.0f64
+                    .max(m1 - d_in)
+                    .max(m2 - d_out)
+                    .max(eps - d_in)
+                    .max(eps - d_out),
+            );
+            let mut options = vec![(both, None)];
+            // or push the next turn out for run k's share (the previous one for run k−1's)
+            if k + 1 < n {
+                let e = margin(0.0f64.max(m1 - d_in).max(eps - d_in));
+                let p = margin(m2 - d_out - e);
+                if p > 0.0 {
+                    options.push((e, Some((k + 1, p))));
+                }
             }
-            let (Some(r1), Some(r2)) = (
-                min_time_run(s_prev, t, d_in + ext, &lim),
-                min_time_run(t, e_next, d_out + ext, &lim),
-            ) else {
-                continue;
-            };
-            let time = r1.duration() + r2.duration();
-            if best.map_or(true, |b| time < b.0) {
-                best = Some((time, x, ext));
+            if k >= 2 {
+                let e = margin(0.0f64.max(m2 - d_out).max(eps - d_out));
+                let p = margin(m1 - d_in - e);
+                if p > 0.0 {
+                    options.push((e, Some((k - 1, p))));
+                }
+            }
+            for (ext, nb) in options {
+                if room.is_some_and(|r| ext > r) {
+                    continue;
+                }
+                let (p_in, p_out) = match nb {
+                    Some((i, p)) if i < k => (p, 0.0),
+                    Some((_, p)) => (0.0, p),
+                    None => (0.0, 0.0),
+                };
+                let (Some(r1), Some(r2)) = (
+                    min_time_run(s_prev, t, d_in + ext + p_in, &lim),
+                    min_time_run(t, e_next, d_out + ext + p_out, &lim),
+                ) else {
+                    continue;
+                };
+                let more = match nb {
+                    Some((i, p)) => match push(i, if i < k { i - 1 } else { i }, p) {
+                        Some(m) => m,
+                        None => continue,
+                    },
+                    None => 0.0,
+                };
+                let time = r1.duration() + r2.duration() + more;
+                if best.map_or(true, |b| time < b.0) {
+                    best = Some((time, x, ext, nb));
+                }
             }
         }
-        if let Some((_, x, ext)) = best {
+        if let Some((_, x, ext, nb)) = best {
             self.pos[k] += out * ext;
             self.x[k] = x;
+            if let Some((i, p)) = nb {
+                self.pos[i] += self.dir(i - 1) * p;
+            }
             return Ok(());
         }
         // which boundary asks for too much room
         let start_side = k == 1 && self.first != Side::rest();
         let end_side = k + 1 == n && self.last != Side::rest();
         let room = room.unwrap_or(f64::INFINITY);
+        if start_side && end_side && need_in <= room && need_out <= room {
+            return Err(Error::infeasible(
+                Location::field(START.0).joint(self.j),
+                format!(
+                    "the start and the end both push turn {k} outward: each fits alone ({need_in} \
+                     and {need_out} rad, {room} rad left before the position limit), not \
+                     together with one turn acceleration (planner limitation)"
+                ),
+            ));
+        }
         let (field, side, need) = if start_side && (!end_side || need_in > room) {
             (START.0, s_prev, need_in)
         } else if end_side {
@@ -494,17 +559,35 @@ impl JointMotion {
             Side::Fixed { v, a } => (v, a),
             Side::Free { v } => (v, 0.0),
         };
+        if need <= room {
+            return Err(Error::infeasible(
+                Location::field(field).joint(self.j),
+                format!(
+                    "stopping from {u} rad/s needs {need} rad beyond {}, which fits ({room} rad \
+                     left before the position limit), but with that turn acceleration the runs \
+                     next to turn {k} need more room than pushing one more turn out gives \
+                     (planner limitation)",
+                    self.pos[k]
+                ),
+            ));
+        }
         Err(Error::infeasible(
             Location::field(field).joint(self.j),
             format!(
                 "stopping from {u} rad/s (acceleration {w} along the motion{}) needs {need} rad \
-                 beyond {}, {room} rad left before the position limit",
+                 beyond {}, {room} rad left before the position limit{}",
                 if field == END.0 {
                     ", time reversed"
                 } else {
                     ""
                 },
-                self.pos[k]
+                self.pos[k],
+                if w < 0.0 {
+                    " (planner limitation: with the acceleration opposing the velocity the runs \
+                     first bring it to 0, the hardest stop is shorter)"
+                } else {
+                    ""
+                }
             ),
         ))
     }
@@ -646,11 +729,42 @@ impl JointMotion {
         (self.last == Side::rest()).then_some(n)
     }
 
+    /// Re-solve every run at the current stops and turn accelerations; whether all exist.
+    fn resolve_runs(&mut self) -> bool {
+        match (0..self.n())
+            .map(|r| self.run_signed(r, &self.x))
+            .collect::<Option<Vec<_>>>()
+        {
+            Some(runs) => {
+                self.runs = runs;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Stretch one run (longest first) so that the joint lasts `t`; whether one could be.
+    fn stretch_one(&mut self, t: f64) -> bool {
+        let extra = t - self.duration();
+        let mut order: Vec<usize> = (0..self.n()).collect();
+        order.sort_by(|&a, &b| self.runs[b].duration().total_cmp(&self.runs[a].duration()));
+        for r in order {
+            let (s, e) = self.sides(r, &self.x);
+            let target = self.runs[r].duration() + extra;
+            if let Some(run) = stretch_run(s, e, self.dist(r), &self.lim, target) {
+                self.runs[r] = run;
+                return true;
+            }
+        }
+        false
+    }
+
     /// Bring the joint to duration `t` exactly (≥ its own time); returns its profiles.
     ///
     /// A joint with zero boundary values is played slower (exact time scaling). Otherwise, in
     /// order: stretch one run (longest first); dwell after the start brake; dwell at a stop at
-    /// rest; make one turn a rest (its acceleration 0, the two runs re-solved) and dwell there.
+    /// rest; make one turn a rest (its acceleration 0, the two runs re-solved) and dwell there;
+    /// lower one turn's acceleration and stretch; for a single run, extra turns.
     pub fn synchronise(&mut self, t: f64) -> Result<Vec<Profile>> {
         let own = self.duration();
         if t <= own * (1.0 + 1e-15) || self.n() == 0 && self.pre.is_none() {
@@ -660,15 +774,8 @@ impl JointMotion {
             return Ok(self.profiles(Some(t / own)));
         }
         let extra = t - own;
-        let mut order: Vec<usize> = (0..self.n()).collect();
-        order.sort_by(|&a, &b| self.runs[b].duration().total_cmp(&self.runs[a].duration()));
-        for r in order {
-            let (s, e) = self.sides(r, &self.x);
-            let target = self.runs[r].duration() + extra;
-            if let Some(run) = stretch_run(s, e, self.dist(r), &self.lim, target) {
-                self.runs[r] = run;
-                return Ok(self.profiles(None));
-            }
+        if self.stretch_one(t) {
+            return Ok(self.profiles(None));
         }
         if self.pre.is_some() {
             self.dwell_after_pre = extra;
@@ -682,15 +789,9 @@ impl JointMotion {
             // turn k at rest (pushed outward if its runs then need more room), a dwell there
             let mut alt = self.clone();
             alt.x[k] = 0.0;
-            if alt.settle(k, true).is_err() {
+            if alt.settle(k, true).is_err() || !alt.resolve_runs() {
                 continue;
             }
-            let (Some(r1), Some(r2)) = (alt.run_signed(k - 1, &alt.x), alt.run_signed(k, &alt.x))
-            else {
-                continue;
-            };
-            alt.runs[k - 1] = r1;
-            alt.runs[k] = r2;
             let own2 = alt.duration();
             if own2 <= t {
                 alt.dwell_at = Some((k, t - own2));
@@ -698,13 +799,36 @@ impl JointMotion {
                 return Ok(self.profiles(None));
             }
         }
+        // a lower acceleration at one turn (same stops) can make a run stretchable
+        for k in 1..self.n() {
+            for f in [0.75, 0.5, 0.25, 0.1, 0.03] {
+                let mut alt = self.clone();
+                alt.x[k] *= f;
+                let (Some(r1), Some(r2)) =
+                    (alt.run_signed(k - 1, &alt.x), alt.run_signed(k, &alt.x))
+                else {
+                    continue;
+                };
+                alt.runs[k - 1] = r1;
+                alt.runs[k] = r2;
+                if alt.duration() <= t && alt.stretch_one(t) {
+                    *self = alt;
+                    return Ok(self.profiles(None));
+                }
+            }
+        }
         // a single run between two moving boundaries: two extra turns at rest, a dwell there
+        // (first with the fastest turn accelerations, synchronised in turn — it has stops —,
+        // then with both turns at rest)
         if self.n() == 1 && self.pre.is_none() && self.post.is_none() {
-            let mut alt = self.clone();
-            if alt.insert_turns(true).is_ok() && alt.duration() <= t {
-                alt.dwell_at = Some((1, t - alt.duration()));
-                *self = alt;
-                return Ok(self.profiles(None));
+            for rest_only in [false, true] {
+                let mut alt = self.clone();
+                if alt.insert_turns(rest_only).is_ok() && alt.duration() <= t {
+                    if let Ok(p) = alt.synchronise(t) {
+                        *self = alt;
+                        return Ok(p);
+                    }
+                }
             }
         }
         Err(Error::infeasible(
@@ -714,6 +838,32 @@ impl JointMotion {
                  breaking its boundary conditions"
             ),
         ))
+    }
+
+    /// The least duration above `t` that this joint certainly reaches: the own time of one of
+    /// its other structures with a stop at rest (a turn made a rest; a single run given two
+    /// extra turns at rest), from which every longer duration is a dwell away.
+    pub(crate) fn later_duration(&self, t: f64) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        let mut consider = |d: f64| {
+            if d > t && best.map_or(true, |b| d < b) {
+                best = Some(d);
+            }
+        };
+        for k in 1..self.n() {
+            let mut alt = self.clone();
+            alt.x[k] = 0.0;
+            if alt.settle(k, true).is_ok() && alt.resolve_runs() {
+                consider(alt.duration());
+            }
+        }
+        if self.n() == 1 && self.pre.is_none() && self.post.is_none() {
+            let mut alt = self.clone();
+            if alt.insert_turns(true).is_ok() {
+                consider(alt.duration());
+            }
+        }
+        best
     }
 
     /// When the joint passes each via point, given its profiles laid end to end: the first
@@ -854,12 +1004,47 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
             "no joint moves: every via point is the same and the boundary values are zero",
         ));
     }
+    let t_own = t;
+    // synchronise; a joint that cannot last t (moving boundaries leave gaps in the durations it
+    // can take) raises t to a duration it certainly reaches, and all joints start over
+    let mut t = t;
+    let mut synced = None;
+    for _ in 0..4 {
+        let mut js = joints.clone();
+        match js
+            .iter_mut()
+            .map(|m| m.synchronise(t))
+            .collect::<Result<Vec<_>>>()
+        {
+            Ok(p) => {
+                synced = Some((js, p));
+                break;
+            }
+            Err(e) => {
+                let later = e
+                    .location()
+                    .joint
+                    .filter(|_| e.location().field == "duration")
+                    .and_then(|j| joints[j].later_duration(t));
+                match later {
+                    Some(tl) if tl > t => t = tl,
+                    _ => return Err(e),
+                }
+            }
+        }
+    }
+    let Some((synced_joints, profiles)) = synced else {
+        return Err(Error::infeasible(
+            Location::field("duration"),
+            "cannot bring the joints to one duration (moving boundaries)",
+        ));
+    };
+    joints = synced_joints;
     let mut pieces = Vec::with_capacity(nj);
     let mut via_cols = Vec::with_capacity(nj);
-    for m in joints.iter_mut() {
-        let profs = m.synchronise(t)?;
-        via_cols.push(m.via_times(&profs, t));
-        pieces.push(to_piecewise(&profs, m.constant, t, m.j)?);
+    for (m, profs) in joints.iter().zip(&profiles) {
+        via_cols.push(m.via_times(profs, t));
+        pieces.push(to_piecewise(profs, m.constant, t, m.j)?);
     }
     let nv = task.n_via();
     let via_times: Vec<Vec<f64>> = (0..nv)
@@ -880,7 +1065,7 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
         table,
         stages: vec![
             ("stops at turns, zero turn accelerations".into(), stop_all),
-            ("turn accelerations optimised".into(), t),
+            ("turn accelerations optimised".into(), t_own),
             ("joints synchronised".into(), t),
         ],
         search_history: vec![],

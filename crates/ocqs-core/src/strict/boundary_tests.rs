@@ -1,0 +1,271 @@
+//! Moving boundaries in the unconstrained strict planner, against the independent test of
+//! `strict::boundary`: the planner refuses only what no trajectory can do (or, with boundary
+//! accelerations, the documented limitations), and everything it returns verifies.
+
+use crate::bounds::lower_bound;
+use crate::error::Error;
+use crate::plan::{Method, PathMode, PlanOptions};
+use crate::strict::boundary::obstructions;
+use crate::strict::plan_strict;
+use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
+use proptest::prelude::*;
+
+fn opts() -> PlanOptions {
+    PlanOptions {
+        method: Method::Strict,
+        path: PathMode::Unconstrained,
+        ..Default::default()
+    }
+}
+
+/// Plan, and when planned: the exact check, the verifier, above the jerk floor (to its 1e-7
+/// precision). Returns the planner's result.
+fn plan_checked(task: &Task) -> Result<crate::trajectory::Trajectory, Error> {
+    let out = plan_strict(task, &opts())?;
+    let traj = out.trajectory;
+    super::check(&traj, task, false).expect("check");
+    let v = crate::verify::verify(
+        &traj,
+        task,
+        &crate::verify::VerifyOptions {
+            path: PathMode::Unconstrained,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(v.ok, "verifier: {:?}", v.violations);
+    let floor = lower_bound(task).jerk;
+    assert!(
+        traj.duration() >= floor * (1.0 - 1e-7),
+        "{} below the jerk floor {floor}",
+        traj.duration()
+    );
+    Ok(traj)
+}
+
+fn one_joint(via: &[f64], lim: (f64, f64, f64), range: Option<[f64; 2]>, b: [f64; 4]) -> Task {
+    Task::new(TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: via.iter().map(|&q| vec![q]).collect(),
+        limits: LimitsSpec {
+            velocity: vec![lim.0],
+            acceleration: vec![lim.1],
+            jerk: vec![lim.2],
+            position: range.map(|r| vec![r]),
+            ..Default::default()
+        },
+        boundary: BoundarySpec {
+            start_velocity: Some(vec![b[0]]),
+            start_acceleration: Some(vec![b[1]]),
+            end_velocity: Some(vec![b[2]]),
+            end_acceleration: Some(vec![b[3]]),
+        },
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+/// Hand case: moving at 0.8 rad/s toward a turn 0.1 rad ahead (V = A = J = 1); the hardest stop
+/// needs 0.8 − 1/6 + 0.3²/2 = 0.678 rad, so the joint must pass the turn value, stop beyond it
+/// and come back — planned, verified, the via value passed, inside the range [−2, 1].
+#[test]
+fn a_start_velocity_toward_a_near_turn_overshoots_it() {
+    let task = one_joint(
+        &[0.0, 0.1, -1.0],
+        (1.0, 1.0, 1.0),
+        Some([-2.0, 1.0]),
+        [0.8, 0.0, 0.0, 0.0],
+    );
+    assert!(obstructions(&task).is_empty());
+    let traj = plan_checked(&task).expect("feasible by overshooting");
+    let p = &traj.joints()[0];
+    let t1 = traj.via_times()[1][0];
+    assert!((p.eval(t1, 0) - 0.1).abs() < 1e-7, "via value passed");
+    assert!(
+        p.eval(t1, 1) > 0.0,
+        "crossed while still moving: an overshoot"
+    );
+    let peak = (0..=2000)
+        .map(|i| p.eval(traj.duration() * i as f64 / 2000.0, 0))
+        .fold(f64::MIN, f64::max);
+    let need = 0.8 - 1.0 / 6.0 + 0.045;
+    assert!(peak >= need - 1e-3 && peak <= 1.0, "peak {peak}");
+}
+
+/// The same with the position limit at 0.5 rad: stopping needs 0.678 rad, so no trajectory
+/// exists — `Infeasible` naming joint 0 and `start_velocity`, confirmed by the independent test.
+#[test]
+fn an_overshoot_past_the_position_limit_is_infeasible() {
+    let task = one_joint(
+        &[0.0, 0.1, -1.0],
+        (1.0, 1.0, 1.0),
+        Some([-2.0, 0.5]),
+        [0.8, 0.0, 0.0, 0.0],
+    );
+    let obs = obstructions(&task);
+    assert_eq!(obs.len(), 1);
+    assert_eq!((obs[0].joint, obs[0].field), (0, "start_velocity"));
+    match plan_checked(&task) {
+        Err(Error::Infeasible { at, message }) => {
+            assert_eq!((at.field.as_str(), at.joint), ("start_velocity", Some(0)));
+            assert!(message.contains("position limit"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// The end's mirror image: arriving at the last via value (0.9) at −0.8 rad/s along the last run
+/// from a turn at 1.0 needs a run-up of 0.678 rad, so the joint turns beyond 1.0.
+#[test]
+fn an_end_velocity_after_a_near_turn_turns_beyond_it() {
+    let task = one_joint(
+        &[0.0, 1.0, 0.9],
+        (1.0, 1.0, 1.0),
+        Some([-1.0, 2.0]),
+        [0.0, 0.0, -0.8, 0.0],
+    );
+    let traj = plan_checked(&task).expect("feasible by turning beyond the turn value");
+    let p = &traj.joints()[0];
+    let peak = (0..=2000)
+        .map(|i| p.eval(traj.duration() * i as f64 / 2000.0, 0))
+        .fold(f64::MIN, f64::max);
+    assert!(peak >= 0.9 + 0.678 - 1e-3 && peak <= 2.0, "peak {peak}");
+    // with the range ending at 1.4 the run-up cannot fit
+    let task = one_joint(
+        &[0.0, 1.0, 0.9],
+        (1.0, 1.0, 1.0),
+        Some([-1.0, 1.4]),
+        [0.0, 0.0, -0.8, 0.0],
+    );
+    assert!(!obstructions(&task).is_empty());
+    match plan_checked(&task) {
+        Err(Error::Infeasible { at, .. }) => {
+            assert_eq!((at.field.as_str(), at.joint), ("end_velocity", Some(0)))
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A random moving-boundary task: 1–4 joints, 2–8 via points, limits over two orders of
+/// magnitude, boundary velocities up to 0.9 V of either sign; half the tasks with a position
+/// range a random margin (often tight) around the via values; with `accel`, boundary
+/// accelerations up to 0.5 A too.
+fn moving_task() -> impl Strategy<Value = (TaskSpec, bool)> {
+    (1usize..=4, 2usize..=8, any::<bool>(), any::<bool>()).prop_flat_map(|(nj, nv, ranged, acc)| {
+        (
+            prop::collection::vec(prop::collection::vec(-3.0f64..3.0, nj), nv),
+            prop::collection::vec((0.1f64..10.0, 0.1f64..10.0, 0.1f64..10.0), nj),
+            prop::collection::vec((-0.9f64..0.9, -0.5f64..0.5, -0.9f64..0.9, -0.5f64..0.5), nj),
+            prop::collection::vec((0.0f64..1.0, 0.0f64..1.0), nj),
+        )
+            .prop_map(move |(via, lims, b, margin)| {
+                let fa = if acc { 1.0 } else { 0.0 };
+                let position = ranged.then(|| {
+                    (0..nj)
+                        .map(|j| {
+                            let lo = via.iter().map(|r| r[j]).fold(f64::INFINITY, f64::min);
+                            let hi = via.iter().map(|r| r[j]).fold(f64::NEG_INFINITY, f64::max);
+                            // margins spread over orders of magnitude: 1e-3 .. 1 rad
+                            let m = |u: f64| 10f64.powf(-3.0 + 3.0 * u);
+                            [lo - m(margin[j].0), hi + m(margin[j].1)]
+                        })
+                        .collect()
+                });
+                let spec = TaskSpec {
+                    angle_unit: "rad".into(),
+                    via_points: via,
+                    limits: LimitsSpec {
+                        velocity: lims.iter().map(|l| l.0).collect(),
+                        acceleration: lims.iter().map(|l| l.1).collect(),
+                        jerk: lims.iter().map(|l| l.2).collect(),
+                        position,
+                        ..Default::default()
+                    },
+                    boundary: BoundarySpec {
+                        start_velocity: Some(b.iter().zip(&lims).map(|(b, l)| b.0 * l.0).collect()),
+                        start_acceleration: Some(
+                            b.iter().zip(&lims).map(|(b, l)| fa * b.1 * l.1).collect(),
+                        ),
+                        end_velocity: Some(b.iter().zip(&lims).map(|(b, l)| b.2 * l.0).collect()),
+                        end_acceleration: Some(
+                            b.iter().zip(&lims).map(|(b, l)| fa * b.3 * l.1).collect(),
+                        ),
+                    },
+                    ..Default::default()
+                };
+                (spec, acc)
+            })
+    })
+}
+
+/// Whether joint j's boundary state on `field`'s side has an acceleration opposing its velocity
+/// (at the end: in the time-reversed motion), the condition of the documented limitations.
+fn opposing(task: &Task, j: usize, field: &str) -> bool {
+    let (v, a) = if field.starts_with("start") {
+        (task.start_velocity()[j], task.start_acceleration()[j])
+    } else {
+        (-task.end_velocity()[j], task.end_acceleration()[j])
+    };
+    v * a < 0.0
+}
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(128)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+    /// Every output verifies (exact check, verifier, above the jerk floor). Every refusal is an
+    /// `Infeasible` for a boundary field of a joint, and is either confirmed by the independent
+    /// stopping-distance test, or one of the documented planner limitations: a boundary
+    /// acceleration opposing the velocity (braked to a = 0), a start and an end that push the
+    /// same stop of a joint, a stop that fits but whose turn acceleration leaves
+    /// the neighbouring runs short of room (cascades beyond one more turn are not tried), or
+    /// (`duration`) a joint with moving boundaries that
+    /// cannot be slowed to the common time. Conversely, a task the independent test rules out is
+    /// never planned.
+    #[test]
+    fn moving_boundaries_are_refused_only_when_impossible((spec, _acc) in moving_task()) {
+        let task = Task::new(spec).unwrap();
+        let obs = obstructions(&task);
+        match plan_checked(&task) {
+            Ok(_) => prop_assert!(obs.is_empty(), "planned, but {obs:?}"),
+            Err(Error::Infeasible { at, message }) => {
+                let j = at.joint.expect("names a joint");
+                let field = at.field.as_str();
+                // documented limitation (docs/strict.md §8): a joint whose moving boundary
+                // forces a large turn acceleration cannot always be slowed to a much longer
+                // common time (no stop at rest to dwell at, no run that stretches that far)
+                if field == "duration" {
+                    prop_assert!(message.contains("cannot slow this joint"), "{message}");
+                    prop_assert!(
+                        task.start_velocity()[j] != 0.0 || task.end_velocity()[j] != 0.0
+                            || task.start_acceleration()[j] != 0.0
+                            || task.end_acceleration()[j] != 0.0
+                    );
+                    return Ok(());
+                }
+                prop_assert!(
+                    ["start_velocity", "start_acceleration", "end_velocity", "end_acceleration"]
+                        .contains(&field),
+                    "{field}: {message}"
+                );
+                let confirmed = obs.iter().any(|o| o.joint == j);
+                // both boundaries of the joint move, and push the same stop
+                let coupled = message.contains("together")
+                    && task.start_velocity()[j] != 0.0
+                    && task.end_velocity()[j] != 0.0;
+                let documented = message.contains("planner limitation")
+                    && (opposing(&task, j, field) || message.contains("next to turn"));
+                prop_assert!(
+                    confirmed || coupled || documented,
+                    "refused joint {j} {field}: {message}; independent test: {obs:?}"
+                );
+            }
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+}
