@@ -269,3 +269,40 @@ proptest! {
         }
     }
 }
+
+/// Manual tally (ignored): 20 000 tasks of the proptest's distribution (deterministic seed) by
+/// outcome — planned, genuinely infeasible, or which documented limitation (docs/strict.md §8).
+/// `cargo test -p ocqs-core --lib zz_count_categories -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn zz_count_categories() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    for _ in 0..20000 {
+        let (spec, _) = moving_task().new_tree(&mut runner).unwrap().current();
+        let task = Task::new(spec).unwrap();
+        let obs = obstructions(&task);
+        let key = match plan_strict(&task, &opts()) {
+            Ok(_) => "planned".to_string(),
+            Err(Error::Infeasible { at, message }) => {
+                let j = at.joint.unwrap();
+                if at.field == "duration" {
+                    "duration".into()
+                } else if obs.iter().any(|o| o.joint == j) {
+                    "genuine".into()
+                } else if message.contains("together") {
+                    "together".into()
+                } else if message.contains("next to turn") {
+                    "next to turn".into()
+                } else {
+                    format!("opposing accel ({})", at.field)
+                }
+            }
+            Err(e) => format!("other {e}"),
+        };
+        *counts.entry(key).or_default() += 1;
+    }
+    eprintln!("{counts:?}");
+}
