@@ -76,6 +76,7 @@ fn lead(
     lim: &KinLimits,
     j: usize,
     fields: (&str, &str),
+    force_brake: bool,
 ) -> Result<Lead> {
     if v == 0.0 && a == 0.0 {
         return Ok(Lead::Rest);
@@ -95,7 +96,7 @@ fn lead(
         ));
     }
     let side = Side::Fixed { v: u, a: w };
-    if side.is_direct(lim) {
+    if side.is_direct(lim) && !(force_brake && w < 0.0) {
         if run_dir == Some(s) {
             return Ok(Lead::Direct(side));
         }
@@ -177,6 +178,29 @@ impl JointMotion {
     /// Set up joint j: cut at turns, resolve the boundary states (see [`Lead`]), place the stops
     /// that the boundary states move ([`JointMotion::settle`]), turn accelerations 0 elsewhere.
     pub fn new(task: &Task, j: usize) -> Result<JointMotion> {
+        match Self::build(task, j, [false, false]) {
+            Err(e) => {
+                // a boundary acceleration opposing the velocity: the runs first bring it to 0;
+                // the brake to rest keeps decelerating and stops sooner — try it on that side
+                let field = e.location().field.clone();
+                let opp_start = task.start_velocity()[j] * task.start_acceleration()[j] < 0.0;
+                let opp_end = -task.end_velocity()[j] * task.end_acceleration()[j] < 0.0;
+                let force = [
+                    opp_start && field.starts_with("start"),
+                    opp_end && field.starts_with("end"),
+                ];
+                if force.iter().any(|&f| f) {
+                    if let Ok(m) = Self::build(task, j, force) {
+                        return Ok(m);
+                    }
+                }
+                Err(e)
+            }
+            ok => ok,
+        }
+    }
+
+    fn build(task: &Task, j: usize, force_brake: [bool; 2]) -> Result<JointMotion> {
         let lim = joint_limits(task, j);
         let q = task.joint_via(j);
         let cut = JointRuns::new(&q);
@@ -230,7 +254,8 @@ impl JointMotion {
         let mut dir0 = s0;
         let mut pos = vec![q0];
         let mut placeholders = Vec::new();
-        match lead(q0, v0, a0, s0, &lim, j, START)? {
+        let mut consumed_first = false;
+        match lead(q0, v0, a0, s0, &lim, j, START, force_brake[0])? {
             Lead::Rest => {}
             Lead::Direct(side) => m.first = side,
             Lead::Away { side, dir } => {
@@ -243,16 +268,22 @@ impl JointMotion {
                 brake_range(&p, START.0)?;
                 pos[0] = p.end().p;
                 if n0 > 0 && (stops[1] - pos[0]) * s0.unwrap_or(0.0) <= 0.0 {
-                    return Err(Error::infeasible(
-                        Location::field(START.0).joint(j),
-                        "braking the boundary velocity to rest carries the joint past its next \
-                         turn (planner limitation: the acceleration opposes the velocity)",
-                    ));
+                    // the brake passes the first turn (or the end) and stops beyond it: that
+                    // turn is consumed, the next run starts from the brake's stop
+                    if !force_brake[0] || stops[1] == pos[0] {
+                        return Err(Error::infeasible(
+                            Location::field(START.0).joint(j),
+                            "braking the boundary velocity to rest carries the joint past its \
+                             next turn (planner limitation: the acceleration opposes the velocity)",
+                        ));
+                    }
+                    consumed_first = n0 >= 2;
+                    dir0 = s0.map(|d| -d);
                 }
                 m.pre = Some(p);
             }
         }
-        pos.extend_from_slice(&stops[1..]);
+        pos.extend_from_slice(&stops[if consumed_first { 2 } else { 1 }..]);
         if n0 == 0 && pos.len() > 1 {
             // moved away from a joint that never moves between via values: come back
             pos.push(qe);
@@ -261,7 +292,7 @@ impl JointMotion {
         let n = pos.len() - 1;
         let last_dir = dir0.map(|d| if n % 2 == 1 { d } else { -d });
         let back = (n > 0).then(|| -last_dir.unwrap_or(0.0));
-        match lead(qe, -v1, a1, back, &lim, j, END)? {
+        match lead(qe, -v1, a1, back, &lim, j, END, force_brake[1])? {
             Lead::Rest => {
                 if n == 0 && pos[0] != qe {
                     dir0 = Some((qe - pos[0]).signum());
@@ -291,14 +322,22 @@ impl JointMotion {
                     }
                 } else {
                     if (pe - pos[n - 1]) * last_dir.unwrap_or(0.0) <= 0.0 {
-                        return Err(Error::infeasible(
-                            Location::field(END.0).joint(j),
-                            "braking the boundary velocity (time reversed) carries the joint \
-                             past its previous turn (planner limitation: the acceleration \
-                             opposes the velocity)",
-                        ));
+                        // passes the last turn (time reversed): consume it, when it is a
+                        // via turn (not a stop placed for the start, not the start itself)
+                        if !force_brake[1] || n < 2 || placeholders.contains(&(n - 1)) {
+                            return Err(Error::infeasible(
+                                Location::field(END.0).joint(j),
+                                "braking the boundary velocity (time reversed) carries the joint \
+                                 past its previous turn (planner limitation: the acceleration \
+                                 opposes the velocity)",
+                            ));
+                        }
+                        pos.remove(n - 1);
+                        let n = pos.len() - 1;
+                        pos[n] = pe;
+                    } else {
+                        pos[n] = pe;
                     }
-                    pos[n] = pe;
                 }
                 m.post = Some(post);
             }
