@@ -15,6 +15,7 @@
 //!
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
+pub mod boundary;
 pub mod constrained;
 pub mod constrained_lp;
 mod polish;
@@ -223,6 +224,8 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     Ok(())
 }
 
+#[cfg(test)]
+mod boundary_tests;
 #[cfg(test)]
 pub(crate) mod tests;
 #[cfg(test)]
