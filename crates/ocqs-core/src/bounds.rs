@@ -16,7 +16,8 @@
 //!   task's boundary values at the global start and end; solved exactly by
 //!   [`crate::profile::min_time_run`].
 
-use crate::profile::{min_time_run, run_min_distance, KinLimits, Side};
+use crate::profile::{min_time_run, KinLimits, Side};
+use crate::strict::boundary::least_stop;
 use crate::task::Task;
 
 pub mod constrained;
@@ -149,14 +150,17 @@ fn jerk_run_time(
             return extra + r.duration();
         }
     }
-    // d shorter than the least distance of the relaxed family: the trajectory overshoots, and
-    // the time only grows with the distance
-    if let Some(dm) = run_min_distance(&s_free, &e_free, lim) {
-        if let Some(r) = min_time_run(s_free, e_free, dm, lim) {
-            return extra + r.duration();
-        }
-    }
-    extra
+    // d shorter than the least distance of the relaxed family: the trajectory overshoots. The
+    // family's time at its least distance is no proof here (the family starts its brake from
+    // a = 0, the hardest brake from the boundary's own acceleration is shorter); what holds for
+    // any trajectory is that a boundary moving toward the run must still be brought to rest at
+    // the stop: at least the hardest brake's time from the boundary state (either end, time
+    // reversed at the end)
+    let stop = |b: Option<BoundarySide>| match b {
+        Some(b) if b.v >= 0.0 => least_stop(b.v, b.a, lim.acceleration, lim.jerk).1,
+        _ => 0.0,
+    };
+    extra + stop(start).max(stop(end))
 }
 
 fn joint_limits(task: &Task, j: usize) -> KinLimits {
