@@ -346,16 +346,81 @@ impl Side {
         self.v() >= 0.0 && self.natural(lim) >= 0.0
     }
     /// The ramp phases from this side to `(v_m, a = 0)` and the start acceleration they use.
+    ///
+    /// At or above the side's natural velocity the ramp is a peak, computed from the excess
+    /// `e = v_m − natural ≥ 0` ([`peak_ramp`]): `v_m − v` compared with `a|a|/2J` would pick the
+    /// valley branch by rounding right at the natural velocity, and its `√(J·dv − a²/2)` of a
+    /// rounding residue (~1e-8 relative) would perturb the least distance and the time.
     fn ramp_to(&self, v_m: f64, lim: &KinLimits) -> ([Phase; 3], f64) {
         match *self {
-            Side::Fixed { v, a } => (ramp(a, v_m - v, lim), a),
+            Side::Fixed { v, a } => {
+                let nat = self.natural(lim);
+                // (a natural velocity a rounding unit above the velocity limit counts as on it:
+                // see `least_peak`)
+                if v_m >= nat - NATURAL_SLACK * nat.abs() {
+                    (peak_ramp(a, (v_m - nat).max(0.0), lim), a)
+                } else {
+                    (ramp(a, v_m - v, lim), a)
+                }
+            }
             Side::Free { v } => {
-                let dv = (v_m - v).max(0.0);
-                let a = (2.0 * lim.jerk * dv).sqrt().min(lim.acceleration);
-                (ramp(a, dv, lim), a)
+                // start at the peak itself: no +J phase, a hold at A when clipped, then −J
+                let (am, j) = (lim.acceleration, lim.jerk);
+                let x = 2.0 * j * (v_m - v).max(0.0);
+                let (pk, hold) = if x > am * am {
+                    (am, (x - am * am) / (2.0 * j * am))
+                } else {
+                    (x.sqrt(), 0.0)
+                };
+                (
+                    [
+                        Phase {
+                            duration: 0.0,
+                            jerk: j,
+                        },
+                        Phase {
+                            duration: hold,
+                            jerk: 0.0,
+                        },
+                        Phase {
+                            duration: pk / j,
+                            jerk: -j,
+                        },
+                    ],
+                    pk,
+                )
             }
         }
     }
+}
+
+/// The peak-shaped ramp from acceleration `a_s` to 0 whose peak velocity exceeds the natural
+/// velocity `v + a_s|a_s|/2J` by `e ≥ 0`: `a_pk² = a_s⁺² + J e` (the `J·dv + a_s²/2` of [`ramp`]
+/// written without the cancellation), clipped at A with a hold of `(a_pk² − A²)/(J A)`.
+fn peak_ramp(a_s: f64, e: f64, lim: &KinLimits) -> [Phase; 3] {
+    let (am, j) = (lim.acceleration, lim.jerk);
+    let ap = a_s.max(0.0);
+    let pk2 = ap * ap + j * e;
+    let (pk, hold) = if pk2 > am * am {
+        (am, (pk2 - am * am) / (j * am))
+    } else {
+        (pk2.sqrt(), 0.0)
+    };
+    let pk = pk.max(a_s);
+    [
+        Phase {
+            duration: (pk - a_s) / j,
+            jerk: j,
+        },
+        Phase {
+            duration: hold,
+            jerk: 0.0,
+        },
+        Phase {
+            duration: pk / j,
+            jerk: -j,
+        },
+    ]
 }
 
 /// A solved run: ramp up to `v_m`, cruise, ramp down (the right ramp is stored as its mirror).
@@ -397,13 +462,28 @@ impl Run {
 
 /// Duration and displacement of the run with peak velocity `v_m` and no cruise.
 fn run_at(start: &Side, end: &Side, v_m: f64, lim: &KinLimits) -> (f64, f64, Run) {
+    let (t, d, _, r) = run_eval(start, end, v_m, lim);
+    (t, d, r)
+}
+
+/// As [`run_at`], with the derivative of the displacement in `v_m` (valid on the peak branch of
+/// both ramps, i.e. `v_m` at least both natural velocities). Per ramp with peak acceleration `p`
+/// (clipped or not, fixed or free start): `dD/dv_m = v_m/p + p/(2J)` (and `dT/dv_m = 1/p`);
+/// infinite where a peak is 0 (the displacement has a square-root foot there).
+fn run_eval(start: &Side, end: &Side, v_m: f64, lim: &KinLimits) -> (f64, f64, f64, Run) {
     let (l, a0) = start.ramp_to(v_m, lim);
     let (r, a1) = end.ramp_to(v_m, lim);
     let (tl, dl) = ramp_effect(start.v(), a0, &l);
     let (tr, dr) = ramp_effect(end.v(), a1, &r);
+    let j = lim.jerk;
+    let slope = |ph: &[Phase; 3]| {
+        let p = ph[2].duration * j;
+        v_m / p + p / (2.0 * j)
+    };
     (
         tl + tr,
         dl + dr,
+        slope(&l) + slope(&r),
         Run {
             v_m,
             cruise: 0.0,
@@ -415,6 +495,11 @@ fn run_at(start: &Side, end: &Side, v_m: f64, lim: &KinLimits) -> (f64, f64, Run
     )
 }
 
+/// Rounding slack on a side's natural velocity `v + a|a|/2J`: a natural velocity this far (relative)
+/// above the velocity limit is taken as on it (a turn whose acceleration is exactly `√(2JV)`
+/// computes a natural velocity a unit above V).
+const NATURAL_SLACK: f64 = 4.0 * f64::EPSILON;
+
 /// The least peak velocity of a run between these sides, if the monotone family exists at all
 /// (both sides direct, and the peak within the velocity limit).
 fn least_peak(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64> {
@@ -422,10 +507,10 @@ fn least_peak(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64> {
         return None;
     }
     let v_lo = start.natural(lim).max(end.natural(lim)).max(0.0);
-    if v_lo > lim.velocity {
+    if v_lo > lim.velocity * (1.0 + NATURAL_SLACK) {
         return None;
     }
-    Some(v_lo)
+    Some(v_lo.min(lim.velocity))
 }
 
 /// The shortest distance a monotone run between these sides can cover (peak at the least
@@ -438,41 +523,110 @@ pub fn run_min_distance(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64
 /// The time-optimal monotone run over distance `d` between the sides; `None` if `d` is shorter than
 /// [`run_min_distance`] (the sides' accelerations cannot be met so close) or no run exists.
 ///
-/// The peak velocity is found by bisection on the displacement, which increases with `v_m`
-/// (each ramp's velocity rises pointwise with it); the last bracket's lower end is kept and a
-/// cruise makes up the remaining distance, so the distance is exact and no limit is exceeded.
+/// The peak velocity is the root of the displacement, which increases with `v_m` (each ramp's
+/// velocity rises pointwise with it), found by [`lower_member`]; the member's remaining distance
+/// (a few rounding units) is made up by a cruise, so the distance is exact and no limit is exceeded.
 pub fn min_time_run(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<Run> {
-    let v_lo = least_peak(&start, &end, lim)?;
-    let (_, d_lo, run_lo) = run_at(&start, &end, v_lo, lim);
+    let (mut r, dd) = lower_member(&start, &end, d, lim)?;
+    if r.v_m > 0.0 {
+        r.cruise = ((d - dd) / r.v_m).max(0.0);
+    }
+    Some(r)
+}
+
+/// Whether [`min_time_run`] finds a run (the least distance fits in `d`), without solving it.
+pub fn run_fits(start: &Side, end: &Side, d: f64, lim: &KinLimits) -> bool {
+    least_peak(start, end, lim)
+        .is_some_and(|v_lo| run_at(start, end, v_lo, lim).1 <= d * (1.0 + 1e-12) + 1e-300)
+}
+
+/// A lower bound on the least time of a monotone run over `d` between the sides (`None` when
+/// [`min_time_run`] has none): the duration of the family member whose computed displacement is
+/// at most `d`, with no cruise added. The family's time and displacement both increase with the
+/// peak, so a member with displacement `≤ d` lasts at most as long as the optimum `T*(d)`; the
+/// member is within a few rounding units of the optimum. (Callers that need a certificate subtract
+/// a margin for the rounding of the computation itself; see `bounds`.)
+pub fn min_time_lower(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<f64> {
+    let (mut r, dd) = lower_member(&start, &end, d, lim)?;
+    // at the velocity limit the optimum cruises: its time there is exact up to rounding
+    if r.v_m >= lim.velocity && dd < d {
+        r.cruise = (d - dd) / r.v_m;
+    }
+    Some(r.duration())
+}
+
+/// Relative margin of [`min_time_floor`] for the rounding of the run computation: the member's
+/// time and displacement are sums and products of a few positive terms (a handful of rounding
+/// units each, no cancellation beyond the `(a_pk² − A²)` of a clipped hold, which is linear), the
+/// root is met to 16 units of `d`, and a relative error δ in the distance moves the optimal time
+/// by at most δ (`dT*/dD ≤ 1/v_m` and `T* ≥ D/v_m`): well under 1e-13 in all; 1e-12 leaves a
+/// factor 10 or more.
+pub const FLOOR_MARGIN: f64 = 1e-12;
+
+/// [`min_time_lower`] less [`FLOOR_MARGIN`]: a certified lower bound on the exact least time of a
+/// monotone run over `d` between the sides.
+pub fn min_time_floor(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<f64> {
+    min_time_lower(start, end, d, lim).map(|t| t * (1.0 - FLOOR_MARGIN))
+}
+
+/// The member of the family (no cruise) with the largest peak whose displacement is at most `d`
+/// (clamped to `d` when the least-peak member overshoots it by the 1e-12 feasibility slack), and
+/// that displacement; `None` when no run fits.
+///
+/// Root finding in `s = √(v_m − v_lo)` (so the square-root foot of a ramp whose peak starts at 0
+/// becomes smooth): Newton with the exact derivative ([`run_eval`]), safeguarded by the bracket
+/// `[s_lo, s_hi]` (`D(s_lo) ≤ d < D(s_hi)`, bisection when a step leaves it), stopped once the lower
+/// end is within 16 rounding units of `d` or the bracket is two floats wide. A step from above is
+/// nudged down by two units so that it lands below the root. Typically 4–7 evaluations, where
+/// bisection to the same precision takes ~50. Cross-checked against bisection in
+/// `tests::newton_agrees_with_bisection`.
+fn lower_member(start: &Side, end: &Side, d: f64, lim: &KinLimits) -> Option<(Run, f64)> {
+    let v_lo = least_peak(start, end, lim)?;
+    let (_, d_lo, run_lo) = run_at(start, end, v_lo, lim);
     if d_lo > d * (1.0 + 1e-12) + 1e-300 {
         return None;
     }
-    let (_, d_hi, run_hi) = run_at(&start, &end, lim.velocity, lim);
-    let with_cruise = |mut r: Run, dd: f64| {
-        if r.v_m > 0.0 {
-            r.cruise = ((d - dd) / r.v_m).max(0.0);
-        }
-        r
-    };
+    let vmax = lim.velocity;
+    let (_, d_hi, run_hi) = run_at(start, end, vmax, lim);
     if d_hi <= d {
-        return Some(with_cruise(run_hi, d_hi));
+        return Some((run_hi, d_hi));
     }
-    let (mut lo, mut hi) = (v_lo, lim.velocity);
     let mut best = (run_lo, d_lo.min(d));
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi || hi - lo <= 1e-15 * hi {
-            break;
-        }
-        let (_, dm, rm) = run_at(&start, &end, mid, lim);
-        if dm <= d {
-            lo = mid;
-            best = (rm, dm);
-        } else {
-            hi = mid;
-        }
+    if d_lo >= d {
+        return Some(best);
     }
-    Some(with_cruise(best.0, best.1))
+    let tol = 16.0 * f64::EPSILON * d;
+    let (mut slo, mut shi) = (0.0f64, (vmax - v_lo).sqrt());
+    let (glo, ghi) = (d_lo - d, d_hi - d);
+    // first guess: the secant of the bracket
+    let mut s = slo - glo * (shi - slo) / (ghi - glo);
+    for _ in 0..200 {
+        if !(s > slo && s < shi) {
+            s = 0.5 * (slo + shi);
+            if s <= slo || s >= shi {
+                break;
+            }
+        }
+        let v = (v_lo + s * s).min(vmax);
+        let (_, dm, slope, rm) = run_eval(start, end, v, lim);
+        let g = dm - d;
+        if g <= 0.0 {
+            slo = s;
+            best = (rm, dm);
+            if -g <= tol {
+                break;
+            }
+        } else {
+            shi = s;
+        }
+        let gp = 2.0 * s * slope;
+        let mut next = s - g / gp;
+        if g > 0.0 {
+            next -= 2.0 * f64::EPSILON * s;
+        }
+        s = if next.is_finite() { next } else { f64::NAN };
+    }
+    Some(best)
 }
 
 /// Samples of the peak velocity used to map the durations a run can be stretched to: from the
@@ -762,11 +916,10 @@ mod tests {
                 let end = if free { Side::Free { v: 0.0 } } else { Side::turn(a_e as f64 * dt) };
                 let r = min_time_run(start, end, d, &l);
                 let dmin = run_min_distance(&start, &end, &l);
-                // a free end's least distance is found numerically, to ~1e-8 relative: a lattice
-                // distance sitting exactly on that minimum may fall a hair short of it
-                // (proptest-regressions/profile.txt: 0.1333333333 vs 0.1333333352)
-                let on_the_minimum = free && dmin.is_some_and(|m| m > d && m <= d * (1.0 + 1e-7));
-                prop_assume!(r.is_some() || !on_the_minimum);
+                // a lattice distance exactly on the least distance must be accepted (the free
+                // end's ramp used to pick its valley branch by rounding there and put the least
+                // distance ~1e-8 too high: proptest-regressions/profile.txt, 0.1333333333 vs
+                // 0.1333333352); only min_time_run's own 1e-12 feasibility slack remains
                 prop_assert!(
                     r.is_some(),
                     "lattice reaches d = {d} but the solver finds no run (least distance {dmin:?})"
@@ -775,6 +928,62 @@ mod tests {
                 check_run(&r, start, end, d, &l);
                 let t_lat = n as f64 * dt;
                 prop_assert!(r.duration() <= t_lat * (1.0 + 1e-9), "{} > lattice {}", r.duration(), t_lat);
+                // the floors' certified time never exceeds a time the lattice achieves (the bare
+                // lower member can, by a rounding unit, when the lattice is exactly optimal)
+                let t_low = min_time_floor(start, end, d, &l).unwrap();
+                prop_assert!(t_low <= t_lat, "certified floor {t_low} > lattice {t_lat}");
+            }
+        }
+
+        /// The Newton solver of [`lower_member`] against plain bisection of the peak velocity on
+        /// the same displacement (the solver before it, to adjacent floats): same existence, same
+        /// time to 1e-9 (bisection in `v_m` resolves a square-root foot only to ~√ε); the lower
+        /// member covers at most `d`, and its time is within 1e-13 of the run with its cruise.
+        #[test]
+        fn newton_agrees_with_bisection(
+            v in 0.1f64..10.0, a in 0.1f64..10.0, j in 0.1f64..10.0, d in 1e-4f64..50.0,
+            xs in 0.0f64..1.0, xe in 0.0f64..1.0, vs in 0.0f64..1.0, ve in 0.0f64..1.0,
+            kind in 0usize..4,
+        ) {
+            let l = lim(v, a, j);
+            let xmax = a.min((2.0 * j * v).sqrt());
+            let (fs, fe) = (kind & 1 == 1, kind & 2 == 2);
+            let start = if fs { Side::Free { v: vs * v * 0.5 } } else {
+                Side::Fixed { v: vs * v * 0.5, a: (2.0 * xs - 1.0) * xmax * 0.7 }
+            };
+            let end = if fe { Side::Free { v: ve * v * 0.3 } } else { Side::turn(xe * xmax) };
+            let r = min_time_run(start, end, d, &l);
+            let reference = least_peak(&start, &end, &l).and_then(|v_lo| {
+                let (_, d_lo, run_lo) = run_at(&start, &end, v_lo, &l);
+                if d_lo > d * (1.0 + 1e-12) + 1e-300 {
+                    return None;
+                }
+                let (_, d_hi, run_hi) = run_at(&start, &end, v, &l);
+                let (mut best, mut lo, mut hi) = ((run_lo, d_lo.min(d)), v_lo, v);
+                if d_hi <= d {
+                    best = (run_hi, d_hi);
+                } else {
+                    loop {
+                        let mid = 0.5 * (lo + hi);
+                        if mid <= lo || mid >= hi {
+                            break;
+                        }
+                        let (_, dm, rm) = run_at(&start, &end, mid, &l);
+                        if dm <= d { lo = mid; best = (rm, dm); } else { hi = mid; }
+                    }
+                }
+                Some(best.0.duration() + (d - best.1).max(0.0) / best.0.v_m)
+            });
+            prop_assert_eq!(r.is_some(), reference.is_some());
+            prop_assert_eq!(r.is_some(), run_fits(&start, &end, d, &l));
+            if let (Some(r), Some(t_ref)) = (r, reference) {
+                check_run(&r, start, end, d, &l);
+                prop_assert!((r.duration() - t_ref).abs() <= 1e-9 * t_ref, "{} vs {t_ref}", r.duration());
+                let (m, dd) = lower_member(&start, &end, d, &l).unwrap();
+                prop_assert!(dd <= d && run_at(&start, &end, m.v_m, &l).1 == dd);
+                let t_low = min_time_lower(start, end, d, &l).unwrap();
+                prop_assert!(t_low <= r.duration(), "{t_low} > {}", r.duration());
+                prop_assert!(t_low >= r.duration() * (1.0 - 1e-13), "{t_low} vs {}", r.duration());
             }
         }
 
