@@ -13,10 +13,16 @@
 //!   be slowed down to it), a floor otherwise.
 //! - [`LowerBound::jerk`]: each run is the time-optimal jerk-limited motion with the accelerations
 //!   at interior turns relaxed (free in `[−A, A]`, independently at each end of each run) and the
-//!   task's boundary values at the global start and end; solved exactly by
-//!   [`crate::profile::min_time_run`].
+//!   task's boundary values at the global start and end; each run's least time is bounded from
+//!   below by [`crate::profile::min_time_lower`] (the family member that covers at most the
+//!   distance, solved to full precision: a time ≤ the exact optimum).
+//!
+//! Both floors are certificates in floating point: the sum of a joint's runs is multiplied by
+//! `1 − FLOOR_MARGIN − 2 n ε` (n runs), which covers the rounding of each run's time
+//! ([`FLOOR_MARGIN`], argued there) and of the sum; so no exactly feasible trajectory is below
+//! them, and planner outputs can be compared with them without a tolerance.
 
-use crate::profile::{min_time_run, run_min_distance, KinLimits, Side};
+use crate::profile::{min_time_lower, run_min_distance, KinLimits, Side, FLOOR_MARGIN};
 use crate::task::Task;
 
 /// Floors on the total time (seconds).
@@ -138,15 +144,15 @@ fn jerk_run_time(
         (s_fixed, e_free),
         (s_free, e_free),
     ] {
-        if let Some(r) = min_time_run(s, e, d, lim) {
-            return extra + r.duration();
+        if let Some(t) = min_time_lower(s, e, d, lim) {
+            return extra + t;
         }
     }
     // d shorter than the least distance of the relaxed family: the trajectory overshoots, and
     // the time only grows with the distance
     if let Some(dm) = run_min_distance(&s_free, &e_free, lim) {
-        if let Some(r) = min_time_run(s_free, e_free, dm, lim) {
-            return extra + r.duration();
+        if let Some(t) = min_time_lower(s_free, e_free, dm, lim) {
+            return extra + t;
         }
     }
     extra
@@ -171,7 +177,7 @@ fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
     let n = runs.n_runs();
     if n == 0 {
         // the joint ends where it started: a nonzero boundary velocity forces a reversal
-        let t = (v0.abs() + v1.abs()) / amax;
+        let t = (v0.abs() + v1.abs()) / amax * (1.0 - FLOOR_MARGIN);
         return (t, t);
     }
     let (mut t_va, mut t_j) = (0.0, 0.0);
@@ -205,7 +211,9 @@ fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
         // both are floors of the same run, so is their maximum
         t_j += tj.max(tv);
     }
-    (t_va, t_j)
+    // rounding of the run times and of their sum (module docs)
+    let keep = 1.0 - FLOOR_MARGIN - 2.0 * n as f64 * f64::EPSILON;
+    (t_va * keep, t_j * keep)
 }
 
 /// The floors of `task` (seconds); valid for both path modes.
@@ -272,7 +280,8 @@ mod tests {
             ..Default::default()
         };
         let b = lower_bound(&Task::new(spec).unwrap());
-        assert!((b.velocity_acceleration - 11.0).abs() < 1e-12);
-        assert!((b.jerk - 12.0).abs() < 1e-9, "{b:?}");
+        // certificates: at most the exact values, below them only by the rounding margin
+        assert!(b.velocity_acceleration <= 11.0 && b.velocity_acceleration >= 11.0 * (1.0 - 2e-12));
+        assert!(b.jerk <= 12.0 && b.jerk >= 12.0 * (1.0 - 2e-12), "{b:?}");
     }
 }

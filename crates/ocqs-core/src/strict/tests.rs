@@ -45,11 +45,8 @@ fn puma_unconstrained_meets_the_goal() {
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!("unconstrained {t} floor {} {:?}", b.jerk, out.stages);
-    assert!(
-        t >= b.jerk * (1.0 - 1e-12),
-        "{t} below the floor {}",
-        b.jerk
-    );
+    // the floors are certificates (bounds: rounding margin included): no tolerance
+    assert!(t >= b.jerk, "{t} below the floor {}", b.jerk);
     assert!(t <= 13.9, "{t}");
 }
 
@@ -73,7 +70,7 @@ fn puma_constrained_is_feasible_and_improves_on_stopping() {
         "constrained {t} floor {} {:?} {:?}",
         b.jerk, out.stages, out.notes
     );
-    assert!(t >= b.jerk * (1.0 - 1e-12));
+    assert!(t >= b.jerk, "{t} below the floor {}", b.jerk);
     // the portfolio holds the spline baseline, so it is never slower than it
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
     assert!(t <= lin.trajectory.duration() * (1.0 + 1e-12), "{t}");
@@ -176,7 +173,7 @@ proptest! {
         let task = Task::new(spec).unwrap();
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);
-        prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
+        prop_assert!(b.jerk >= b.velocity_acceleration);
         let planned = if constrained {
             super::constrained::plan_with(&task, &LpOptions { pieces: 3, budget: 600 })
         } else {
@@ -185,7 +182,7 @@ proptest! {
         match planned {
             Ok(out) => {
                 let t = out.trajectory.duration();
-                prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
+                prop_assert!(t >= b.jerk, "{t} < floor {}", b.jerk);
                 prop_assert!(super::check(&out.trajectory, &task, constrained).is_ok());
                 let v = crate::verify::verify(&out.trajectory, &task, &crate::verify::VerifyOptions {
                     path, ..Default::default()
