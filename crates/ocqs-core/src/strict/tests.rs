@@ -196,3 +196,77 @@ proptest! {
         }
     }
 }
+
+/// Brent's minimiser against a dense scan (10^5 points) on unimodal functions: smooth, with a
+/// kink at the minimum, flat-bottomed, and minima at either end.
+#[test]
+fn brent_finds_the_minimum() {
+    use super::unconstrained::brent_min;
+    let cases: Vec<(Box<dyn Fn(f64) -> f64>, f64, f64)> = vec![
+        (Box::new(|x: f64| (x - 0.3).powi(2) + 1.0), 0.0, 2.0),
+        (Box::new(|x: f64| (x - 1.234).abs() + 0.1 * x), 0.0, 3.0),
+        (
+            Box::new(|x: f64| (x - 0.7).max(0.0).powi(3) - x.min(0.7)),
+            0.0,
+            1.0,
+        ),
+        (Box::new(|x: f64| x * x * x), 0.0, 5.0),
+        (Box::new(|x: f64| -x.sqrt()), 0.0, 4.0),
+        (Box::new(|x: f64| (3.0 * x).cosh()), -1.0, 0.5),
+    ];
+    for (i, (f, a, b)) in cases.iter().enumerate() {
+        let (x, fx) = brent_min(f, *a, *b, 1e-10 * (b - a));
+        assert!(x >= *a && x <= *b);
+        assert_eq!(fx, f(x));
+        let dense = (0..=100_000)
+            .map(|k| f(a + (b - a) * k as f64 / 1e5))
+            .fold(f64::INFINITY, f64::min);
+        assert!(fx <= dense + 1e-9, "case {i}: {fx} at {x} vs dense {dense}");
+    }
+}
+
+/// The optimised turn accelerations are coordinate-wise optimal: for every turn of every PUMA
+/// joint, a dense scan of its whole range `[0, min(A, √(2JV))]` (others held) finds no pair of
+/// runs faster than the chosen value by more than 1e-9 s. (This failed by 1.2e-4 s on joint 4's
+/// turn 2 while the search assumed the feasible accelerations to be `[0, cap]`: a run's least
+/// distance is not monotone in a turn acceleration, and that turn was stuck at the lower edge of
+/// its feasible range, 13.601296 s in all; searching the range around the current value: 13.600768 s.)
+#[test]
+fn turn_accelerations_are_coordinatewise_optimal() {
+    use crate::profile::min_time_run;
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let (joints, _) = super::unconstrained::prepare(&task).unwrap();
+    for m in &joints {
+        let xmax = m
+            .lim
+            .acceleration
+            .min((2.0 * m.lim.jerk * m.lim.velocity).sqrt());
+        for k in 1..m.n() {
+            let pair = |v: f64| {
+                let mut x = m.x.clone();
+                x[k] = v;
+                let (s0, e0) = m.sides(k - 1, &x);
+                let (s1, e1) = m.sides(k, &x);
+                match (
+                    min_time_run(s0, e0, m.dist(k - 1), &m.lim),
+                    min_time_run(s1, e1, m.dist(k), &m.lim),
+                ) {
+                    (Some(a), Some(b)) => a.duration() + b.duration(),
+                    _ => f64::INFINITY,
+                }
+            };
+            let chosen = pair(m.x[k]);
+            assert!(chosen.is_finite());
+            for i in 0..=2000 {
+                let v = xmax * i as f64 / 2000.0;
+                assert!(
+                    pair(v) >= chosen - 1e-9,
+                    "joint {} turn {k}: {} at x = {v} beats {chosen} at {}",
+                    m.j,
+                    pair(v),
+                    m.x[k]
+                );
+            }
+        }
+    }
+}

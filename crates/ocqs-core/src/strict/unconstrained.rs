@@ -14,7 +14,9 @@ use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
 use crate::plan::{JointRow, MethodOutput};
-use crate::profile::{min_time_run, stretch_run, KinLimits, Phase, Profile, Run, Side, State};
+use crate::profile::{
+    min_time_run, run_fits, stretch_run, KinLimits, Phase, Profile, Run, Side, State,
+};
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::Trajectory;
 
@@ -211,57 +213,67 @@ impl JointMotion {
             .min((2.0 * self.lim.jerk * self.lim.velocity).sqrt());
         let mut x = self.x.clone();
         let mut total: f64 = self.runs.iter().map(|r| r.duration()).sum();
+        // the neighbours' values (bits) when turn k was last optimised: its search depends on
+        // nothing else, so with the same neighbours it would return the same value again
+        let mut seen: Vec<Option<(u64, u64)>> = vec![None; n];
         for _sweep in 0..4 {
             let before = total;
             for k in 1..n {
-                let pair = |x: &mut Vec<f64>, v: f64| -> Option<f64> {
-                    x[k] = v;
-                    Some(self.run(k - 1, x)?.duration() + self.run(k, x)?.duration())
+                let key = (x[k - 1].to_bits(), x[k + 1].to_bits());
+                if seen[k] == Some(key) {
+                    continue;
+                }
+                seen[k] = Some(key);
+                // the two runs meeting at turn k, with acceleration v there (others held)
+                let sides = |v: f64| {
+                    let (s0, _) = self.sides(k - 1, &x);
+                    let (_, e1) = self.sides(k, &x);
+                    ((s0, Side::turn(v)), (Side::turn(v), e1))
                 };
-                // the feasible range is [0, cap]: the least distance grows with the acceleration
-                let mut xs = x.clone();
-                let (mut lo, mut hi) = (0.0, xmax);
-                if pair(&mut xs, xmax).is_some() {
-                    lo = xmax;
-                } else {
+                let fits = |v: f64| {
+                    let ((s0, e0), (s1, e1)) = sides(v);
+                    run_fits(&s0, &e0, self.dist(k - 1), &self.lim)
+                        && run_fits(&s1, &e1, self.dist(k), &self.lim)
+                };
+                // the feasible range around the current value (feasible: its runs exist). A
+                // run's least distance is not monotone in a turn acceleration (from a turn
+                // below the other end's, a larger one can shorten it), so both ends are sought
+                let cur = x[k];
+                let edge = |mut ok: f64, mut bad: f64| {
                     for _ in 0..60 {
-                        let mid = 0.5 * (lo + hi);
-                        if pair(&mut xs, mid).is_some() {
-                            lo = mid;
+                        let mid = 0.5 * (ok + bad);
+                        if mid == ok || mid == bad {
+                            break;
+                        }
+                        if fits(mid) {
+                            ok = mid;
                         } else {
-                            hi = mid;
+                            bad = mid;
                         }
                     }
-                }
-                let cap = lo;
-                let f = |v: f64| {
-                    let mut xs = x.clone();
-                    pair(&mut xs, v).unwrap_or(f64::INFINITY)
+                    ok
                 };
-                // golden section on [0, cap], then the best of it, both ends and the current value
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                let (mut a, mut b) = (0.0, cap);
-                let mut c = b - g * (b - a);
-                let mut d = a + g * (b - a);
-                let (mut fc, mut fd) = (f(c), f(d));
-                for _ in 0..40 {
-                    if fc <= fd {
-                        b = d;
-                        d = c;
-                        fd = fc;
-                        c = b - g * (b - a);
-                        fc = f(c);
-                    } else {
-                        a = c;
-                        c = d;
-                        fc = fd;
-                        d = a + g * (b - a);
-                        fd = f(d);
+                let cap = if fits(xmax) { xmax } else { edge(cur, xmax) };
+                let floor = if cur == 0.0 || fits(0.0) {
+                    0.0
+                } else {
+                    edge(cur, 0.0)
+                };
+                let f = |v: f64| {
+                    let ((s0, e0), (s1, e1)) = sides(v);
+                    match (
+                        min_time_run(s0, e0, self.dist(k - 1), &self.lim),
+                        min_time_run(s1, e1, self.dist(k), &self.lim),
+                    ) {
+                        (Some(a), Some(b)) => a.duration() + b.duration(),
+                        _ => f64::INFINITY,
                     }
-                }
+                };
+                // Brent's minimisation on [0, cap], then the best of it, both ends and the
+                // current value (so the pair's time never rises)
+                let (xb, fb) = brent_min(&f, floor, cap, 1e-10 * cap);
                 let mut best = (x[k], f(x[k]));
-                for v in [0.0, cap, c, d] {
-                    let fv = f(v);
+                for (v, fv) in [(floor, f(floor)), (cap, f(cap)), (xb, fb)] {
                     if fv < best.1 {
                         best = (v, fv);
                     }
@@ -384,6 +396,82 @@ impl JointMotion {
         }
         out
     }
+}
+
+/// Brent's method for a minimum of `f` on `[a, b]`: parabolic steps through the three best points
+/// when they fall well inside the bracket and shrink the step, golden-section steps otherwise;
+/// stops when the bracket around the best point is within `4·tol` (plus 2e-16 relative). Returns
+/// the best point found and its value. For a unimodal `f` it brackets the same minimum as a
+/// golden-section search, in fewer evaluations when `f` is smooth near it (the summed time of
+/// two runs is, except at regime changes, where the golden steps take over). Checked against a
+/// dense scan in `tests::brent_finds_the_minimum`.
+pub(crate) fn brent_min(f: &impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
+    const CG: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
+    let (mut a, mut b) = (a, b);
+    let mut x = a + CG * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = f(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        let tol1 = tol + 2e-16 * x.abs() + 1e-300;
+        let tol2 = 2.0 * tol1;
+        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabolic = false;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = if m >= x { tol1 } else { -tol1 };
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x >= m { a - x } else { b - x };
+            d = CG * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + tol1.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, fx)
 }
 
 /// Every joint's motion at its own minimum time (turn accelerations optimised, not yet
