@@ -38,6 +38,7 @@ use crate::plan::{MethodOutput, PathMode};
 use crate::profile::{min_time_run, stretch_run, Profile, Side};
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::{Piecewise, Trajectory};
+use rayon::prelude::*;
 
 /// Relative margin below each torque limit that the planner aims at: the verifier refines peaks
 /// to ~1e-7 of a sample interval, far inside it.
@@ -51,6 +52,10 @@ const COARSE_RATE: f64 = 200.0;
 const REFINE_FLOOR: f64 = 0.5;
 /// Golden-section steps of a refinement (bracket of two sample intervals × 0.618^32 ≈ 2e-7).
 const GOLDEN_STEPS: usize = 32;
+/// Sample instants per parallel task of a scan (each task its own probe). Every sample and
+/// refinement is computed as it would be sequentially and gathered in order: the peaks do not
+/// depend on the thread count.
+const SCAN_CHUNK: usize = 512;
 
 /// The robot and its torque limits (N·m), when the task has both.
 #[derive(Clone, Copy)]
@@ -210,16 +215,27 @@ impl<'a> Probe<'a> {
     fn scan(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
         let n = traj.n_joints();
         let times = traj.check_times(rate)?;
+        let lim = self.lim;
+        // the samples in parallel chunks, each with its own probe; the first error in time order
         let mut r = vec![0.0; times.len() * n];
-        for (s, &t) in times.iter().enumerate() {
-            self.at(traj, t)?;
-            for j in 0..n {
-                r[s * n + j] = self.ratio(j);
-            }
-        }
-        let mut peaks = Vec::new();
+        let done: Vec<Result<()>> = r
+            .par_chunks_mut(SCAN_CHUNK * n)
+            .zip(times.par_chunks(SCAN_CHUNK))
+            .map(|(out, ts)| {
+                let mut p = Probe::new(lim);
+                for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
+                    p.at(traj, t)?;
+                    for (j, x) in row.iter_mut().enumerate() {
+                        *x = p.ratio(j);
+                    }
+                }
+                Ok(())
+            })
+            .collect();
+        done.into_iter().collect::<Result<Vec<()>>>()?;
+        // the sampled local maxima worth refining, in (joint, time) order
+        let mut cands: Vec<(usize, usize)> = Vec::new();
         for j in 0..n {
-            let target = 1.0 - MARGIN;
             for s in 0..times.len() {
                 let rs = r[s * n + j];
                 let left = if s > 0 { r[(s - 1) * n + j] } else { -1.0 };
@@ -228,27 +244,40 @@ impl<'a> Probe<'a> {
                 } else {
                     -1.0
                 };
-                if !(rs > left && rs >= right && rs >= REFINE_FLOOR) {
-                    continue;
+                if rs > left && rs >= right && rs >= REFINE_FLOOR {
+                    cands.push((j, s));
                 }
-                let (a, b) = (
-                    times[s.saturating_sub(1)],
-                    times[(s + 1).min(times.len() - 1)],
-                );
-                let (t, rt) = self.refine(traj, j, a, b, (times[s], rs))?;
-                if rt > target {
-                    self.at(traj, t)?;
-                    let tau = self.tau[j];
-                    let (gravity, shares) = self.split(j)?;
-                    peaks.push(Peak {
-                        joint: j,
-                        time: t,
-                        tau,
-                        gravity,
-                        own: shares[j],
-                        shares,
-                    });
-                }
+            }
+        }
+        let refined: Vec<Result<(f64, f64)>> = cands
+            .par_iter()
+            .map_init(
+                || Probe::new(lim),
+                |p, &(j, s)| {
+                    let (a, b) = (
+                        times[s.saturating_sub(1)],
+                        times[(s + 1).min(times.len() - 1)],
+                    );
+                    p.refine(traj, j, a, b, (times[s], r[s * n + j]))
+                },
+            )
+            .collect();
+        let target = 1.0 - MARGIN;
+        let mut peaks = Vec::new();
+        for (&(j, _), res) in cands.iter().zip(refined) {
+            let (t, rt) = res?;
+            if rt > target {
+                self.at(traj, t)?;
+                let tau = self.tau[j];
+                let (gravity, shares) = self.split(j)?;
+                peaks.push(Peak {
+                    joint: j,
+                    time: t,
+                    tau,
+                    gravity,
+                    own: shares[j],
+                    shares,
+                });
             }
         }
         Ok(peaks)

@@ -8,7 +8,10 @@
 //! finds the peak between samples.
 
 use super::{Collector, Context, Quantity, Violation};
+use crate::dynamics::RneaWorkspace;
 use crate::error::{Error, Location, Result};
+use crate::trajectory::poly_eval;
+use rayon::prelude::*;
 
 /// Sampled local maxima at or above this ratio are refined: a peak that crosses the limit must
 /// rise from below half of it to above it within one sample interval to be missed, i.e. |dτ/dt|
@@ -27,80 +30,137 @@ pub(super) fn check_torque(ctx: &Context, col: &mut Collector) -> Result<usize> 
     else {
         return Ok(0);
     };
-    check_torque_with(ctx, col, limits, |q, qd, qdd| {
-        robot.inverse_dynamics(q, qd, qdd)
+    if robot.n_joints() != ctx.n_joints {
+        return Err(Error::task(
+            Location::field("robot"),
+            format!(
+                "has {} joints, the trajectory {}",
+                robot.n_joints(),
+                ctx.n_joints
+            ),
+        ));
+    }
+    let g = robot.gravity_vector();
+    // one RNEA workspace per worker: the same recursion as `Robot::inverse_dynamics`, no allocation
+    check_torque_with(ctx, col, limits, || {
+        let mut ws = RneaWorkspace::new(robot);
+        move |q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]| {
+            robot.rnea_core(&mut ws, q, qd, qdd, &g, out)
+        }
     })
 }
 
-/// Eq. 8 with any inverse dynamics `tau(θ, θ̇, θ̈)` (radians, N·m).
-fn check_torque_with(
+/// Sample instants per parallel task (each task its own inverse-dynamics workspace).
+const CHUNK: usize = 512;
+
+/// θ, θ̇, θ̈ (radians) of every joint at `t` into `state` (3 × N): the same piece and the same
+/// polynomial evaluation as `Piecewise::eval`.
+fn state_at(ctx: &Context, t: f64, state: &mut [f64]) {
+    let n = ctx.n_joints;
+    for (j, p) in ctx.traj.joints().iter().enumerate() {
+        let k = p.piece_index(t);
+        let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
+        for order in 0..3 {
+            state[order * n + j] = poly_eval(c, s, order) * ctx.to_rad;
+        }
+    }
+}
+
+/// Eq. 8 with any inverse dynamics: `make()` gives a worker's `tau(θ, θ̇, θ̈, out)` (radians,
+/// N·m). The samples and the refinements run in parallel chunks; every value is computed as it
+/// would be sequentially and the results are reported in the sequential order, so the outcome
+/// does not depend on the thread count.
+fn check_torque_with<M, F>(
     ctx: &Context,
     col: &mut Collector,
     limits: &[f64],
-    tau: impl Fn(&[f64], &[f64], &[f64]) -> Vec<f64>,
-) -> Result<usize> {
+    make: M,
+) -> Result<usize>
+where
+    M: Fn() -> F + Sync,
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
     col.checked(Quantity::Torque);
     let traj = ctx.traj;
     let n = ctx.n_joints;
     let times = traj.check_times(ctx.opts.torque_rate)?;
 
-    let mut evaluations = 0usize;
     // torques at one instant, signed, N·m
-    let mut torque_at = |t: f64| -> Result<Vec<f64>> {
-        let state: Vec<Vec<f64>> = (0..3)
-            .map(|order| {
-                traj.joints()
-                    .iter()
-                    .map(|p| p.eval(t, order) * ctx.to_rad)
-                    .collect()
-            })
-            .collect();
-        evaluations += 1;
-        let out = tau(&state[0], &state[1], &state[2]);
-        if out.len() != n {
-            return Err(Error::task(
-                Location::field("robot"),
-                format!(
-                    "inverse dynamics returned {} torques for {n} joints",
-                    out.len()
-                ),
-            ));
-        }
-        Ok(out)
+    let torque_at = |tau: &mut F, state: &mut [f64], t: f64, out: &mut [f64]| {
+        state_at(ctx, t, state);
+        let (q, rest) = state.split_at(n);
+        let (qd, qdd) = rest.split_at(n);
+        tau(q, qd, qdd, out);
     };
 
-    let mut sampled = Vec::with_capacity(times.len() * n);
-    for &t in &times {
-        sampled.extend(torque_at(t)?);
-    }
+    let mut sampled = vec![0.0; times.len() * n];
+    sampled
+        .par_chunks_mut(CHUNK * n)
+        .zip(times.par_chunks(CHUNK))
+        .for_each(|(out, ts)| {
+            let mut tau = make();
+            let mut state = vec![0.0; 3 * n];
+            for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
+                torque_at(&mut tau, &mut state, t, row);
+            }
+        });
     let ratio = |tau: f64, j: usize| super::sane(tau.abs() / limits[j]);
-    for j in 0..n {
-        let r: Vec<f64> = (0..times.len())
-            .map(|s| ratio(sampled[s * n + j], j))
-            .collect();
+    let ratios: Vec<Vec<f64>> = (0..n)
+        .map(|j| {
+            (0..times.len())
+                .map(|s| ratio(sampled[s * n + j], j))
+                .collect()
+        })
+        .collect();
+    // the sampled local maxima to refine, in the order they are reported
+    let mut tasks: Vec<(usize, usize)> = Vec::new();
+    for (j, r) in ratios.iter().enumerate() {
         let joint_max = r.iter().copied().fold(0.0, f64::max);
         for (s, &rs) in r.iter().enumerate() {
             let left = if s > 0 { r[s - 1] } else { f64::NEG_INFINITY };
             let right = r.get(s + 1).copied().unwrap_or(f64::NEG_INFINITY);
             // the first sample of a plateau counts, so a flat run over the limit is still seen
             let peak = rs > left && rs >= right;
-            if !peak || !(rs >= REFINE_FLOOR || rs >= REFINE_NEAR * joint_max) {
+            if peak && (rs >= REFINE_FLOOR || rs >= REFINE_NEAR * joint_max) {
+                tasks.push((j, s));
+            }
+        }
+    }
+    let refined: Vec<((f64, f64, f64), usize)> = tasks
+        .par_iter()
+        .map_init(
+            || (make(), vec![0.0; 3 * n], vec![0.0; n]),
+            |(tau, state, out), &(j, s)| {
+                let a = times[s.saturating_sub(1)];
+                let b = times[(s + 1).min(times.len() - 1)];
+                let mut best = (ratios[j][s], times[s], sampled[s * n + j]);
+                let mut evaluations = 0usize;
+                let mut g = |t: f64| -> f64 {
+                    torque_at(tau, state, t, out);
+                    evaluations += 1;
+                    let tau_j = out[j];
+                    let rt = ratio(tau_j, j);
+                    if rt > best.0 {
+                        best = (rt, t, tau_j);
+                    }
+                    rt
+                };
+                golden_max(a, b, &mut g);
+                (best, evaluations)
+            },
+        )
+        .collect();
+    let mut evaluations = times.len();
+    let mut next = tasks.iter().zip(&refined).peekable();
+    for (j, r) in ratios.iter().enumerate() {
+        for (s, &rs) in r.iter().enumerate() {
+            let Some(&(_, &((rt, t, tau_j), evals))) = next.peek().filter(|x| *x.0 == (j, s))
+            else {
                 col.ratio(Quantity::Torque, j, times[s], rs);
                 continue;
-            }
-            let a = times[s.saturating_sub(1)];
-            let b = times[(s + 1).min(times.len() - 1)];
-            let mut best = (rs, times[s], sampled[s * n + j]);
-            let mut g = |t: f64| -> Result<f64> {
-                let tau_j = torque_at(t)?[j];
-                let rt = ratio(tau_j, j);
-                if rt > best.0 {
-                    best = (rt, t, tau_j);
-                }
-                Ok(rt)
             };
-            golden_max(a, b, &mut g)?;
-            let (rt, t, tau_j) = best;
+            next.next();
+            evaluations += evals;
             if ctx.over(rt) {
                 let k = traj.joint(j).piece_index(t);
                 col.violate(
@@ -118,31 +178,30 @@ fn check_torque_with(
 
 /// Golden-section search for the maximum of `g` on [a, b] (`GOLDEN_STEPS` shrinks); `g` keeps
 /// its own record of the best point it was asked about.
-fn golden_max(a: f64, b: f64, g: &mut impl FnMut(f64) -> Result<f64>) -> Result<()> {
+fn golden_max(a: f64, b: f64, g: &mut impl FnMut(f64) -> f64) {
     if !(b > a) {
-        return Ok(());
+        return;
     }
     let phi = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut b) = (a, b);
     let mut c = b - phi * (b - a);
     let mut d = a + phi * (b - a);
-    let (mut gc, mut gd) = (g(c)?, g(d)?);
+    let (mut gc, mut gd) = (g(c), g(d));
     for _ in 0..GOLDEN_STEPS {
         if gc > gd {
             b = d;
             d = c;
             gd = gc;
             c = b - phi * (b - a);
-            gc = g(c)?;
+            gc = g(c);
         } else {
             a = c;
             c = d;
             gc = gd;
             d = a + phi * (b - a);
-            gd = g(d)?;
+            gd = g(d);
         }
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -181,9 +240,11 @@ mod tests {
         let opts = VerifyOptions::default();
         let ctx = Context::new(&traj, &task, &opts).unwrap();
         let mut col = Collector::new(1);
-        let evals = check_torque_with(&ctx, &mut col, &[1.0], |q, _, _| {
-            let x = (q[0] - centre) / width;
-            vec![background + height * (-x * x).exp()]
+        let evals = check_torque_with(&ctx, &mut col, &[1.0], || {
+            move |q: &[f64], _: &[f64], _: &[f64], out: &mut [f64]| {
+                let x = (q[0] - centre) / width;
+                out[0] = background + height * (-x * x).exp();
+            }
         })
         .unwrap();
         let v = col.finish(vec![], AngleUnit::Rad, evals);
