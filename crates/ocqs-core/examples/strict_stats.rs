@@ -12,6 +12,9 @@
 //!    thread (the first `n_single`, default 500; constrained `n_c_single`, default 100).
 //! 2. Release time per PUMA 600 plan (both modes; kinematic, Table 2 torque, joint 1 at 3 N·m;
 //!    planner alone and `plan` with its verification incl. torque at 1 kHz), and a 100-via task.
+//!
+//! `OCQS_STATS_PATHS=unconstrained` (or `constrained`) limits every part to that path mode (the
+//! constrained timings take about a minute).
 
 use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
@@ -150,7 +153,8 @@ fn outcome(task: &Task, path: PathMode) -> Outcome {
         }
         Ok(r) => {
             let g = r.duration / r.bounds.jerk - 1.0;
-            if g < -1e-9 {
+            // the floor is a certificate (rounding margin included): no tolerance
+            if r.duration < r.bounds.jerk {
                 Outcome::BelowFloor(g)
             } else {
                 Outcome::Ok(g, r.duration / r.bounds.velocity_acceleration - 1.0)
@@ -260,6 +264,15 @@ fn random_suite(path: PathMode, n_tasks: usize, n_single: usize) {
     }
 }
 
+/// The path modes to measure (`OCQS_STATS_PATHS`, default both).
+fn paths() -> Vec<PathMode> {
+    match std::env::var("OCQS_STATS_PATHS").as_deref() {
+        Ok("unconstrained") => vec![PathMode::Unconstrained],
+        Ok("constrained") => vec![PathMode::Constrained],
+        _ => vec![PathMode::Unconstrained, PathMode::Constrained],
+    }
+}
+
 fn main() {
     let arg = |i: usize, d: usize| {
         std::env::args()
@@ -280,7 +293,7 @@ fn main() {
         }),
     ] {
         let task = Task::new(spec).unwrap();
-        for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        for path in paths() {
             let o = opts(path);
             let res = plan(&task, &o);
             let (d, ok) = res
@@ -313,7 +326,7 @@ fn main() {
         b.jerk,
         1e3 * tb
     );
-    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+    for path in paths() {
         let o = opts(path);
         // the constrained portfolio's spline member is slow here: one timed `plan` call only
         let tp = match path {
@@ -340,6 +353,13 @@ fn main() {
     }
     println!();
     let n = arg(1, 2000);
-    random_suite(PathMode::Unconstrained, n, arg(2, 500));
-    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100));
+    if n == 0 {
+        return;
+    }
+    for path in paths() {
+        match path {
+            PathMode::Unconstrained => random_suite(path, n, arg(2, 500)),
+            PathMode::Constrained => random_suite(path, arg(3, n), arg(4, 100)),
+        }
+    }
 }
