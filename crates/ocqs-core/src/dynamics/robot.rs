@@ -103,6 +103,11 @@ pub(crate) struct JointKinematics {
     /// Linear part of S_i (velocity of the link-frame origin per unit joint rate).
     pub s_v: Vector3<f64>,
     pub body: Body,
+    /// Revolute: `rb·Rz(q)·ra = rot[0] + cos q·rot[1] + sin q·rot[2]` and
+    /// `pb + rb·Rz(q)·pa = pos[0] + cos q·pos[1] + sin q·pos[2]` (Rz = E₃ + c·(E₁ + E₂) + s·K),
+    /// precomputed so that a transform costs 18 products instead of 63.
+    pub rot: [Matrix3<f64>; 3],
+    pub pos: [Vector3<f64>; 3],
 }
 
 impl JointKinematics {
@@ -116,9 +121,10 @@ impl JointKinematics {
             (r, p)
         } else {
             let (s, c) = q.sin_cos();
-            let rz = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
-            let m = self.rb * rz;
-            (m * self.ra, self.pb + m * self.pa)
+            (
+                self.rot[0] + self.rot[1] * c + self.rot[2] * s,
+                self.pos[0] + self.pos[1] * c + self.pos[2] * s,
+            )
         }
     }
 }
@@ -277,6 +283,11 @@ impl Robot {
                     let r = -(ra.transpose() * pa);
                     (z_link, r.cross(&z_link))
                 };
+                let parts = [
+                    Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+                    Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+                    Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                ];
                 JointKinematics {
                     prismatic,
                     rb,
@@ -286,6 +297,12 @@ impl Robot {
                     s_w,
                     s_v,
                     body: Body::from_com(l.mass, &l.com, &l.inertia),
+                    rot: parts.map(|e| rb * e * ra),
+                    pos: [
+                        pb + rb * parts[0] * pa,
+                        rb * parts[1] * pa,
+                        rb * parts[2] * pa,
+                    ],
                 }
             })
             .collect();

@@ -37,7 +37,7 @@ use crate::error::{Error, Location, Result};
 use crate::plan::{MethodOutput, PathMode};
 use crate::profile::{min_time_run, stretch_run, Profile, Side};
 use crate::task::{AngleUnit, Task};
-use crate::trajectory::{Piecewise, Trajectory};
+use crate::trajectory::{poly_eval, Piecewise, Trajectory};
 use rayon::prelude::*;
 
 /// Relative margin below each torque limit that the planner aims at: the verifier refines peaks
@@ -160,10 +160,13 @@ impl<'a> Probe<'a> {
 
     /// τ(t) (eq. 52) into `self.tau`; non-finite torques are an error naming the joint.
     fn at(&mut self, traj: &Trajectory, t: f64) -> Result<()> {
+        // one piece look-up per joint for the three derivatives (the same values as `eval`)
         for (j, p) in traj.joints().iter().enumerate() {
-            self.q[j] = p.eval(t, 0);
-            self.qd[j] = p.eval(t, 1);
-            self.qdd[j] = p.eval(t, 2);
+            let k = p.piece_index(t);
+            let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
+            self.q[j] = poly_eval(c, s, 0);
+            self.qd[j] = poly_eval(c, s, 1);
+            self.qdd[j] = poly_eval(c, s, 2);
         }
         self.lim.robot.inverse_dynamics_into(
             &mut self.ws,
