@@ -1,14 +1,20 @@
 //! Criterion benchmarks of the hot paths: `cargo bench -p ocqs-core` (HTML in target/criterion).
 //!
 //! spline solve (24 knots and a curve up to 10^5), a whole plan per method on the paper's case,
-//! the verifier, RNEA per state and batched, floors.
+//! the verifier, RNEA per state and batched, floors; the strict unconstrained planner alone
+//! (PUMA kinematic, PUMA with Table 2 torque limits incl. its 1 kHz torque stage, the 100-via
+//! task of `strict_stats`) and `plan()` with the verifier.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
 use ocqs_core::spline::{clamped_cubic_spline, ClampedBoundary};
+use ocqs_core::strict::plan_strict;
 use ocqs_core::verify::VerifyOptions;
 use ocqs_core::{lower_bound, plan, verify, Method, PathMode, PlanOptions, Robot, Task};
 use std::hint::black_box;
+
+#[path = "../examples/support/tasks.rs"]
+mod tasks;
 
 fn knots(m: usize) -> (Vec<f64>, Vec<f64>) {
     let t: Vec<f64> = (0..m)
@@ -52,6 +58,30 @@ fn plans(c: &mut Criterion) {
             continue;
         }
         g.bench_function(format!("{}_{}", method.as_str(), path.as_str()), |b| {
+            b.iter(|| plan(black_box(&task), &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn strict_unconstrained(c: &mut Criterion) {
+    let opts = PlanOptions {
+        method: Method::Strict,
+        path: PathMode::Unconstrained,
+        ..PlanOptions::default()
+    };
+    let mut g = c.benchmark_group("strict_unconstrained");
+    g.sample_size(20);
+    for (name, spec) in [
+        ("puma600_kinematic", puma600_kinematic_spec()),
+        ("puma600_torque_1khz", puma600_spec()),
+        ("via100_6joints", tasks::hundred_via_task()),
+    ] {
+        let task = Task::new(spec).unwrap();
+        g.bench_function(format!("planner_{name}"), |b| {
+            b.iter(|| plan_strict(black_box(&task), &opts).unwrap())
+        });
+        g.bench_function(format!("plan_verified_{name}"), |b| {
             b.iter(|| plan(black_box(&task), &opts).unwrap())
         });
     }
@@ -109,5 +139,12 @@ fn dynamics(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, splines, plans, verifier, dynamics);
+criterion_group!(
+    benches,
+    splines,
+    plans,
+    strict_unconstrained,
+    verifier,
+    dynamics
+);
 criterion_main!(benches);

@@ -19,69 +19,13 @@
 use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
 use ocqs_core::strict::plan_strict;
-use ocqs_core::task::{BoundarySpec, LimitsSpec};
-use ocqs_core::{plan, Method, PathMode, PlanOptions, Task, TaskSpec};
+use ocqs_core::{plan, Method, PathMode, PlanOptions, Task};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// SplitMix64: a small seeded generator, so every run measures the same tasks.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn int(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next() % (hi - lo + 1) as u64) as usize
-    }
-    /// Log-uniform over [lo, hi]: limits spread evenly over the orders of magnitude.
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (self.uniform(lo.ln(), hi.ln())).exp()
-    }
-}
-
-fn random_task(rng: &mut Rng, nj: usize, nv: usize, moving: bool) -> TaskSpec {
-    let via: Vec<Vec<f64>> = (0..nv)
-        .map(|_| (0..nj).map(|_| rng.uniform(-3.0, 3.0)).collect())
-        .collect();
-    let lim = |rng: &mut Rng| {
-        (0..nj)
-            .map(|_| rng.log_uniform(0.1, 10.0))
-            .collect::<Vec<_>>()
-    };
-    let (v, a, j) = (lim(rng), lim(rng), lim(rng));
-    let bnd = |rng: &mut Rng, scale: &[f64], f: f64| -> Option<Vec<f64>> {
-        moving.then(|| {
-            scale
-                .iter()
-                .map(|s| f * rng.uniform(-1.0, 1.0) * s)
-                .collect()
-        })
-    };
-    TaskSpec {
-        angle_unit: "rad".into(),
-        via_points: via,
-        limits: LimitsSpec {
-            velocity: v.clone(),
-            acceleration: a.clone(),
-            jerk: j,
-            ..Default::default()
-        },
-        boundary: BoundarySpec {
-            start_velocity: bnd(rng, &v, 0.3),
-            end_velocity: bnd(rng, &v, 0.3),
-            start_acceleration: None,
-            end_acceleration: None,
-        },
-        ..Default::default()
-    }
-}
+#[path = "support/tasks.rs"]
+mod tasks;
+use tasks::{random_task, Rng};
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
@@ -315,8 +259,7 @@ fn main() {
             );
         }
     }
-    let mut rng = Rng(100);
-    let task = Task::new(random_task(&mut rng, 6, 100, false)).unwrap();
+    let task = Task::new(tasks::hundred_via_task()).unwrap();
     let b0 = Instant::now();
     let b = lower_bound(&task);
     let tb = b0.elapsed().as_secs_f64();
