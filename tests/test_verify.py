@@ -140,8 +140,8 @@ def test_no_floor_exceeds_an_lp_achievable_time(via):
     res = ocqs.verify(ocqs.Trajectory.from_ppoly([pieces]), task)
     assert res.ok, res
     fl = ocqs.lower_bound(task)
-    assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-7)
-    assert fl.jerk <= T * (1 + 1e-7)
+    assert fl.velocity_acceleration <= fl.jerk
+    assert fl.jerk <= T
     # and the relaxation is tight on these one-joint tasks: rest-to-rest runs are exact
     assert fl.jerk >= 0.97 * T   # measured: 2.750 vs 2.761, 1.064 vs 1.065, 4.260 vs 4.279 s
 
@@ -161,9 +161,9 @@ def test_floors_never_exceed_a_verified_strict_time(via, v, a, j):
     for path in ("unconstrained", "constrained"):
         res = ocqs.plan(task, method="strict", path=path)
         assert res.verification.ok, res.verification
-        # the jerk floor solves free-end runs numerically, to ~1e-8 relative (docs/strict.md §2)
-        assert fl.jerk <= res.trajectory.duration * (1 + 1e-7)
-        assert fl.velocity_acceleration <= fl.jerk * (1 + 1e-7)
+        # the floors are certificates, rounded downward (docs/strict.md §2): no tolerance
+        assert fl.jerk <= res.trajectory.duration
+        assert fl.velocity_acceleration <= fl.jerk
 
 
 def test_the_constrained_floor_by_hand_and_against_an_lp():
@@ -174,8 +174,8 @@ def test_the_constrained_floor_by_hand_and_against_an_lp():
     task = ocqs.Task(via_points=[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]], velocity=[V, V],
                      acceleration=[A, A], jerk=[J, J])
     fl = ocqs.lower_bound(task)
-    assert fl.jerk == pytest.approx(2.75, rel=1e-7)
-    assert fl.constrained == pytest.approx(4.5, rel=1e-12)
+    assert fl.jerk == pytest.approx(2.75, rel=1e-11)
+    assert fl.constrained == pytest.approx(4.5, rel=1e-11)
     assert fl.constrained_cuts == (0, 1, 2)
     # an achievable constrained time: per joint the LP with the via point at the middle step
     # (both joints pass it at T/2), verified by ocqs on the constrained path
@@ -212,7 +212,7 @@ def test_the_constrained_floor_never_exceeds_a_verified_constrained_time(via, v,
     assert fl.constrained >= fl.jerk
     res = ocqs.plan(task, method="strict", path="constrained")
     assert res.verification.ok, res.verification
-    assert fl.constrained <= res.duration * (1 + 1e-9)
+    assert fl.constrained <= res.duration
 
 
 def test_the_paper_case_floors():

@@ -16,74 +16,21 @@
 //!    thread (the first `n_single`, default 500; constrained `n_c_single`, default 100).
 //! 2. Release time per PUMA 600 plan (both modes; kinematic, Table 2 torque, joint 1 at 3 N·m;
 //!    planner alone and `plan` with its verification incl. torque at 1 kHz), and a 100-via task.
+//!
+//! `OCQS_STATS_PATHS=unconstrained` (or `constrained`) limits every part to that path mode (the
+//! constrained timings take about a minute).
 
 use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
 use ocqs_core::strict::boundary::obstruction;
 use ocqs_core::strict::plan_strict;
-use ocqs_core::task::{BoundarySpec, LimitsSpec};
-use ocqs_core::{plan, Method, PathMode, PlanOptions, Task, TaskSpec};
+use ocqs_core::{plan, Method, PathMode, PlanOptions, Task};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// SplitMix64: a small seeded generator, so every run measures the same tasks.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn int(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next() % (hi - lo + 1) as u64) as usize
-    }
-    /// Log-uniform over [lo, hi]: limits spread evenly over the orders of magnitude.
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (self.uniform(lo.ln(), hi.ln())).exp()
-    }
-}
-
-fn random_task(rng: &mut Rng, nj: usize, nv: usize, moving: bool) -> TaskSpec {
-    let via: Vec<Vec<f64>> = (0..nv)
-        .map(|_| (0..nj).map(|_| rng.uniform(-3.0, 3.0)).collect())
-        .collect();
-    let lim = |rng: &mut Rng| {
-        (0..nj)
-            .map(|_| rng.log_uniform(0.1, 10.0))
-            .collect::<Vec<_>>()
-    };
-    let (v, a, j) = (lim(rng), lim(rng), lim(rng));
-    let bnd = |rng: &mut Rng, scale: &[f64], f: f64| -> Option<Vec<f64>> {
-        moving.then(|| {
-            scale
-                .iter()
-                .map(|s| f * rng.uniform(-1.0, 1.0) * s)
-                .collect()
-        })
-    };
-    TaskSpec {
-        angle_unit: "rad".into(),
-        via_points: via,
-        limits: LimitsSpec {
-            velocity: v.clone(),
-            acceleration: a.clone(),
-            jerk: j,
-            ..Default::default()
-        },
-        boundary: BoundarySpec {
-            start_velocity: bnd(rng, &v, 0.3),
-            end_velocity: bnd(rng, &v, 0.3),
-            start_acceleration: None,
-            end_acceleration: None,
-        },
-        ..Default::default()
-    }
-}
+#[path = "support/tasks.rs"]
+mod tasks;
+use tasks::{random_task, Rng};
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
@@ -156,7 +103,8 @@ fn outcome(task: &Task, path: PathMode) -> Outcome {
         }
         Ok(r) => {
             let g = r.duration / r.bounds.jerk - 1.0;
-            if g < -1e-9 {
+            // the floor is a certificate (rounding margin included): no tolerance
+            if r.duration < r.bounds.jerk {
                 Outcome::BelowFloor(g)
             } else {
                 Outcome::Ok(g, r.duration / r.bounds.velocity_acceleration - 1.0)
@@ -296,6 +244,15 @@ fn random_suite(path: PathMode, n_tasks: usize, n_single: usize, max_via: usize)
     }
 }
 
+/// The path modes to measure (`OCQS_STATS_PATHS`, default both).
+fn paths() -> Vec<PathMode> {
+    match std::env::var("OCQS_STATS_PATHS").as_deref() {
+        Ok("unconstrained") => vec![PathMode::Unconstrained],
+        Ok("constrained") => vec![PathMode::Constrained],
+        _ => vec![PathMode::Unconstrained, PathMode::Constrained],
+    }
+}
+
 fn main() {
     let arg = |i: usize, d: usize| {
         std::env::args()
@@ -323,7 +280,7 @@ fn main() {
         }),
     ] {
         let task = Task::new(spec).unwrap();
-        for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        for path in paths() {
             let o = opts(path);
             let res = plan(&task, &o);
             let (d, ok) = res
@@ -345,8 +302,7 @@ fn main() {
             );
         }
     }
-    let mut rng = Rng(100);
-    let task = Task::new(random_task(&mut rng, 6, 100, false)).unwrap();
+    let task = Task::new(tasks::hundred_via_task()).unwrap();
     let b0 = Instant::now();
     let b = lower_bound(&task);
     let tb = b0.elapsed().as_secs_f64();
@@ -356,7 +312,7 @@ fn main() {
         b.jerk,
         1e3 * tb
     );
-    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+    for path in paths() {
         let o = opts(path);
         // the constrained portfolio's spline member is slow here: one timed `plan` call only
         let tp = match path {
@@ -382,6 +338,13 @@ fn main() {
         }
     }
     println!();
-    random_suite(PathMode::Unconstrained, n, arg(2, 500), 50);
-    random_suite(PathMode::Constrained, arg(3, n), arg(4, 100), arg(5, 50));
+    if n == 0 {
+        return;
+    }
+    for path in paths() {
+        match path {
+            PathMode::Unconstrained => random_suite(path, n, arg(2, 500), 50),
+            PathMode::Constrained => random_suite(path, arg(3, n), arg(4, 100), arg(5, 50)),
+        }
+    }
 }

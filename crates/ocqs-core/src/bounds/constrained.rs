@@ -23,7 +23,7 @@
 //! (a = 0 or b = n − 1) the task's boundary state is used instead of a cut, as in the parent floor.
 
 use super::{jerk_run_floor, joint_floors, joint_limits, BoundarySide, JointRuns};
-use crate::profile::KinLimits;
+use crate::profile::{KinLimits, FLOOR_MARGIN};
 use crate::task::Task;
 
 /// Least time from a cut (any state) to rest at distance `d` (or from rest to a cut: the mirror).
@@ -236,9 +236,14 @@ impl BlockFloors {
     }
 }
 
-/// The constrained-mode floor (seconds) and the cut via points that give it.
+/// The constrained-mode floor (seconds) and the cut via points that give it. Like the parent's
+/// floors, a certificate in floating point: the best cut's sum is multiplied by
+/// `1 − FLOOR_MARGIN − 4 n ε` (each closed-form piece is within a few ulps; the prefix
+/// differences and the sum over blocks add at most ~2 n rounding units of the total).
 pub fn constrained_floor(task: &Task) -> (f64, Vec<usize>) {
-    BlockFloors::new(task).best_cut()
+    let (t, cuts) = BlockFloors::new(task).best_cut();
+    let keep = 1.0 - FLOOR_MARGIN - 4.0 * task.n_via() as f64 * f64::EPSILON;
+    (t * keep, cuts)
 }
 
 /// The velocity–acceleration part of a rest-to-rest run, for tests.

@@ -45,11 +45,8 @@ fn puma_unconstrained_meets_the_goal() {
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!("unconstrained {t} floor {} {:?}", b.jerk, out.stages);
-    assert!(
-        t >= b.jerk * (1.0 - 1e-12),
-        "{t} below the floor {}",
-        b.jerk
-    );
+    // the floors are certificates (bounds: rounding margin included): no tolerance
+    assert!(t >= b.jerk, "{t} below the floor {}", b.jerk);
     assert!(t <= 13.9, "{t}");
 }
 
@@ -73,8 +70,12 @@ fn puma_constrained_is_feasible_and_improves_on_stopping() {
         "constrained {t} floor {} (constrained floor {}) {:?} {:?}",
         b.jerk, b.constrained, out.stages, out.notes
     );
-    assert!(t >= b.jerk * (1.0 - 1e-12));
-    assert!(t >= b.constrained * (1.0 - 1e-12));
+    assert!(t >= b.jerk, "{t} below the floor {}", b.jerk);
+    assert!(
+        t >= b.constrained,
+        "{t} below the constrained floor {}",
+        b.constrained
+    );
     // the portfolio holds the spline baseline, so it is never slower than it
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
     assert!(t <= lin.trajectory.duration() * (1.0 + 1e-12), "{t}");
@@ -177,7 +178,7 @@ proptest! {
         let task = Task::new(spec).unwrap();
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);
-        prop_assert!(b.jerk >= b.velocity_acceleration * (1.0 - 1e-12));
+        prop_assert!(b.jerk >= b.velocity_acceleration);
         prop_assert!(b.constrained >= b.jerk);
         let planned = if constrained {
             super::constrained::plan_with(&task, &LpOptions { pieces: 3, budget: 600 })
@@ -187,9 +188,9 @@ proptest! {
         match planned {
             Ok(out) => {
                 let t = out.trajectory.duration();
-                prop_assert!(t >= b.jerk * (1.0 - 1e-9), "{t} < floor {}", b.jerk);
+                prop_assert!(t >= b.jerk, "{t} < floor {}", b.jerk);
                 if constrained {
-                    prop_assert!(t >= b.constrained * (1.0 - 1e-9), "{t} < constrained floor {}", b.constrained);
+                    prop_assert!(t >= b.constrained, "{t} < constrained floor {}", b.constrained);
                 }
                 // every block floor holds between the recorded passages, joint by joint
                 let bf = crate::bounds::constrained::BlockFloors::new(&task);
@@ -245,4 +246,78 @@ fn lp_design_output_is_exactly_continuous() {
     let res = crate::plan(&task, &opts(PathMode::Constrained)).unwrap();
     assert!(res.verification.ok, "{}", res.verification);
     assert!(res.duration >= lower_bound(&task).constrained);
+}
+
+/// Brent's minimiser against a dense scan (10^5 points) on unimodal functions: smooth, with a
+/// kink at the minimum, flat-bottomed, and minima at either end.
+#[test]
+fn brent_finds_the_minimum() {
+    use super::unconstrained::brent_min;
+    let cases: Vec<(Box<dyn Fn(f64) -> f64>, f64, f64)> = vec![
+        (Box::new(|x: f64| (x - 0.3).powi(2) + 1.0), 0.0, 2.0),
+        (Box::new(|x: f64| (x - 1.234).abs() + 0.1 * x), 0.0, 3.0),
+        (
+            Box::new(|x: f64| (x - 0.7).max(0.0).powi(3) - x.min(0.7)),
+            0.0,
+            1.0,
+        ),
+        (Box::new(|x: f64| x * x * x), 0.0, 5.0),
+        (Box::new(|x: f64| -x.sqrt()), 0.0, 4.0),
+        (Box::new(|x: f64| (3.0 * x).cosh()), -1.0, 0.5),
+    ];
+    for (i, (f, a, b)) in cases.iter().enumerate() {
+        let (x, fx) = brent_min(f, *a, *b, 1e-10 * (b - a));
+        assert!(x >= *a && x <= *b);
+        assert_eq!(fx, f(x));
+        let dense = (0..=100_000)
+            .map(|k| f(a + (b - a) * k as f64 / 1e5))
+            .fold(f64::INFINITY, f64::min);
+        assert!(fx <= dense + 1e-9, "case {i}: {fx} at {x} vs dense {dense}");
+    }
+}
+
+/// The optimised turn accelerations are coordinate-wise optimal: for every turn of every PUMA
+/// joint, a dense scan of its whole range `[0, min(A, √(2JV))]` (others held) finds no pair of
+/// runs faster than the chosen value by more than 1e-9 s. (This failed by 1.2e-4 s on joint 4's
+/// turn 2 while the search assumed the feasible accelerations to be `[0, cap]`: a run's least
+/// distance is not monotone in a turn acceleration, and that turn was stuck at the lower edge of
+/// its feasible range, 13.601296 s in all; searching the range around the current value: 13.600768 s.)
+#[test]
+fn turn_accelerations_are_coordinatewise_optimal() {
+    use crate::profile::min_time_run;
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let (joints, _) = super::unconstrained::prepare(&task).unwrap();
+    for m in &joints {
+        let xmax = m
+            .lim
+            .acceleration
+            .min((2.0 * m.lim.jerk * m.lim.velocity).sqrt());
+        for k in 1..m.n() {
+            let pair = |v: f64| {
+                let mut x = m.x.clone();
+                x[k] = v;
+                let (s0, e0) = m.sides(k - 1, &x);
+                let (s1, e1) = m.sides(k, &x);
+                match (
+                    min_time_run(s0, e0, m.dist(k - 1), &m.lim),
+                    min_time_run(s1, e1, m.dist(k), &m.lim),
+                ) {
+                    (Some(a), Some(b)) => a.duration() + b.duration(),
+                    _ => f64::INFINITY,
+                }
+            };
+            let chosen = pair(m.x[k]);
+            assert!(chosen.is_finite());
+            for i in 0..=2000 {
+                let v = xmax * i as f64 / 2000.0;
+                assert!(
+                    pair(v) >= chosen - 1e-9,
+                    "joint {} turn {k}: {} at x = {v} beats {chosen} at {}",
+                    m.j,
+                    pair(v),
+                    m.x[k]
+                );
+            }
+        }
+    }
 }
