@@ -106,6 +106,22 @@ impl Piecewise {
         k.saturating_sub(1).min(self.coeffs.len() - 1)
     }
 
+    /// [`Piecewise::piece_index`] found by stepping forward from piece `from` (a cursor for
+    /// increasing sample times): the same index, cheaper when `t` lies in or just after piece
+    /// `from`. Falls back to the binary search when `t` is before piece `from`.
+    #[inline]
+    pub fn piece_index_from(&self, t: f64, from: usize) -> usize {
+        let last = self.coeffs.len() - 1;
+        let mut k = from.min(last);
+        if k > 0 && !(self.breaks[k] <= t) {
+            return self.piece_index(t);
+        }
+        while k < last && self.breaks[k + 1] <= t {
+            k += 1;
+        }
+        k
+    }
+
     /// The `order`-th derivative at `t`.
     #[inline]
     pub fn eval(&self, t: f64, order: usize) -> f64 {
@@ -412,6 +428,38 @@ fn check_order(order: usize) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_forward_cursor_finds_the_binary_search_piece() {
+        let breaks = vec![0.0, 0.25, 0.25 + 1e-12, 0.7, 1.3, 2.0];
+        let coeffs = vec![[0.0; 4]; breaks.len() - 1];
+        let p = Piecewise::new(breaks.clone(), coeffs).unwrap();
+        // increasing times through every break (exactly on it, and a hair either side), beyond
+        // both ends, and a cursor carried along as in the torque scans
+        let mut ts: Vec<f64> = (0..=2200).map(|i| i as f64 * 1e-3 - 0.1).collect();
+        for &b in &breaks {
+            ts.extend([b, b - 1e-15, b + 1e-15]);
+        }
+        ts.sort_by(f64::total_cmp);
+        let mut c = 0;
+        for &t in &ts {
+            c = p.piece_index_from(t, c);
+            assert_eq!(c, p.piece_index(t), "t = {t}");
+        }
+        // any hint, any time (a hint past the answer falls back to the search)
+        for &t in ts
+            .iter()
+            .chain(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY])
+        {
+            for from in 0..breaks.len() + 2 {
+                assert_eq!(
+                    p.piece_index_from(t, from),
+                    p.piece_index(t),
+                    "t = {t}, {from}"
+                );
+            }
+        }
+    }
 
     fn sample() -> Trajectory {
         let a = Piecewise::new(

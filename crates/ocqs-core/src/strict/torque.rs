@@ -160,9 +160,26 @@ impl<'a> Probe<'a> {
 
     /// τ(t) (eq. 52) into `self.tau`; non-finite torques are an error naming the joint.
     fn at(&mut self, traj: &Trajectory, t: f64) -> Result<()> {
+        self.at_from(traj, t, None)
+    }
+
+    /// As [`Probe::at`]; with `cursor` (one piece index per joint, from the previous, earlier
+    /// instant) the pieces are found by stepping forward from it, and the cursor is updated.
+    fn at_from(
+        &mut self,
+        traj: &Trajectory,
+        t: f64,
+        mut cursor: Option<&mut [usize]>,
+    ) -> Result<()> {
         // one piece look-up per joint for the three derivatives (the same values as `eval`)
         for (j, p) in traj.joints().iter().enumerate() {
-            let k = p.piece_index(t);
+            let k = match cursor.as_deref_mut() {
+                Some(c) => {
+                    c[j] = p.piece_index_from(t, c[j]);
+                    c[j]
+                }
+                None => p.piece_index(t),
+            };
             let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
             self.q[j] = poly_eval(c, s, 0);
             self.qd[j] = poly_eval(c, s, 1);
@@ -226,8 +243,10 @@ impl<'a> Probe<'a> {
             .zip(times.par_chunks(SCAN_CHUNK))
             .map(|(out, ts)| {
                 let mut p = Probe::new(lim);
+                // the chunk's times increase: a forward cursor over every joint's pieces
+                let mut cursor = vec![0usize; n];
                 for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
-                    p.at(traj, t)?;
+                    p.at_from(traj, t, Some(&mut cursor))?;
                     for (j, x) in row.iter_mut().enumerate() {
                         *x = p.ratio(j);
                     }
@@ -797,10 +816,10 @@ pub(crate) fn apply(
         PathMode::Unconstrained => vec![0, task.n_via() - 1],
     };
     check_gravity_at_vias(task, lim, &rows)?;
-    if Probe::new(lim)
-        .violations(&out.trajectory, rate)?
-        .is_empty()
-    {
+    // The mode's own output is accepted or not by the fine scan alone: the coarse pre-scan of
+    // [`Probe::violations`] only saves work while iterating, and here one scan at `rate` settles
+    // it (a trajectory with violations is scanned again by the stages below).
+    if Probe::new(lim).scan(&out.trajectory, rate)?.is_empty() {
         return Ok(out);
     }
     let before = out.trajectory.duration();

@@ -56,9 +56,22 @@ const CHUNK: usize = 512;
 /// θ, θ̇, θ̈ (radians) of every joint at `t` into `state` (3 × N): the same piece and the same
 /// polynomial evaluation as `Piecewise::eval`.
 fn state_at(ctx: &Context, t: f64, state: &mut [f64]) {
+    state_at_from(ctx, t, state, None)
+}
+
+/// As [`state_at`]; with `cursor` (a piece index per joint from an earlier instant) the pieces
+/// are found by stepping forward from it (`Piecewise::piece_index_from`, the same pieces), and
+/// the cursor is updated.
+fn state_at_from(ctx: &Context, t: f64, state: &mut [f64], mut cursor: Option<&mut [usize]>) {
     let n = ctx.n_joints;
     for (j, p) in ctx.traj.joints().iter().enumerate() {
-        let k = p.piece_index(t);
+        let k = match cursor.as_deref_mut() {
+            Some(c) => {
+                c[j] = p.piece_index_from(t, c[j]);
+                c[j]
+            }
+            None => p.piece_index(t),
+        };
         let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
         for order in 0..3 {
             state[order * n + j] = poly_eval(c, s, order) * ctx.to_rad;
@@ -100,8 +113,13 @@ where
         .for_each(|(out, ts)| {
             let mut tau = make();
             let mut state = vec![0.0; 3 * n];
+            // increasing times within a chunk: a forward cursor over the pieces
+            let mut cursor = vec![0usize; n];
             for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
-                torque_at(&mut tau, &mut state, t, row);
+                state_at_from(ctx, t, &mut state, Some(&mut cursor));
+                let (q, rest) = state.split_at(n);
+                let (qd, qdd) = rest.split_at(n);
+                tau(q, qd, qdd, row);
             }
         });
     let ratio = |tau: f64, j: usize| super::sane(tau.abs() / limits[j]);
