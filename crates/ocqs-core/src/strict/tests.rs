@@ -175,6 +175,12 @@ proptest! {
     /// that cannot be met are an `Infeasible` error naming a joint, never a panic.
     #[test]
     fn strict_outputs_are_feasible_and_above_the_floors(spec in random_task(50), constrained in any::<bool>()) {
+        // constrained tasks are cut to 20 via points: the portfolio's Lin 1983 member alone can
+        // take minutes on 50 in a test build (unconstrained keeps all 50)
+        let mut spec = spec;
+        if constrained {
+            spec.via_points.truncate(20);
+        }
         let task = Task::new(spec).unwrap();
         let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
         let b = lower_bound(&task);
