@@ -9,7 +9,7 @@
 //! the global factor K = max(K1, √K2, ∛K3) (eqs. 14–17 taken over all joints and pieces) makes it
 //! exactly feasible, and the total time is K·Σh. What remains is to choose the shape: a
 //! deterministic pattern search in log-interval space (single-interval moves and transfers between
-//! neighbours, halving the step until 1e-7), which copes with the max() kinks that stall gradient
+//! neighbours, taken when they gain more than 1e-9, halving the step until 1e-7), which copes with the max() kinks that stall gradient
 //! methods. (Lin et al. used a direct search too; SLSQP on the same formulation reaches 18.81 s on
 //! the paper's case.)
 
@@ -21,6 +21,13 @@ use crate::trajectory::{Piecewise, Trajectory};
 
 /// Smallest step of the pattern search (relative change of an interval).
 const MIN_STEP: f64 = 1e-7;
+/// A move is taken only when it shortens the total by more than this (relative). With a
+/// threshold at rounding level (1e-14) the search could crawl along a flat valley for minutes
+/// (a 1-joint, 19-via task: 325 s), never halving its step; gains below 1e-9 are far below
+/// anything reported.
+const MIN_GAIN: f64 = 1e-9;
+/// Safety net on the number of evaluations (each fits and scales every joint's spline).
+const MAX_EVALS: usize = 20_000;
 
 /// The spline layout of one task: knots are the via points with one extra knot in the middle of
 /// the first and of the last interval (n + 2 knots, n + 1 sub-intervals).
@@ -167,7 +174,8 @@ pub fn plan_lin1983(task: &Task) -> Result<MethodOutput> {
     let mut best = eval(&x);
     let mut step = 0.5;
     let dim = x.len();
-    while step > MIN_STEP {
+    let mut evals = 0usize;
+    while step > MIN_STEP && evals < MAX_EVALS {
         let mut improved = false;
         // single-interval moves, then transfers between neighbours
         let mut moves: Vec<(usize, Option<usize>)> = (0..dim).map(|i| (i, None)).collect();
@@ -180,7 +188,8 @@ pub fn plan_lin1983(task: &Task) -> Result<MethodOutput> {
                     y[k] -= sign * step;
                 }
                 let f = eval(&y);
-                if f < best * (1.0 - 1e-14) {
+                evals += 1;
+                if f < best * (1.0 - MIN_GAIN) {
                     best = f;
                     x = y;
                     improved = true;
