@@ -524,7 +524,7 @@ pub fn run_min_distance(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64
 /// [`run_min_distance`] (the sides' accelerations cannot be met so close) or no run exists.
 ///
 /// The peak velocity is the root of the displacement, which increases with `v_m` (each ramp's
-/// velocity rises pointwise with it), found by [`lower_member`]; the member's remaining distance
+/// velocity rises pointwise with it), found by `lower_member`; the member's remaining distance
 /// (a few rounding units) is made up by a cruise, so the distance is exact and no limit is exceeded.
 pub fn min_time_run(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<Run> {
     let (mut r, dd) = lower_member(&start, &end, d, lim)?;
