@@ -21,6 +21,7 @@ use crate::profile::{
 };
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::Trajectory;
+use rayon::prelude::*;
 
 /// Time reversal `q̂(t) = q(T − t)`: velocity and jerk change sign, acceleration does not.
 pub(crate) fn reversed(p: &Profile) -> Profile {
@@ -1112,9 +1113,9 @@ pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
         .map(|j| JointMotion::new(task, j))
         .collect::<Result<_>>()?;
     let stop_all = joints.iter().map(|m| m.duration()).fold(0.0f64, f64::max);
-    for m in joints.iter_mut() {
-        m.optimise_turns();
-    }
+    // the joints are independent until they are synchronised: one per rayon task (the result
+    // does not depend on the thread count)
+    joints.par_iter_mut().for_each(JointMotion::optimise_turns);
     Ok((joints, stop_all))
 }
 
