@@ -24,6 +24,7 @@
 
 use crate::profile::{min_time_lower, KinLimits, Side, FLOOR_MARGIN};
 use crate::strict::boundary::least_stop;
+use crate::strict::joint_limits;
 use crate::task::Task;
 
 pub mod constrained;
@@ -167,15 +168,6 @@ fn jerk_run_time(
         _ => 0.0,
     };
     extra + stop(start).max(stop(end))
-}
-
-fn joint_limits(task: &Task, j: usize) -> KinLimits {
-    let l = task.limits();
-    KinLimits {
-        velocity: l.velocity[j],
-        acceleration: l.acceleration[j],
-        jerk: l.jerk[j],
-    }
 }
 
 /// Both floors of one run over `d` (velocity–acceleration, jerk); `None` sides are stops at

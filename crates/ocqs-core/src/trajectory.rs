@@ -122,6 +122,19 @@ impl Piecewise {
         k
     }
 
+    /// The piece holding `t`: with `cursor` (the piece of an earlier, smaller instant) by
+    /// [`Piecewise::piece_index_from`], and the cursor moves to it; else by binary search.
+    #[inline]
+    pub fn piece_at(&self, t: f64, cursor: Option<&mut usize>) -> usize {
+        match cursor {
+            Some(c) => {
+                *c = self.piece_index_from(t, *c);
+                *c
+            }
+            None => self.piece_index(t),
+        }
+    }
+
     /// The `order`-th derivative at `t`.
     #[inline]
     pub fn eval(&self, t: f64, order: usize) -> f64 {

@@ -173,13 +173,7 @@ impl<'a> Probe<'a> {
     ) -> Result<()> {
         // one piece look-up per joint for the three derivatives (the same values as `eval`)
         for (j, p) in traj.joints().iter().enumerate() {
-            let k = match cursor.as_deref_mut() {
-                Some(c) => {
-                    c[j] = p.piece_index_from(t, c[j]);
-                    c[j]
-                }
-                None => p.piece_index(t),
-            };
+            let k = p.piece_at(t, cursor.as_deref_mut().map(|c| &mut c[j]));
             let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
             self.q[j] = poly_eval(c, s, 0);
             self.qd[j] = poly_eval(c, s, 1);

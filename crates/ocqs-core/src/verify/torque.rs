@@ -65,13 +65,7 @@ fn state_at(ctx: &Context, t: f64, state: &mut [f64]) {
 fn state_at_from(ctx: &Context, t: f64, state: &mut [f64], mut cursor: Option<&mut [usize]>) {
     let n = ctx.n_joints;
     for (j, p) in ctx.traj.joints().iter().enumerate() {
-        let k = match cursor.as_deref_mut() {
-            Some(c) => {
-                c[j] = p.piece_index_from(t, c[j]);
-                c[j]
-            }
-            None => p.piece_index(t),
-        };
+        let k = p.piece_at(t, cursor.as_deref_mut().map(|c| &mut c[j]));
         let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
         for order in 0..3 {
             state[order * n + j] = poly_eval(c, s, order) * ctx.to_rad;
