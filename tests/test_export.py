@@ -67,3 +67,25 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path):
         atomic_write(p, boom)
     assert p.read_text() == "old"
     assert not list(tmp_path.glob(".ocqs-*"))
+
+
+def test_atomic_write_gives_the_mode_of_a_plain_open(tmp_path):
+    """mkstemp's private 0600 must not leak into exports: a new file gets 0666 less the umask,
+    an existing file keeps its mode."""
+    import os
+    import stat
+
+    from ocqs._io import atomic_write_text
+
+    umask = os.umask(0o022)
+    try:
+        new = tmp_path / "new.txt"
+        atomic_write_text(new, "x")
+        assert stat.S_IMODE(new.stat().st_mode) == 0o644
+        old = tmp_path / "old.txt"
+        old.write_text("y")
+        old.chmod(0o640)
+        atomic_write_text(old, "z")
+        assert stat.S_IMODE(old.stat().st_mode) == 0o640 and old.read_text() == "z"
+    finally:
+        os.umask(umask)

@@ -17,6 +17,15 @@ def atomic_write(path: "str | os.PathLike[str]", write: Callable, mode: str = "w
             write(f)
             f.flush()
             os.fsync(f.fileno())
+        # mkstemp creates the file private (0600); give it the mode a plain open() would have
+        # (the existing file's, else 0666 less the umask), so an export stays readable by others
+        try:
+            mode_bits = os.stat(path).st_mode & 0o7777
+        except FileNotFoundError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode_bits = 0o666 & ~umask
+        os.chmod(tmp, mode_bits)
         os.replace(tmp, path)
     except BaseException:
         try:

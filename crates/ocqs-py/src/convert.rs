@@ -1,8 +1,25 @@
-//! Engine errors to the Python exception classes of `ocqs.errors`.
+//! Engine errors to the Python exception classes of `ocqs.errors`, and engine arrays to numpy.
 
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2};
 use ocqs_core::Error;
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+/// A row-major `rows × cols` engine array as a numpy matrix; a length mismatch (an engine bug)
+/// is a Python `ValueError`, never a panic across the FFI.
+pub fn matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let len = data.len();
+    Array2::from_shape_vec((rows, cols), data)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|_| PyValueError::new_err(format!("{len} values for a {rows} × {cols} array")))
+}
 
 /// Raise `ocqs.errors.TaskError` / `InfeasibleError` with the location as attributes.
 pub fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {

@@ -1,9 +1,8 @@
 //! `Robot`: built-in models, DH tables, URDF; dynamics and kinematics (radians, SI).
 
-use crate::convert::IntoPy;
+use crate::convert::{matrix, IntoPy};
 use crate::trajectory::PyTrajectory;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use ocqs_core::dynamics::{DhRow, JointType};
 use ocqs_core::Robot;
 use pyo3::prelude::*;
@@ -13,17 +12,6 @@ use std::path::Path;
 #[derive(Clone)]
 pub struct PyRobot {
     pub inner: Robot,
-}
-
-fn matrix<'py>(
-    py: Python<'py>,
-    rows: usize,
-    cols: usize,
-    data: Vec<f64>,
-) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_vec((rows, cols), data)
-        .expect("engine returns rows × cols values")
-        .into_pyarray(py)
 }
 
 fn flat(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
@@ -152,7 +140,7 @@ impl PyRobot {
         let tau = py
             .detach(|| self.inner.inverse_dynamics_many(&q, &qd, &qdd))
             .py_err(py)?;
-        Ok(matrix(py, k, n, tau))
+        matrix(py, k, n, tau)
     }
 
     /// One state (N,) each: the engine validates lengths and finiteness. No GIL release here: a
@@ -183,7 +171,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q: Vec<f64> = q.as_array().to_vec();
         let n = self.inner.n_joints();
-        Ok(matrix(py, n, n, self.inner.try_mass_matrix(&q).py_err(py)?))
+        matrix(py, n, n, self.inner.try_mass_matrix(&q).py_err(py)?)
     }
 
     /// 4×4 end-effector pose (metres).
@@ -194,14 +182,14 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q: Vec<f64> = q.as_array().to_vec();
         let m = self.inner.try_fk(&q).py_err(py)?;
-        Ok(matrix(
+        matrix(
             py,
             4,
             4,
             (0..4)
                 .flat_map(|r| (0..4).map(move |c| m[(r, c)]))
                 .collect(),
-        ))
+        )
     }
 
     /// Every closed-form IK solution of a 4×4 pose, (k, N).
@@ -219,7 +207,7 @@ impl PyRobot {
         let sols = self.inner.ik(&p).py_err(py)?;
         let n = self.inner.n_joints();
         let k = sols.len();
-        Ok(matrix(py, k, n, sols.into_iter().flatten().collect()))
+        matrix(py, k, n, sols.into_iter().flatten().collect())
     }
 
     /// The IK solution nearest `reference`.
@@ -265,6 +253,6 @@ impl PyRobot {
         let tau = py
             .detach(|| self.inner.torques_along(traj, &t))
             .py_err(py)?;
-        Ok(matrix(py, t.len(), self.inner.n_joints(), tau))
+        matrix(py, t.len(), self.inner.n_joints(), tau)
     }
 }

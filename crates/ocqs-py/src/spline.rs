@@ -1,16 +1,12 @@
 //! The splines of the paper's appendices, exposed for users and for cross-checks against scipy.
 
-use crate::convert::IntoPy;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use crate::convert::{matrix, IntoPy};
+use numpy::{PyArray1, PyArray2};
 use ocqs_core::spline::{clamped_cubic_spline, equal_interval_hermite, ClampedBoundary};
 use pyo3::prelude::*;
 
-fn pieces<'py>(py: Python<'py>, p: Vec<[f64; 4]>) -> Bound<'py, PyArray2<f64>> {
-    let k = p.len();
-    Array2::from_shape_vec((k, 4), p.into_iter().flatten().collect())
-        .expect("k × 4")
-        .into_pyarray(py)
+fn pieces<'py>(py: Python<'py>, p: Vec<[f64; 4]>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    matrix(py, p.len(), 4, p.into_iter().flatten().collect())
 }
 
 /// Appendix A: `(positions with the two derived knots, knot accelerations, pieces (m−1, 4))`.
@@ -36,7 +32,7 @@ pub fn clamped_cubic<'py>(
     Ok((
         PyArray1::from_vec(py, s.positions),
         PyArray1::from_vec(py, s.accelerations),
-        pieces(py, p),
+        pieces(py, p)?,
     ))
 }
 
@@ -51,5 +47,5 @@ pub fn hermite_equal_interval<'py>(
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
     let s = equal_interval_hermite(h, &velocities, start, end).py_err(py)?;
     let p = s.pieces();
-    Ok((PyArray1::from_vec(py, s.positions), pieces(py, p)))
+    Ok((PyArray1::from_vec(py, s.positions), pieces(py, p)?))
 }

@@ -1,8 +1,7 @@
 //! `Trajectory`: evaluation, pieces, JSON.
 
-use crate::convert::IntoPy;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use crate::convert::{matrix, IntoPy};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use ocqs_core::trajectory::Piecewise;
 use ocqs_core::{AngleUnit, Trajectory};
 use pyo3::prelude::*;
@@ -11,17 +10,6 @@ use pyo3::prelude::*;
 #[derive(Clone)]
 pub struct PyTrajectory {
     pub inner: Trajectory,
-}
-
-fn matrix<'py>(
-    py: Python<'py>,
-    rows: usize,
-    cols: usize,
-    data: Vec<f64>,
-) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_vec((rows, cols), data)
-        .expect("engine returns rows × cols values")
-        .into_pyarray(py)
 }
 
 #[pymethods]
@@ -81,7 +69,7 @@ impl PyTrajectory {
 
     /// (n, N) times each joint passes each via point; (0, N) when unknown.
     #[getter]
-    fn via_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn via_times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let vt = self.inner.via_times();
         let n = self.inner.n_joints();
         matrix(py, vt.len(), n, vt.iter().flatten().copied().collect())
@@ -107,7 +95,7 @@ impl PyTrajectory {
         let out = py
             .detach(|| self.inner.eval_many(slice, order))
             .py_err(py)?;
-        Ok(matrix(py, k, self.inner.n_joints(), out))
+        matrix(py, k, self.inner.n_joints(), out)
     }
 
     /// Sample times at `rate` Hz, end included.
@@ -122,16 +110,16 @@ impl PyTrajectory {
     fn pieces<'py>(
         &self,
         py: Python<'py>,
-    ) -> Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)>> {
         self.inner
             .joints()
             .iter()
             .map(|p| {
                 let c: Vec<f64> = p.coeffs().iter().flatten().copied().collect();
-                (
+                Ok((
                     PyArray1::from_vec(py, p.breaks().to_vec()),
-                    matrix(py, p.n_pieces(), 4, c),
-                )
+                    matrix(py, p.n_pieces(), 4, c)?,
+                ))
             })
             .collect()
     }

@@ -550,8 +550,8 @@ impl fmt::Display for Verification {
         }
         writeln!(
             f,
-            "  {:<13} {:>11} {:>6} {:>12}",
-            "quantity", "worst ratio", "joint", "time (s)"
+            "  {:<13} {:>11} {:>15} {:>12}",
+            "quantity", "worst ratio", "joint (0-based)", "time (s)"
         )?;
         for (q, w) in &self.worst {
             let verdict = if self.passed(*q) == Some(true) {
@@ -561,7 +561,7 @@ impl fmt::Display for Verification {
             };
             writeln!(
                 f,
-                "  {:<13} {:>11} {:>6} {:>12}  {verdict}",
+                "  {:<13} {:>11} {:>15} {:>12}  {verdict}",
                 q.as_str(),
                 fmt_ratio(w.ratio),
                 w.joint,
