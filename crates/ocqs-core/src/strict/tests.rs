@@ -6,6 +6,7 @@ use crate::plan::{PathMode, PlanOptions};
 use crate::strict::constrained_lp::LpOptions;
 use crate::strict::plan_strict;
 use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
+use crate::trajectory::Trajectory;
 use proptest::prelude::*;
 
 fn opts(path: PathMode) -> PlanOptions {
@@ -28,20 +29,25 @@ fn light_lp() -> LpOptions {
     }
 }
 
-#[test]
-fn puma_unconstrained_meets_the_goal() {
-    let task = Task::new(puma600_kinematic_spec()).unwrap();
-    let out = plan_strict(&task, &opts(PathMode::Unconstrained)).unwrap();
+/// The independent verifier accepts `traj` for `task` in `path` mode.
+fn assert_verified(traj: &Trajectory, task: &Task, path: PathMode) {
     let v = crate::verify::verify(
-        &out.trajectory,
-        &task,
+        traj,
+        task,
         &crate::verify::VerifyOptions {
-            path: PathMode::Unconstrained,
+            path,
             ..Default::default()
         },
     )
     .unwrap();
     assert!(v.ok, "{:?}", v.violations);
+}
+
+#[test]
+fn puma_unconstrained_meets_the_goal() {
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let out = plan_strict(&task, &opts(PathMode::Unconstrained)).unwrap();
+    assert_verified(&out.trajectory, &task, PathMode::Unconstrained);
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!("unconstrained {t} floor {} {:?}", b.jerk, out.stages);
@@ -54,16 +60,7 @@ fn puma_unconstrained_meets_the_goal() {
 fn puma_constrained_is_feasible_and_improves_on_stopping() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
     let out = super::constrained::plan_with(&task, &light_lp()).unwrap();
-    let v = crate::verify::verify(
-        &out.trajectory,
-        &task,
-        &crate::verify::VerifyOptions {
-            path: PathMode::Constrained,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(v.ok, "{:?}", v.violations);
+    assert_verified(&out.trajectory, &task, PathMode::Constrained);
     let b = lower_bound(&task);
     let t = out.trajectory.duration();
     eprintln!(
@@ -93,16 +90,7 @@ fn puma_constrained_profile_design_only_gains() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
     let out = super::constrained::plan_profiles(&task, Some(&lin.trajectory)).unwrap();
-    let v = crate::verify::verify(
-        &out.trajectory,
-        &task,
-        &crate::verify::VerifyOptions {
-            path: PathMode::Constrained,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(v.ok, "{:?}", v.violations);
+    assert_verified(&out.trajectory, &task, PathMode::Constrained);
     let t = out.trajectory.duration();
     eprintln!("profile design {t} {:?}", out.stages);
     let stop_all = out.stages[0].1;
