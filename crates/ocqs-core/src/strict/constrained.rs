@@ -381,6 +381,9 @@ impl<'a> Planner<'a> {
 ///   cubics with constant-jerk sub-pieces on adaptive per-joint grids, durations by sequential
 ///   LP), started from the via intervals of the faster of the other two members.
 ///
+/// With one joint every timing is common, and the unconstrained planner of
+/// [`super::unconstrained`] joins as a fourth member (its output is often at the floor).
+///
 /// A member that fails (or whose output fails the exact check) drops out.
 /// `MethodOutput::notes` says which design won and every member's time.
 pub fn plan(task: &Task) -> Result<MethodOutput> {
@@ -423,6 +426,10 @@ pub fn plan_with_post(
     let lpd = checked(lpd).and_then(post);
     let spline = spline.and_then(post);
     let prof = prof.and_then(post);
+    // one joint: every timing is common, so the unconstrained planner's output (its runs are
+    // time-optimal per joint, often at the floor) is a constrained trajectory too
+    let single =
+        (task.n_joints() == 1).then(|| checked(super::unconstrained::plan(task)).and_then(post));
     let time = |r: &Result<MethodOutput>| {
         r.as_ref()
             .map_or(f64::INFINITY, |o| o.trajectory.duration())
@@ -434,18 +441,23 @@ pub fn plan_with_post(
             "infeasible".to_string()
         }
     };
-    let members = [
+    let mut members = vec![
         ("the profile design", prof),
         ("the LP design", lpd),
         ("the Lin 1983 splines", spline),
     ];
     let times: Vec<f64> = members.iter().map(|(_, r)| time(r)).collect();
-    let summary = format!(
+    let mut summary = format!(
         "constrained strict portfolio: profile design {}, LP design {}, Lin 1983 splines {}",
         fmt(times[0]),
         fmt(times[1]),
         fmt(times[2])
     );
+    if let Some(r) = single {
+        summary += &format!(", unconstrained planner (one joint) {}", fmt(time(&r)));
+        members.push(("the unconstrained planner (one joint)", r));
+    }
+    let times: Vec<f64> = members.iter().map(|(_, r)| time(r)).collect();
     let mut best = 0;
     for (i, t) in times.iter().enumerate() {
         if *t < times[best] {

@@ -340,3 +340,40 @@ fn zz_lin_timing() {
         &worst[..8]
     );
 }
+
+/// One joint: every timing is common, so the constrained portfolio is never slower than the
+/// unconstrained planner (a member there), and both verify in the constrained mode.
+#[test]
+fn one_joint_constrained_is_no_slower_than_unconstrained() {
+    let task = Task::new(TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: [0.0, 1.0, -0.5, 2.0, 0.3, 1.5]
+            .iter()
+            .map(|q| vec![*q])
+            .collect(),
+        limits: LimitsSpec {
+            velocity: vec![1.0],
+            acceleration: vec![0.8],
+            jerk: vec![2.0],
+            ..Default::default()
+        },
+        boundary: BoundarySpec {
+            start_velocity: Some(vec![-0.4]),
+            end_velocity: Some(vec![0.3]),
+            ..Default::default()
+        },
+        ..Default::default()
+    })
+    .unwrap();
+    let un = plan_strict(&task, &opts(PathMode::Unconstrained)).unwrap();
+    let con = super::constrained::plan_with(&task, &light_lp()).unwrap();
+    assert_verified(&con.trajectory, &task, PathMode::Constrained);
+    assert_verified(&un.trajectory, &task, PathMode::Constrained);
+    let (tu, tc) = (un.trajectory.duration(), con.trajectory.duration());
+    eprintln!(
+        "one joint: unconstrained {tu}, constrained {tc} {:?}",
+        con.notes
+    );
+    assert!(tc <= tu, "{tc} > {tu}");
+    assert!(tc >= lower_bound(&task).constrained);
+}
