@@ -132,21 +132,29 @@ fn jerk_run_time(
     end: Option<BoundarySide>,
     lim: &KinLimits,
 ) -> f64 {
-    // a boundary moving away from the run must first stop: at least |v|/A, and the run then
-    // starts from rest with a free acceleration over at least d
+    // a boundary moving away from the run must first stop: at least the hardest brake's time
+    // (`least_stop`: jerk toward −A at once, then −A; its velocity is the least at every instant,
+    // so no brake reaches v = 0 sooner — at least |v|/A, and much more when J is small), having
+    // overshot by at least the hardest brake's distance (v > 0 until the stop, and the hardest
+    // brake's v is the least). The run then starts from rest with a free acceleration over at
+    // least d plus that overshoot (the relaxed family's time grows with the distance, §2).
     let mut extra = 0.0;
-    let side = |b: Option<BoundarySide>, extra: &mut f64| -> (Side, Side) {
+    let mut dd = d;
+    let mut side = |b: Option<BoundarySide>| -> (Side, Side) {
         match b {
             None => (Side::Free { v: 0.0 }, Side::Free { v: 0.0 }),
             Some(b) if b.v < 0.0 => {
-                *extra += -b.v / lim.acceleration;
+                let (over, t) = least_stop(-b.v, -b.a, lim.acceleration, lim.jerk);
+                extra += t;
+                dd += over;
                 (Side::Free { v: 0.0 }, Side::Free { v: 0.0 })
             }
             Some(b) => (Side::Fixed { v: b.v, a: b.a }, Side::Free { v: b.v }),
         }
     };
-    let (s_fixed, s_free) = side(start, &mut extra);
-    let (e_fixed, e_free) = side(end, &mut extra);
+    let (s_fixed, s_free) = side(start);
+    let (e_fixed, e_free) = side(end);
+    let d = dd;
     for (s, e) in [
         (s_fixed, e_fixed),
         (s_free, e_fixed),
@@ -160,14 +168,16 @@ fn jerk_run_time(
     // d shorter than the least distance of the relaxed family: the trajectory overshoots. The
     // family's time at its least distance is no proof here (the family starts its brake from
     // a = 0, the hardest brake from the boundary's own acceleration is shorter); what holds for
-    // any trajectory is that a boundary moving toward the run must still be brought to rest at
-    // the stop: at least the hardest brake's time from the boundary state (either end, time
-    // reversed at the end)
+    // any trajectory is that it is not monotone, so v = 0 at some instant: a boundary moving
+    // toward the run must be brought to rest before the first such instant, and the end reached
+    // from rest after the last one (time reversed) — each at least the hardest brake's time,
+    // in disjoint intervals (also disjoint from a moving-away side's brake in `extra`, which
+    // ends at the first stop or starts at the last one)
     let stop = |b: Option<BoundarySide>| match b {
         Some(b) if b.v >= 0.0 => least_stop(b.v, b.a, lim.acceleration, lim.jerk).1,
         _ => 0.0,
     };
-    extra + stop(start).max(stop(end))
+    extra + stop(start) + stop(end)
 }
 
 /// Both floors of one run over `d` (velocity–acceleration, jerk); `None` sides are stops at
@@ -217,9 +227,17 @@ fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
     let (a0, a1) = (task.start_acceleration()[j], task.end_acceleration()[j]);
     let n = runs.n_runs();
     if n == 0 {
-        // the joint ends where it started: a nonzero boundary velocity forces a reversal
-        let t = (v0.abs() + v1.abs()) / amax * (1.0 - FLOOR_MARGIN);
-        return (t, t);
+        // the joint ends where it started: a nonzero boundary velocity forces a reversal, so the
+        // start must be braked to rest (before the first stop) and the end reached from rest
+        // (after the last one, time reversed: velocity −v1, acceleration a1), in disjoint
+        // intervals; each at least |v|/A and at least the hardest brake's time
+        let brake = |v: f64, a: f64| least_stop(v.abs(), a * v.signum(), amax, lim.jerk).1;
+        let t_va = (v0.abs() + v1.abs()) / amax;
+        let t_j = brake(v0, a0) + brake(-v1, a1);
+        return (
+            t_va * (1.0 - FLOOR_MARGIN),
+            t_va.max(t_j) * (1.0 - FLOOR_MARGIN),
+        );
     }
     let (mut t_va, mut t_j) = (0.0, 0.0);
     for r in 0..n {
@@ -311,5 +329,58 @@ mod tests {
         // certificates: at most the exact values, below them only by the rounding margin
         assert!(b.velocity_acceleration <= 11.0 && b.velocity_acceleration >= 11.0 * (1.0 - 2e-12));
         assert!(b.jerk <= 12.0 && b.jerk >= 12.0 * (1.0 - 2e-12), "{b:?}");
+    }
+
+    /// A boundary velocity away from the run must be braked under the jerk limit: with J small
+    /// the hardest brake (jerk −J from a = 0) takes √(2u/J), far more than u/A, and overshoots
+    /// by u·t − J t³/6.
+    #[test]
+    fn moving_away_boundary_brakes_with_the_jerk_limit() {
+        let task = |via: f64, v0: f64| {
+            Task::new(TaskSpec {
+                angle_unit: "rad".into(),
+                via_points: vec![vec![0.0], vec![via]],
+                limits: LimitsSpec {
+                    velocity: vec![10.0],
+                    acceleration: vec![1.0],
+                    jerk: vec![0.1],
+                    ..Default::default()
+                },
+                boundary: crate::task::BoundarySpec {
+                    start_velocity: Some(vec![v0]),
+                    ..Default::default()
+                },
+                ..Default::default()
+            })
+            .unwrap()
+        };
+        // u = 0.5, J = 0.1: t = √(2u/J) = √10 (< A/J = 10, so −A is never reached)
+        let t_brake = 10f64.sqrt();
+        let over = 0.5 * t_brake - 0.1 * t_brake.powi(3) / 6.0;
+        // the joint that never moves: brake, then come back (v/a: u/A = 0.5)
+        let b = lower_bound(&task(0.0, 0.5));
+        assert!(
+            b.jerk <= t_brake && b.jerk >= t_brake * (1.0 - 2e-12),
+            "{b:?}"
+        );
+        assert!((b.velocity_acceleration - 0.5).abs() < 1e-9, "{b:?}");
+        // a run of 1 rad started moving away: the brake, then from rest over 1 + overshoot,
+        // at least 2√(D/A) by the v/a bound of that rest-to-rest part
+        let t = task(1.0, -0.5);
+        let b = lower_bound(&t);
+        let at_least = (t_brake + 2.0 * (1.0 + over).sqrt()) * (1.0 - 2e-12);
+        assert!(b.jerk >= at_least, "{} < {at_least}", b.jerk);
+        let out = crate::strict::unconstrained::plan(&t).unwrap();
+        crate::strict::check(&out.trajectory, &t, false).unwrap();
+        assert!(
+            out.trajectory.duration() >= b.jerk,
+            "{} {b:?}",
+            out.trajectory.duration()
+        );
+        eprintln!(
+            "moving away: floor {} (brake {t_brake}, overshoot {over}), planned {}",
+            b.jerk,
+            out.trajectory.duration()
+        );
     }
 }
