@@ -1,7 +1,8 @@
 //! Measurements of the constrained strict planner (not a test): the PUMA 600 time and speed, the
 //! gap to the floors (jerk floor; constrained floor, `bounds::constrained`) over a deterministic
 //! random suite, and the speed on 100 via points.
-//! `cargo run --release -p ocqs-core --example strict_constrained [suite size]`.
+//! `cargo run --release -p ocqs-core --example strict_constrained [suite size] [100-via task: 0|1]`
+//! (defaults 40 and 1; `0 0` times PUMA alone).
 
 use ocqs_core::examples::puma600_kinematic_spec;
 use ocqs_core::strict::plan_strict;
@@ -120,6 +121,9 @@ fn main() {
         ("jerk floor", &mut gaps),
         ("constrained floor", &mut gaps_c),
     ] {
+        if g.is_empty() {
+            continue;
+        }
         g.sort_by(f64::total_cmp);
         let q = |f: f64| g[((g.len() - 1) as f64 * f).round() as usize] * 100.0;
         println!(
@@ -133,6 +137,9 @@ fn main() {
         );
     }
 
+    if std::env::args().nth(2).as_deref() == Some("0") {
+        return;
+    }
     let mut g = Lcg(7);
     let big = random_task(&mut g, 6, 100);
     let t0 = Instant::now();

@@ -91,6 +91,9 @@ struct JointLp {
     q: Vec<f64>,
     /// boundary (v0, a0, v1, a1)
     bnd: [f64; 4],
+    /// solve with clarabel instead of the banded interior point of [`super::lp_ipm`] (the
+    /// reference in tests; the banded solver falls back to clarabel when it does not converge)
+    clarabel: bool,
 }
 
 impl JointLp {
@@ -109,6 +112,7 @@ impl JointLp {
                 task.end_velocity()[j],
                 task.end_acceleration()[j],
             ],
+            clarabel: false,
         }
     }
 }
@@ -391,14 +395,6 @@ impl JointLp {
                 e.coef * taus[e.piece].powi(e.pow)
             }
         };
-        let a = csc(nrow, nvar, &ent, val);
-        let p = CscMatrix::<f64>::zeros((nvar, nvar));
-        let mut qv = vec![0.0; nvar];
-        qv[imu] = -1.0;
-        let cones = [
-            SupportedConeT::ZeroConeT(n_eq),
-            SupportedConeT::NonnegativeConeT(nrow - n_eq),
-        ];
         let fail = JointEval {
             mu: f64::NEG_INFINITY,
             grad: vec![0.0; nseg],
@@ -410,19 +406,73 @@ impl JointLp {
             pos_dual: vec![],
             over: vec![],
         };
-        let Ok(mut solver) = DefaultSolver::new(&p, &qv, &a, &b, &cones, settings()) else {
+        let banded = if self.clarabel {
+            None
+        } else {
+            // the Newton system in stage order: knot m's state, its jerk, then the three
+            // transition multipliers of piece m (rows n_fix + 3m + t)
+            let n_fix = nseg + 5;
+            let mut var_key = vec![0usize; nvar];
+            for m in 0..=n {
+                var_key[ip(m)] = 8 * m;
+                var_key[iv(m)] = 8 * m + 1;
+                var_key[ia(m)] = 8 * m + 2;
+                if m < n {
+                    var_key[iu(m)] = 8 * m + 3;
+                }
+            }
+            let mut row_key = vec![0usize; n_eq];
+            for (r, k) in row_key.iter_mut().enumerate().skip(n_fix) {
+                let (m, t) = ((r - n_fix) / 3, (r - n_fix) % 3);
+                *k = 8 * m + 4 + t;
+            }
+            let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nrow];
+            for e in &ent {
+                rows[e.row].push((e.col, val(e)));
+            }
+            for r in &mut rows {
+                r.sort_by_key(|e| e.0);
+                r.dedup_by(|a, b| {
+                    if a.0 == b.0 {
+                        b.1 += a.1;
+                        true
+                    } else {
+                        false
+                    }
+                });
+            }
+            let mut c = vec![0.0; nvar];
+            c[imu] = -1.0;
+            let lp = super::lp_ipm::RowLp {
+                nvar,
+                n_eq,
+                rows,
+                b: b.clone(),
+                c,
+            };
+            super::lp_ipm::solve(&lp, &var_key, &row_key, imu).map(|s| (s.x, s.z))
+        };
+        let Some((x, z)) = banded.or_else(|| {
+            let a = csc(nrow, nvar, &ent, val);
+            let p = CscMatrix::<f64>::zeros((nvar, nvar));
+            let mut qv = vec![0.0; nvar];
+            qv[imu] = -1.0;
+            let cones = [
+                SupportedConeT::ZeroConeT(n_eq),
+                SupportedConeT::NonnegativeConeT(nrow - n_eq),
+            ];
+            let mut solver = DefaultSolver::new(&p, &qv, &a, &b, &cones, settings()).ok()?;
+            solver.solve();
+            let sol = &solver.solution;
+            matches!(
+                sol.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            )
+            .then(|| (sol.x.clone(), sol.z.clone()))
+        }) else {
             return fail;
         };
-        solver.solve();
-        let sol = &solver.solution;
-        if !matches!(
-            sol.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) {
-            return fail;
-        }
-        let x = &sol.x;
-        let z = &sol.z;
+        let (x, z) = (&x, &z);
         // envelope theorem: dμ/dτ_m = −Σ_r z_r (∂A_r/∂τ_m · x)
         let mut dtau = vec![0.0; n];
         for e in &ent {
@@ -1027,6 +1077,12 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
         ));
         li += 1;
     }
+    if trace {
+        eprintln!(
+            "banded interior point (process totals): LPs, iterations, fallbacks to clarabel {:?}",
+            super::lp_ipm::STATS
+        );
+    }
     let coeffs = ev.into_iter().map(|e| e.coeffs).collect();
     Ok(LpDesign {
         h,
@@ -1170,6 +1226,7 @@ mod tests {
                 range: None,
                 q: vec![0.0, d],
                 bnd: [0.0; 4],
+                clarabel: false,
             };
             let k = 12;
             let (mut lo, mut hi) = (0.5 * exact, 2.0 * exact);
@@ -1194,6 +1251,49 @@ mod tests {
         }
     }
 
+    /// Relative step of the central differences: the margin is accurate to the interior-point
+    /// tolerance (1e-9), so a step of 1e-5·h leaves ~5e-5 of noise in the difference quotient
+    /// (the size of the tolerance below); 1e-4·h leaves ~5e-6.
+    const FD_STEP: f64 = 1e-4;
+
+    /// The banded interior point of `lp_ipm` agrees with clarabel on the same LPs: margin and
+    /// envelope gradient on every PUMA joint, on uniform k = 6 grids (all hull rows and lazy
+    /// ones) and on the refined grids of two adaptive rounds.
+    #[test]
+    fn banded_interior_point_agrees_with_clarabel() {
+        let (task, h, grids, _) = puma_refined();
+        let h: Vec<f64> = h.iter().map(|x| x * 0.97).collect();
+        let mut cases = 0;
+        for j in 0..task.n_joints() {
+            let mut jl = joint(&task, j);
+            for g in [&grids[0][j], &grids[2][j]] {
+                let n: usize = g.iter().map(Vec::len).sum();
+                for all_rows in [true, false] {
+                    let rows = vec![all_rows; n];
+                    jl.clarabel = false;
+                    let a = jl.solve_rows(&h, g, &rows);
+                    jl.clarabel = true;
+                    let b = jl.solve_rows(&h, g, &rows);
+                    assert!(a.mu.is_finite() && b.mu.is_finite());
+                    assert!(
+                        (a.mu - b.mu).abs() <= 1e-8,
+                        "joint {j}: μ {} vs clarabel {}",
+                        a.mu,
+                        b.mu
+                    );
+                    for (ga, gb) in a.grad.iter().zip(&b.grad) {
+                        assert!(
+                            (ga - gb).abs() <= 1e-6 * (1.0 + gb.abs()),
+                            "joint {j}: dμ/dh {ga} vs clarabel {gb}"
+                        );
+                    }
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 4 * task.n_joints());
+    }
+
     /// The envelope-theorem gradient of the margin agrees with central differences.
     #[test]
     fn gradient_matches_finite_differences() {
@@ -1207,7 +1307,7 @@ mod tests {
             let e = jl.solve(&h, &g6);
             for i in 0..h.len() {
                 let mut hp = h.clone();
-                let eps = 1e-5 * h[i];
+                let eps = FD_STEP * h[i];
                 hp[i] += eps;
                 let mut hm = h.clone();
                 hm[i] -= eps;
@@ -1304,7 +1404,7 @@ mod tests {
             let g = &grids[2][j];
             let e = jl.solve(&h, g);
             for i in 0..h.len() {
-                let eps = 1e-5 * h[i];
+                let eps = FD_STEP * h[i];
                 let mut hp = h.clone();
                 hp[i] += eps;
                 let mut hm = h.clone();
@@ -1377,6 +1477,7 @@ mod tests {
             range: None,
             q: vec![0.0, 10.0],
             bnd: [0.0; 4],
+            clarabel: false,
         };
         let task = Task::new(puma600_kinematic_spec()).unwrap();
         let lin = crate::lin1983::plan_lin1983(&task).unwrap();
@@ -1618,5 +1719,57 @@ fn zz_bench() {
         for (s, t) in &out.stages {
             eprintln!("  {s}: {t:.4}");
         }
+    }
+}
+
+/// Manual measurement (not a timed test): wall time of each constrained portfolio member on
+/// PUMA 600 (`cargo test --release -p ocqs-core --lib zz_members -- --ignored --nocapture`).
+#[cfg(test)]
+#[test]
+#[ignore = "manual measurement"]
+fn zz_members() {
+    use std::time::Instant;
+    let task = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
+    let reps = 5;
+    for _ in 0..2 {
+        let t0 = Instant::now();
+        let mut lin = None;
+        for _ in 0..reps {
+            lin = Some(crate::lin1983::plan_lin1983(&task).unwrap());
+        }
+        let t_lin = t0.elapsed().as_secs_f64() / reps as f64;
+        let lin = lin.unwrap();
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(
+                crate::strict::constrained::plan_profiles(&task, Some(&lin.trajectory)).unwrap(),
+            );
+        }
+        let t_prof = t0.elapsed().as_secs_f64() / reps as f64;
+        let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+        let h0: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        let t0 = Instant::now();
+        let mut out = None;
+        for _ in 0..reps {
+            out = Some(plan_lp(&task, Some(&h0), &LpOptions::default()).unwrap());
+        }
+        let t_lp = t0.elapsed().as_secs_f64() / reps as f64;
+        let out = out.unwrap();
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            let e = crate::strict::polish::exact_continuity(&out.trajectory, &task).unwrap();
+            crate::strict::check(&e, &task, true).unwrap();
+        }
+        let t_pol = t0.elapsed().as_secs_f64() / reps as f64;
+        eprintln!(
+            "Lin 1983 {:.1} ms, profile design {:.1} ms, LP design {:.1} ms ({:.4} s, {:?}), \
+             polish + check {:.2} ms",
+            t_lin * 1e3,
+            t_prof * 1e3,
+            t_lp * 1e3,
+            out.trajectory.duration(),
+            out.notes,
+            t_pol * 1e3
+        );
     }
 }

@@ -18,6 +18,7 @@
 pub mod boundary;
 pub mod constrained;
 pub mod constrained_lp;
+mod lp_ipm;
 mod polish;
 pub mod torque;
 pub mod unconstrained;
