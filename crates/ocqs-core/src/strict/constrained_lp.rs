@@ -40,6 +40,11 @@
 //! region `|d_i| ≤ Δ h_i`, scale the step back to the boundary, keep it only if the total falls
 //! (trust region grows), else shrink the trust region. A budget of LP solves bounds the work.
 //!
+//! **Solver.** Every joint's LP goes through a banded primal–dual interior point written for
+//! its stage structure (`strict/lp_ipm.rs`: Mehrotra, stage-ordered quasi-definite LDLᵀ with the
+//! margin as the one dense border); an LP it does not converge on is solved again by clarabel,
+//! which is also the reference in the tests and solves the small trust-region LP in `h`.
+//!
 //! **Exactness.** The LP runs with every limit tightened by [`TIGHTEN`]; the trajectory is
 //! assembled from the LP's knot states and jerks (via positions inserted exactly), and the
 //! portfolio checks it with the exact per-piece extrema of `strict::check` before it can win.
