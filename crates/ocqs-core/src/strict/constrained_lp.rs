@@ -1778,3 +1778,144 @@ fn zz_members() {
         );
     }
 }
+
+/// Manual experiment (not a timed test): the LP design on PUMA 600 from random start
+/// durations (the Lin 1983 via intervals times `exp(U(−S, S))` per segment), to see whether
+/// other basins of the outer problem exist. `N` starts, spread `S`, options `K`, `M`.
+/// `N=30 S=0.7 cargo test --release -p ocqs-core --lib zz_multistart -- --ignored --nocapture`
+#[cfg(test)]
+#[test]
+#[ignore = "manual experiment"]
+fn zz_multistart() {
+    use rayon::prelude::*;
+    let task = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
+    let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+    let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+    let h_lin: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (n, s) = (env("N", 30.0) as usize, env("S", 0.7));
+    let opts = LpOptions {
+        pieces: env("K", 6.0) as usize,
+        budget: env("M", 40_000.0) as usize,
+    };
+    let mut g = 77u64;
+    let starts: Vec<Vec<f64>> = (0..n)
+        .map(|_| {
+            h_lin
+                .iter()
+                .map(|h| {
+                    g = g
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let u = (g >> 11) as f64 / (1u64 << 53) as f64;
+                    h * (s * (2.0 * u - 1.0)).exp()
+                })
+                .collect()
+        })
+        .collect();
+    let res: Vec<(usize, f64, Vec<f64>, usize)> = starts
+        .par_iter()
+        .enumerate()
+        .map(|(i, h0)| match design(&task, Some(h0), &opts) {
+            Ok(d) => (i, d.h.iter().sum::<f64>(), d.h, d.lps),
+            Err(_) => (i, f64::NAN, vec![], 0),
+        })
+        .collect();
+    for (i, tot, h, lps) in &res {
+        let hs: Vec<String> = h.iter().map(|x| format!("{x:.3}")).collect();
+        eprintln!(
+            "start {i:2}: total {tot:.4} s, {lps} LPs, h [{}]",
+            hs.join(", ")
+        );
+    }
+    let best = res.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+    eprintln!("lin start h {h_lin:?}; best {best:.4} s");
+}
+
+/// Manual experiment: the LP design from the Lin 1983 intervals vs from the unconstrained strict
+/// plan's per-segment slowest joint, on random tasks. `N` tasks.
+#[cfg(test)]
+#[test]
+#[ignore = "manual experiment"]
+fn zz_seed_from_unconstrained() {
+    use crate::task::{LimitsSpec, TaskSpec};
+    use rayon::prelude::*;
+    let mut g = 99u64;
+    let mut rnd = move || {
+        g = g
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (g >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n: usize = std::env::var("N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let tasks: Vec<Task> = (0..n)
+        .map(|_| {
+            let nj = 1 + (rnd() * 6.0) as usize;
+            let nv = 3 + (rnd() * 10.0) as usize;
+            let via = (0..nv)
+                .map(|_| (0..nj).map(|_| -3.0 + 6.0 * rnd()).collect())
+                .collect();
+            let mut lim = || {
+                (0..nj)
+                    .map(|_| (0.1f64.ln() + rnd() * 100f64.ln()).exp())
+                    .collect::<Vec<f64>>()
+            };
+            let (v, a, j) = (lim(), lim(), lim());
+            Task::new(TaskSpec {
+                angle_unit: "rad".into(),
+                via_points: via,
+                limits: LimitsSpec {
+                    velocity: v,
+                    acceleration: a,
+                    jerk: j,
+                    ..Default::default()
+                },
+                ..Default::default()
+            })
+            .unwrap()
+        })
+        .collect();
+    let rows: Vec<String> = tasks
+        .par_iter()
+        .enumerate()
+        .map(|(i, task)| {
+            let opts = LpOptions::default();
+            let lin = crate::lin1983::plan_lin1983(task).unwrap();
+            let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
+            let h_lin: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let un = super::unconstrained::plan(task).unwrap();
+            let vt = un.trajectory.via_times();
+            let bind = (0..task.n_joints())
+                .max_by(|&x, &y| {
+                    let f = |j: usize| un.table[j].minimized_time.unwrap_or(0.0);
+                    f(x).total_cmp(&f(y))
+                })
+                .unwrap();
+            let h_un: Vec<f64> = (0..task.n_via() - 1)
+                .map(|s| (vt[s + 1][bind] - vt[s][bind]).max(1e-3))
+                .collect();
+            let a = design(task, Some(&h_lin), &opts).map(|d| d.h.iter().sum::<f64>());
+            let b = design(task, Some(&h_un), &opts).map(|d| d.h.iter().sum::<f64>());
+            let (a, b) = (a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN));
+            format!(
+                "task {i:2} ({} joints, {} via): from Lin {a:.4}, from unconstrained {b:.4} ({:+.2} %), unconstrained plan {:.4}, constrained floor {:.4}",
+                task.n_joints(),
+                task.n_via(),
+                100.0 * (b / a - 1.0),
+                un.trajectory.duration(),
+                crate::bounds::lower_bound(task).constrained
+            )
+        })
+        .collect();
+    for r in rows {
+        eprintln!("{r}");
+    }
+}
