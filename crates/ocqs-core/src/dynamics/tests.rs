@@ -245,9 +245,17 @@ proptest! {
                 let h = 1e-5;
                 let (qp, qdp, _) = at(t + h);
                 let (qm, qdm, _) = at(t - h);
-                let de = (energy(&r, &qp, &qdp) - energy(&r, &qm, &qdm)) / (2.0 * h);
+                let (ep, em) = (energy(&r, &qp, &qdp), energy(&r, &qm, &qdm));
+                let de = (ep - em) / (2.0 * h);
                 let s = tau.iter().zip(&qd).map(|(a, b)| (a * b).abs()).sum::<f64>().max(1e-3);
-                prop_assert!((power - de).abs() <= 1e-6 * s, "t {t}: τ·q̇ = {power}, dE/dt = {de}");
+                // the central difference of E carries E's rounding over 2h: with a large
+                // potential energy and a nearly still arm that term dominates (a seed had
+                // E·ε/h ≈ 2e-9 against a power of 5e-4); allow 64 ulps of E per evaluation
+                let rounding = 64.0 * f64::EPSILON * ep.abs().max(em.abs()) / h;
+                prop_assert!(
+                    (power - de).abs() <= 1e-6 * s + rounding,
+                    "t {t}: τ·q̇ = {power}, dE/dt = {de}"
+                );
             }
         }
     }
