@@ -6,6 +6,7 @@
 //! task of `strict_stats`) and `plan()` with the verifier.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use ocqs_core::dynamics::RneaWorkspace;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
 use ocqs_core::spline::{clamped_cubic_spline, ClampedBoundary};
 use ocqs_core::strict::plan_strict;
@@ -122,6 +123,23 @@ fn dynamics(c: &mut Criterion) {
     let qdd = [1.0, -0.5, 0.2, 0.3, -0.7, 0.1];
     c.bench_function("rnea_puma600_state", |b| {
         b.iter(|| robot.inverse_dynamics(black_box(&q), &qd, &qdd))
+    });
+    let mut ws = RneaWorkspace::new(&robot);
+    let mut tau = [0.0; 6];
+    c.bench_function("rnea_puma600_state_workspace", |b| {
+        b.iter(|| {
+            robot
+                .inverse_dynamics_into(&mut ws, black_box(&q), &qd, &qdd, &mut tau)
+                .unwrap()
+        })
+    });
+    // the planner's torque scans: the joint-frame recursion (`dynamics/revolute.rs`)
+    c.bench_function("rnea_puma600_state_joint_frames", |b| {
+        b.iter(|| {
+            robot
+                .inverse_dynamics_scan_into(&mut ws, black_box(&q), &qd, &qdd, &mut tau)
+                .unwrap()
+        })
     });
     let k = 10_000;
     let rep = |x: &[f64; 6]| {

@@ -30,6 +30,28 @@ fn main() {
     let per_state = t0.elapsed().as_secs_f64() / (reps * k) as f64;
     println!("single state, workspace: {:.3} µs", per_state * 1e6);
 
+    // the planner's torque scans: joint frames, one batch of sin/cos (`dynamics/revolute.rs`)
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        for s in 0..k {
+            let sl = s * n..(s + 1) * n;
+            r.inverse_dynamics_scan_into(
+                &mut ws,
+                &q[sl.clone()],
+                &qd[sl.clone()],
+                &qdd[sl],
+                &mut tau,
+            )
+            .unwrap();
+            black_box(&tau);
+        }
+    }
+    let per_state = t0.elapsed().as_secs_f64() / (reps * k) as f64;
+    println!(
+        "single state, joint frames (planner scans): {:.3} µs",
+        per_state * 1e6
+    );
+
     let t0 = Instant::now();
     for s in 0..k {
         let sl = s * n..(s + 1) * n;

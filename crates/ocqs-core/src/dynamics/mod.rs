@@ -6,6 +6,7 @@
 mod dh;
 mod kinematics;
 mod puma_ik;
+mod revolute;
 mod rnea;
 mod robot;
 mod spatial;

@@ -16,10 +16,13 @@ use rayon::prelude::*;
 /// for a robot so that repeated calls allocate nothing.
 #[derive(Debug, Clone)]
 pub struct RneaWorkspace {
-    r: Vec<Matrix3<f64>>,
+    pub(super) r: Vec<Matrix3<f64>>,
     p: Vec<Vector3<f64>>,
-    n: Vec<Vector3<f64>>,
-    f: Vec<Vector3<f64>>,
+    pub(super) n: Vec<Vector3<f64>>,
+    pub(super) f: Vec<Vector3<f64>>,
+    /// sin q_i, cos q_i for the joint-frame recursion.
+    pub(super) sin: Vec<f64>,
+    pub(super) cos: Vec<f64>,
 }
 
 impl RneaWorkspace {
@@ -30,6 +33,8 @@ impl RneaWorkspace {
             p: vec![Vector3::zeros(); k],
             n: vec![Vector3::zeros(); k],
             f: vec![Vector3::zeros(); k],
+            sin: vec![0.0; k],
+            cos: vec![0.0; k],
         }
     }
     fn fits(&self, n: usize) -> bool {
@@ -133,6 +138,53 @@ impl Robot {
         qdd: &[f64],
         tau: &mut [f64],
     ) -> Result<()> {
+        self.check_into(ws, q, qd, qdd, tau)?;
+        self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau);
+        Ok(())
+    }
+
+    /// Eq. 52 for the planner's torque scans (`strict::torque`): the joint-frame recursion of
+    /// [`super::revolute`] when every joint is revolute, else [`Robot::rnea_core`]. The same
+    /// checks as [`Robot::inverse_dynamics_into`]; the verifier does not use it.
+    pub(crate) fn inverse_dynamics_scan(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<()> {
+        self.check_into(ws, q, qd, qdd, tau)?;
+        match &self.revolute {
+            Some(chain) => chain.inverse_dynamics(ws, q, qd, qdd, &self.gravity_vector(), tau),
+            None => self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau),
+        }
+        Ok(())
+    }
+
+    /// [`Robot::inverse_dynamics_into`] by the planner's torque-scan path (the joint-frame
+    /// recursion for an all-revolute robot), exposed for the benchmarks (`rnea_speed`,
+    /// `hot_paths`); not part of the API.
+    #[doc(hidden)]
+    pub fn inverse_dynamics_scan_into(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<()> {
+        self.inverse_dynamics_scan(ws, q, qd, qdd, tau)
+    }
+
+    fn check_into(
+        &self,
+        ws: &RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+    ) -> Result<()> {
         let n = self.n_joints();
         for (field, len) in [
             ("q", q.len()),
@@ -153,7 +205,6 @@ impl Robot {
                 "was made for a robot with another number of joints",
             ));
         }
-        self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau);
         Ok(())
     }
 

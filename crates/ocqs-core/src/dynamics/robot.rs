@@ -15,6 +15,7 @@
 //! its own link frame. All angles are radians, lengths metres, torques N·m (N for a prismatic joint).
 
 use super::puma_ik::PumaGeometry;
+use super::revolute::RevoluteChain;
 use super::spatial::{rotation_taking_z_to, Body};
 use crate::error::{Error, Location, Result};
 use nalgebra::{Isometry3, Matrix3, Matrix4, Vector3};
@@ -138,6 +139,8 @@ pub struct Robot {
     gravity: Vector3<f64>,
     tip: Isometry3<f64>,
     pub(crate) kin: Vec<JointKinematics>,
+    /// `kin` in joint frames when every joint is revolute (the planner's torque scans).
+    pub(crate) revolute: Option<RevoluteChain>,
     pub(crate) puma: Option<PumaGeometry>,
 }
 
@@ -306,15 +309,18 @@ impl Robot {
                 }
             })
             .collect();
-        Ok(Robot {
+        let mut robot = Robot {
             name: name.into(),
             joints,
             links,
             gravity,
             tip,
             kin,
+            revolute: None,
             puma: None,
-        })
+        };
+        robot.revolute = RevoluteChain::of(&robot);
+        Ok(robot)
     }
 
     /// Build the robot a task file's `[robot]` table names: `model = "puma600"` (with `loaded`),

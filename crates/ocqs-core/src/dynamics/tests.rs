@@ -60,12 +60,17 @@ fn random_inertia(rng: &mut Rng, m: f64) -> Matrix3<f64> {
 }
 
 fn random_robot(seed: u64) -> Robot {
+    random_robot_with(seed, 0.25)
+}
+
+/// A random chain of 1–7 joints, each prismatic with probability `p_prismatic`.
+fn random_robot_with(seed: u64, p_prismatic: f64) -> Robot {
     let mut rng = Rng(seed | 1);
     let n = 1 + (rng.next() * 7.0) as usize;
     let mut joints = Vec::new();
     let mut links = Vec::new();
     for i in 0..n {
-        let prismatic = rng.next() < 0.25;
+        let prismatic = rng.next() < p_prismatic;
         joints.push(Joint {
             name: format!("j{i}"),
             joint_type: if prismatic {
@@ -297,6 +302,85 @@ proptest! {
             prop_assert_eq!(&one[..], &many[sl]);
         }
     }
+}
+
+/// The UR5 of example-robot-data's `ur_description/urdf/ur5_robot.urdf` (the file `examples/ur5.toml`
+/// names), its kinematic and inertial elements verbatim: joint axes along y as well as z, so the
+/// joint frames of `revolute` differ from the link frames.
+const UR5_URDF: &str = r#"<robot name="ur5">
+<link name="base_link"><inertial><mass value="4.0"/><origin rpy="0 0 0" xyz="0.0 0.0 0.0"/><inertia ixx="0.00443333156" ixy="0.0" ixz="0.0" iyy="0.00443333156" iyz="0.0" izz="0.0072"/></inertial></link>
+<joint name="shoulder_pan_joint" type="revolute"><parent link="base_link"/><child link="shoulder_link"/><origin rpy="0.0 0.0 0.0" xyz="0.0 0.0 0.089159"/><axis xyz="0 0 1"/><limit effort="150.0" lower="-6.28318530718" upper="6.28318530718" velocity="3.15"/></joint>
+<link name="shoulder_link"><inertial><mass value="3.7"/><origin rpy="0 0 0" xyz="0.0 0.0 0.0"/><inertia ixx="0.010267495893" ixy="0.0" ixz="0.0" iyy="0.010267495893" iyz="0.0" izz="0.00666"/></inertial></link>
+<joint name="shoulder_lift_joint" type="revolute"><parent link="shoulder_link"/><child link="upper_arm_link"/><origin rpy="0.0 1.57079632679 0.0" xyz="0.0 0.13585 0.0"/><axis xyz="0 1 0"/><limit effort="150.0" lower="-6.28318530718" upper="6.28318530718" velocity="3.15"/></joint>
+<link name="upper_arm_link"><inertial><mass value="8.393"/><origin rpy="0 0 0" xyz="0.0 0.0 0.28"/><inertia ixx="0.22689067591" ixy="0.0" ixz="0.0" iyy="0.22689067591" iyz="0.0" izz="0.0151074"/></inertial></link>
+<joint name="elbow_joint" type="revolute"><parent link="upper_arm_link"/><child link="forearm_link"/><origin rpy="0.0 0.0 0.0" xyz="0.0 -0.1197 0.425"/><axis xyz="0 1 0"/><limit effort="150.0" lower="-3.14159265359" upper="3.14159265359" velocity="3.15"/></joint>
+<link name="forearm_link"><inertial><mass value="2.275"/><origin rpy="0 0 0" xyz="0.0 0.0 0.25"/><inertia ixx="0.049443313556" ixy="0.0" ixz="0.0" iyy="0.049443313556" iyz="0.0" izz="0.004095"/></inertial></link>
+<joint name="wrist_1_joint" type="revolute"><parent link="forearm_link"/><child link="wrist_1_link"/><origin rpy="0.0 1.57079632679 0.0" xyz="0.0 0.0 0.39225"/><axis xyz="0 1 0"/><limit effort="28.0" lower="-6.28318530718" upper="6.28318530718" velocity="3.2"/></joint>
+<link name="wrist_1_link"><inertial><mass value="1.219"/><origin rpy="0 0 0" xyz="0.0 0.0 0.0"/><inertia ixx="0.111172755531" ixy="0.0" ixz="0.0" iyy="0.111172755531" iyz="0.0" izz="0.21942"/></inertial></link>
+<joint name="wrist_2_joint" type="revolute"><parent link="wrist_1_link"/><child link="wrist_2_link"/><origin rpy="0.0 0.0 0.0" xyz="0.0 0.093 0.0"/><axis xyz="0 0 1"/><limit effort="28.0" lower="-6.28318530718" upper="6.28318530718" velocity="3.2"/></joint>
+<link name="wrist_2_link"><inertial><mass value="1.219"/><origin rpy="0 0 0" xyz="0.0 0.0 0.0"/><inertia ixx="0.111172755531" ixy="0.0" ixz="0.0" iyy="0.111172755531" iyz="0.0" izz="0.21942"/></inertial></link>
+<joint name="wrist_3_joint" type="revolute"><parent link="wrist_2_link"/><child link="wrist_3_link"/><origin rpy="0.0 0.0 0.0" xyz="0.0 0.0 0.09465"/><axis xyz="0 1 0"/><limit effort="28.0" lower="-6.28318530718" upper="6.28318530718" velocity="3.2"/></joint>
+<link name="wrist_3_link"><inertial><mass value="0.1879"/><origin rpy="0 0 0" xyz="0.0 0.0 0.0"/><inertia ixx="0.0171364731454" ixy="0.0" ixz="0.0" iyy="0.0171364731454" iyz="0.0" izz="0.033822"/></inertial></link>
+<joint name="ee_fixed_joint" type="fixed"><parent link="wrist_3_link"/><child link="ee_link"/><origin rpy="0.0 0.0 1.57079632679" xyz="0.0 0.0823 0.0"/></joint>
+<link name="ee_link"><inertial><mass value="0"/><origin rpy="0 0 0" xyz="0 0 0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+</robot>"#;
+
+/// The planner's joint-frame recursion (`revolute`) against the generic link-frame one
+/// (`rnea_core`, which the verifier uses): the PUMA 600 (loaded and not), the UR5 and random
+/// all-revolute chains, states with angles up to ±2π and large rates, under each robot's gravity
+/// and a random one; relative to the largest torque of the state. A chain with a prismatic
+/// joint has no joint-frame form (the scans fall back to the generic recursion).
+#[test]
+fn revolute_recursion_agrees_with_the_generic_one() {
+    let ur5 = Robot::from_urdf_str(UR5_URDF, None, Some("ee_link")).unwrap();
+    assert_eq!(ur5.n_joints(), 6);
+    let mut robots = vec![Robot::puma600(true), Robot::puma600(false), ur5];
+    robots.extend((0..40u64).map(|s| random_robot_with(s * 7919 + 1, 0.0)));
+    let mut rng = Rng(0x5eed);
+    let mut worst = 0.0f64;
+    for r0 in robots {
+        let g = rng.vec3(10.0);
+        for r in [r0.clone(), r0.with_gravity(g).unwrap()] {
+            let chain = r.revolute.as_ref().expect("all revolute");
+            let n = r.n_joints();
+            assert_eq!(chain.n_joints(), n);
+            let mut ws = RneaWorkspace::new(&r);
+            let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            for k in 0..200 {
+                let q = random_state(&mut rng, n, 2.0 * PI);
+                let (sv, sa) = if k % 2 == 0 { (2.0, 5.0) } else { (10.0, 50.0) };
+                let qd = random_state(&mut rng, n, sv);
+                let qdd = random_state(&mut rng, n, sa);
+                let gv = r.gravity_vector();
+                r.rnea_core(&mut ws, &q, &qd, &qdd, &gv, &mut a);
+                chain.inverse_dynamics(&mut ws, &q, &qd, &qdd, &gv, &mut b);
+                let scale = a.iter().map(|x| x.abs()).fold(1e-300, f64::max);
+                let rel = max_abs_diff(&a, &b) / scale;
+                worst = worst.max(rel);
+                assert!(
+                    rel < 1e-12,
+                    "{} state {k}: {a:?} vs {b:?} ({rel:e})",
+                    r.name()
+                );
+                r.inverse_dynamics_scan(&mut ws, &q, &qd, &qdd, &mut b)
+                    .unwrap();
+                assert!(max_abs_diff(&a, &b) <= 1e-12 * scale);
+            }
+        }
+    }
+    assert!(
+        worst > 0.0,
+        "two roundings of different sums should differ somewhere"
+    );
+    let mixed = (0..200u64)
+        .map(|s| random_robot_with(s, 0.5))
+        .find(|r| {
+            r.joints()
+                .iter()
+                .any(|j| j.joint_type == JointType::Prismatic)
+        })
+        .unwrap();
+    assert!(mixed.revolute.is_none());
 }
 
 // ---------------------------------------------------------------- the PUMA 600 of Appendix D

@@ -179,7 +179,7 @@ impl<'a> Probe<'a> {
             self.qd[j] = poly_eval(c, s, 1);
             self.qdd[j] = poly_eval(c, s, 2);
         }
-        self.lim.robot.inverse_dynamics_into(
+        self.lim.robot.inverse_dynamics_scan(
             &mut self.ws,
             &self.q,
             &self.qd,
@@ -208,7 +208,7 @@ impl<'a> Probe<'a> {
         let mut c = vec![0.0; n];
         self.lim
             .robot
-            .inverse_dynamics_into(&mut self.ws, &self.q, &z, &z, &mut c)?;
+            .inverse_dynamics_scan(&mut self.ws, &self.q, &z, &z, &mut c)?;
         let mut shares = vec![0.0; n];
         let mut out = vec![0.0; n];
         for (i, share) in shares.iter_mut().enumerate() {
@@ -217,7 +217,7 @@ impl<'a> Probe<'a> {
             edd[i] = qdd[i];
             self.lim
                 .robot
-                .inverse_dynamics_into(&mut self.ws, &self.q, &ed, &edd, &mut out)?;
+                .inverse_dynamics_scan(&mut self.ws, &self.q, &ed, &edd, &mut out)?;
             *share = out[j] - c[j];
         }
         Ok((c[j], shares))
