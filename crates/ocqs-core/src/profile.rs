@@ -527,7 +527,21 @@ pub fn run_min_distance(start: &Side, end: &Side, lim: &KinLimits) -> Option<f64
 /// velocity rises pointwise with it), found by `lower_member`; the member's remaining distance
 /// (a few rounding units) is made up by a cruise, so the distance is exact and no limit is exceeded.
 pub fn min_time_run(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<Run> {
-    let (mut r, dd) = lower_member(&start, &end, d, lim)?;
+    min_time_run_from(start, end, d, lim, None)
+}
+
+/// As [`min_time_run`], the peak's Newton iteration started from `hint` (a peak velocity, e.g.
+/// that of the same run with a nearby turn acceleration) instead of the bracket's secant: the
+/// same run to the root-finder's tolerance (16 rounding units of `d`), in fewer evaluations
+/// when the hint is close. `None` (or a hint outside the family's peaks) is [`min_time_run`].
+pub fn min_time_run_from(
+    start: Side,
+    end: Side,
+    d: f64,
+    lim: &KinLimits,
+    hint: Option<f64>,
+) -> Option<Run> {
+    let (mut r, dd) = lower_member(&start, &end, d, lim, hint)?;
     if r.v_m > 0.0 {
         r.cruise = ((d - dd) / r.v_m).max(0.0);
     }
@@ -547,7 +561,7 @@ pub fn run_fits(start: &Side, end: &Side, d: f64, lim: &KinLimits) -> bool {
 /// member is within a few rounding units of the optimum. (Callers that need a certificate subtract
 /// a margin for the rounding of the computation itself; see `bounds`.)
 pub fn min_time_lower(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<f64> {
-    let (mut r, dd) = lower_member(&start, &end, d, lim)?;
+    let (mut r, dd) = lower_member(&start, &end, d, lim, None)?;
     // at the velocity limit the optimum cruises: its time there is exact up to rounding
     if r.v_m >= lim.velocity && dd < d {
         r.cruise = (d - dd) / r.v_m;
@@ -577,29 +591,65 @@ pub fn min_time_floor(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option
 /// becomes smooth): Newton with the exact derivative ([`run_eval`]), safeguarded by the bracket
 /// `[s_lo, s_hi]` (`D(s_lo) ≤ d < D(s_hi)`, bisection when a step leaves it), stopped once the lower
 /// end is within 16 rounding units of `d` or the bracket is two floats wide. A step from above is
-/// nudged down by two units so that it lands below the root. Typically 4–7 evaluations, where
-/// bisection to the same precision takes ~50. Cross-checked against bisection in
-/// `tests::newton_agrees_with_bisection`.
-fn lower_member(start: &Side, end: &Side, d: f64, lim: &KinLimits) -> Option<(Run, f64)> {
+/// nudged down by two units so that it lands below the root. Typically 4–7 evaluations (from
+/// the secant), where bisection to the same precision takes ~50. With a `hint` strictly inside
+/// the family's peaks, the first evaluation is at the hint; when it lies above the root it is the
+/// bracket's upper end and the velocity-limit member is not evaluated (the root is below it).
+/// Cross-checked against bisection in `tests::newton_agrees_with_bisection`, with and without
+/// hints.
+fn lower_member(
+    start: &Side,
+    end: &Side,
+    d: f64,
+    lim: &KinLimits,
+    hint: Option<f64>,
+) -> Option<(Run, f64)> {
     let v_lo = least_peak(start, end, lim)?;
     let (_, d_lo, run_lo) = run_at(start, end, v_lo, lim);
     if d_lo > d * (1.0 + 1e-12) + 1e-300 {
         return None;
     }
     let vmax = lim.velocity;
-    let (_, d_hi, run_hi) = run_at(start, end, vmax, lim);
-    if d_hi <= d {
-        return Some((run_hi, d_hi));
-    }
     let mut best = (run_lo, d_lo.min(d));
-    if d_lo >= d {
-        return Some(best);
-    }
     let tol = 16.0 * f64::EPSILON * d;
+    let hint = hint.filter(|&h| h > v_lo && h < vmax && d_lo < d);
     let (mut slo, mut shi) = (0.0f64, (vmax - v_lo).sqrt());
-    let (glo, ghi) = (d_lo - d, d_hi - d);
-    // first guess: the secant of the bracket
-    let mut s = slo - glo * (shi - slo) / (ghi - glo);
+    let mut s;
+    if let Some(h) = hint {
+        s = (h - v_lo).sqrt();
+        let (_, dm, slope, rm) = run_eval(start, end, h, lim);
+        let g = dm - d;
+        if g > 0.0 {
+            // above the root, so below the velocity limit's member: the bracket is [0, s]
+            shi = s;
+        } else {
+            if -g <= tol {
+                return Some((rm, dm));
+            }
+            let (_, d_hi, run_hi) = run_at(start, end, vmax, lim);
+            if d_hi <= d {
+                return Some((run_hi, d_hi));
+            }
+            slo = s;
+            best = (rm, dm);
+        }
+        let mut next = s - g / (2.0 * s * slope);
+        if g > 0.0 {
+            next -= 2.0 * f64::EPSILON * s;
+        }
+        s = if next.is_finite() { next } else { f64::NAN };
+    } else {
+        let (_, d_hi, run_hi) = run_at(start, end, vmax, lim);
+        if d_hi <= d {
+            return Some((run_hi, d_hi));
+        }
+        if d_lo >= d {
+            return Some(best);
+        }
+        let (glo, ghi) = (d_lo - d, d_hi - d);
+        // first guess: the secant of the bracket
+        s = slo - glo * (shi - slo) / (ghi - glo);
+    }
     for _ in 0..200 {
         if !(s > slo && s < shi) {
             s = 0.5 * (slo + shi);
@@ -943,7 +993,7 @@ mod tests {
         fn newton_agrees_with_bisection(
             v in 0.1f64..10.0, a in 0.1f64..10.0, j in 0.1f64..10.0, d in 1e-4f64..50.0,
             xs in 0.0f64..1.0, xe in 0.0f64..1.0, vs in 0.0f64..1.0, ve in 0.0f64..1.0,
-            kind in 0usize..4,
+            kind in 0usize..4, h in 0.0f64..1.2,
         ) {
             let l = lim(v, a, j);
             let xmax = a.min((2.0 * j * v).sqrt());
@@ -979,8 +1029,19 @@ mod tests {
             if let (Some(r), Some(t_ref)) = (r, reference) {
                 check_run(&r, start, end, d, &l);
                 prop_assert!((r.duration() - t_ref).abs() <= 1e-9 * t_ref, "{} vs {t_ref}", r.duration());
-                let (m, dd) = lower_member(&start, &end, d, &l).unwrap();
+                let (m, dd) = lower_member(&start, &end, d, &l, None).unwrap();
                 prop_assert!(dd <= d && run_at(&start, &end, m.v_m, &l).1 == dd);
+                // started from a hint (a peak anywhere in [0, 1.2 V], so also outside the family):
+                // the same run to the root's tolerance
+                let (mh, ddh) = lower_member(&start, &end, d, &l, Some(h * v)).unwrap();
+                prop_assert!(ddh <= d && run_at(&start, &end, mh.v_m, &l).1 == ddh);
+                let rh = min_time_run_from(start, end, d, &l, Some(h * v)).unwrap();
+                check_run(&rh, start, end, d, &l);
+                prop_assert!((rh.duration() - t_ref).abs() <= 1e-9 * t_ref);
+                prop_assert!(
+                    (rh.duration() - r.duration()).abs() <= 1e-13 * r.duration(),
+                    "hint {}: {} vs {}", h * v, rh.duration(), r.duration()
+                );
                 let t_low = min_time_lower(start, end, d, &l).unwrap();
                 prop_assert!(t_low <= r.duration(), "{t_low} > {}", r.duration());
                 prop_assert!(t_low >= r.duration() * (1.0 - 1e-13), "{t_low} vs {}", r.duration());

@@ -16,12 +16,13 @@ use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
 use crate::plan::{JointRow, MethodOutput};
 use crate::profile::{
-    min_time_run, run_fits, run_min_distance, stretch_run, KinLimits, Phase, Profile, Run, Side,
-    State,
+    min_time_run, min_time_run_from, run_fits, run_min_distance, stretch_run, KinLimits, Phase,
+    Profile, Run, Side, State,
 };
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
+use std::cell::Cell;
 
 /// Time reversal `q̂(t) = q(T − t)`: velocity and jerk change sign, acceleration does not.
 pub(crate) fn reversed(p: &Profile) -> Profile {
@@ -691,13 +692,20 @@ impl JointMotion {
                 } else {
                     edge(cur, 0.0)
                 };
+                // each run's peak is solved from the last peak found for it (the search moves
+                // v by ever smaller steps, so the Newton iteration starts next to the root)
+                let peaks: Cell<[Option<f64>; 2]> = Cell::new([None; 2]);
                 let f = |v: f64| {
                     let ((s0, e0), (s1, e1)) = sides(v);
+                    let [h0, h1] = peaks.get();
                     match (
-                        min_time_run(s0, e0, self.dist(k - 1), &self.lim),
-                        min_time_run(s1, e1, self.dist(k), &self.lim),
+                        min_time_run_from(s0, e0, self.dist(k - 1), &self.lim, h0),
+                        min_time_run_from(s1, e1, self.dist(k), &self.lim, h1),
                     ) {
-                        (Some(a), Some(b)) => a.duration() + b.duration(),
+                        (Some(a), Some(b)) => {
+                            peaks.set([Some(a.v_m), Some(b.v_m)]);
+                            a.duration() + b.duration()
+                        }
                         _ => f64::INFINITY,
                     }
                 };
