@@ -165,15 +165,27 @@ where
     let mut evaluations = times.len();
     let mut next = tasks.iter().zip(&refined).peekable();
     for (j, r) in ratios.iter().enumerate() {
+        // The collector keeps the first largest ratio it is given; so does `pending` over a
+        // stretch of ratios, which it hands on in one call (before each violation, which the
+        // collector also counts as a ratio, and at the joint's end): the same record as one call
+        // per sample, without a map look-up per sample.
+        let mut pending: Option<(f64, f64)> = None;
+        let note = |rt: f64, t: f64, pending: &mut Option<(f64, f64)>| match *pending {
+            Some((best, _)) if rt <= best => {}
+            _ => *pending = Some((rt, t)),
+        };
         for (s, &rs) in r.iter().enumerate() {
             let Some(&(_, &((rt, t, tau_j), evals))) = next.peek().filter(|x| *x.0 == (j, s))
             else {
-                col.ratio(Quantity::Torque, j, times[s], rs);
+                note(rs, times[s], &mut pending);
                 continue;
             };
             next.next();
             evaluations += evals;
             if ctx.over(rt) {
+                if let Some((best, tb)) = pending.take() {
+                    col.ratio(Quantity::Torque, j, tb, best);
+                }
                 let k = traj.joint(j).piece_index(t);
                 col.violate(
                     k,
@@ -181,8 +193,11 @@ where
                     Violation::new(j, Quantity::Torque, t, tau_j, limits[j]),
                 );
             } else {
-                col.ratio(Quantity::Torque, j, t, rt);
+                note(rt, t, &mut pending);
             }
+        }
+        if let Some((best, tb)) = pending {
+            col.ratio(Quantity::Torque, j, tb, best);
         }
     }
     Ok(evaluations)
