@@ -135,7 +135,9 @@ impl Peak {
     }
 }
 
-/// Torque evaluation along one trajectory (radians).
+/// Torque evaluation along one trajectory (radians), by [`Robot::inverse_dynamics_scan`]: the
+/// joint-frame recursion of `dynamics/revolute.rs` for an all-revolute robot (the verifier
+/// checks the result with the generic one).
 struct Probe<'a> {
     lim: TorqueLimits<'a>,
     ws: RneaWorkspace,

@@ -5,10 +5,10 @@
 //! moving monotonically, each run between stops a time-optimal [`crate::profile`] run. The
 //! acceleration at a turn is shared by the two runs that meet there (one decelerates into it, the
 //! other starts with it), so it is chosen to minimise their summed time: a coordinate descent over
-//! the turns, each a 1-D golden-section search within the range both runs admit. Then every joint
-//! is brought to the slowest joint's time: an exact uniform time scaling `t → k t` (v, a, j divided
-//! by k, k², k³) when its boundary values are zero, otherwise one run is stretched (lower peak
-//! velocity) or the joint dwells at rest.
+//! the turns, each a 1-D Brent search within the range both runs admit (each run's peak solved
+//! from its last one). Then every joint is brought to the slowest joint's time: an exact uniform
+//! time scaling `t → k t` (v, a, j divided by k, k², k³) when its boundary values are zero,
+//! otherwise one run is stretched (lower peak velocity) or the joint dwells at rest.
 
 use super::boundary::least_peak_speed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
