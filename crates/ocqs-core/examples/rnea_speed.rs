@@ -52,6 +52,28 @@ fn main() {
         per_state * 1e6
     );
 
+    let mut tau2 = vec![0.0; n];
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        for s in 0..k / 2 {
+            let (a, b) = (2 * s * n..(2 * s + 1) * n, (2 * s + 1) * n..(2 * s + 2) * n);
+            r.inverse_dynamics_scan_pair_into(
+                &mut ws,
+                [&q[a.clone()], &q[b.clone()]],
+                [&qd[a.clone()], &qd[b.clone()]],
+                [&qdd[a], &qdd[b]],
+                [&mut tau, &mut tau2],
+            )
+            .unwrap();
+            black_box((&tau, &tau2));
+        }
+    }
+    let per_state = t0.elapsed().as_secs_f64() / (reps * k) as f64;
+    println!(
+        "two states at once, joint frames: {:.3} µs per state",
+        per_state * 1e6
+    );
+
     let t0 = Instant::now();
     for s in 0..k {
         let sl = s * n..(s + 1) * n;

@@ -34,6 +34,19 @@ struct RevoluteLink {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct RevoluteChain {
     links: Vec<RevoluteLink>,
+    /// The same, every constant in both lanes (aligned, so the pair recursion multiplies by
+    /// them straight from memory).
+    pairs: Vec<PairLink>,
+}
+
+/// A [`RevoluteLink`] with each number in both lanes: columns of T, p, columns of I_o, h, m.
+#[derive(Debug, Clone, PartialEq)]
+struct PairLink {
+    t: [V2; 3],
+    p: V2,
+    io: [V2; 3],
+    h: V2,
+    m: L2,
 }
 
 impl RevoluteChain {
@@ -62,7 +75,17 @@ impl RevoluteChain {
             });
             prev = Some((k.ra, k.pa));
         }
-        Some(RevoluteChain { links })
+        let pairs = links
+            .iter()
+            .map(|l| PairLink {
+                t: [0, 1, 2].map(|k| V2::splat(&l.t.column(k).into())),
+                p: V2::splat(&l.p),
+                io: [0, 1, 2].map(|k| V2::splat(&l.body.io.column(k).into())),
+                h: V2::splat(&l.body.h),
+                m: L2([l.body.m; 2]),
+            })
+            .collect();
+        Some(RevoluteChain { links, pairs })
     }
 
     #[cfg(test)]
@@ -129,6 +152,219 @@ impl RevoluteChain {
             tau[i] = n.z;
             fc = ws.r[i] * f;
             nc = ws.r[i] * n + self.links[i].p.cross(&fc);
+        }
+    }
+}
+
+/// One quantity of two states (lanes): each operation on it is one packed SSE2 instruction, so
+/// the scans evaluate their samples two at a time ([`RevoluteChain::inverse_dynamics_pair`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+struct L2([f64; 2]);
+
+impl std::ops::Add for L2 {
+    type Output = L2;
+    #[inline(always)]
+    fn add(self, o: L2) -> L2 {
+        L2([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+    }
+}
+impl std::ops::Sub for L2 {
+    type Output = L2;
+    #[inline(always)]
+    fn sub(self, o: L2) -> L2 {
+        L2([self.0[0] - o.0[0], self.0[1] - o.0[1]])
+    }
+}
+impl std::ops::Mul for L2 {
+    type Output = L2;
+    #[inline(always)]
+    fn mul(self, o: L2) -> L2 {
+        L2([self.0[0] * o.0[0], self.0[1] * o.0[1]])
+    }
+}
+impl std::ops::Mul<f64> for L2 {
+    type Output = L2;
+    #[inline(always)]
+    fn mul(self, o: f64) -> L2 {
+        L2([self.0[0] * o, self.0[1] * o])
+    }
+}
+
+/// A 3-vector of two states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct V2 {
+    x: L2,
+    y: L2,
+    z: L2,
+}
+
+impl V2 {
+    const ZERO: V2 = V2 {
+        x: L2([0.0; 2]),
+        y: L2([0.0; 2]),
+        z: L2([0.0; 2]),
+    };
+    #[inline(always)]
+    fn splat(v: &Vector3<f64>) -> V2 {
+        V2 {
+            x: L2([v.x; 2]),
+            y: L2([v.y; 2]),
+            z: L2([v.z; 2]),
+        }
+    }
+    #[inline(always)]
+    fn add(self, o: V2) -> V2 {
+        V2 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+    #[inline(always)]
+    fn sub(self, o: V2) -> V2 {
+        V2 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+    #[inline(always)]
+    fn times(self, k: L2) -> V2 {
+        V2 {
+            x: self.x * k,
+            y: self.y * k,
+            z: self.z * k,
+        }
+    }
+    #[inline(always)]
+    fn dot(self, o: V2) -> L2 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    fn cross(self, o: V2) -> V2 {
+        V2 {
+            x: self.y * o.z - self.z * o.y,
+            y: self.z * o.x - self.x * o.z,
+            z: self.x * o.y - self.y * o.x,
+        }
+    }
+}
+
+/// Scratch space of [`RevoluteChain::inverse_dynamics_pair`].
+#[derive(Debug, Clone)]
+pub(crate) struct PairWorkspace {
+    /// Per joint, both states: the body moment and force.
+    n: Vec<V2>,
+    f: Vec<V2>,
+    /// The q of both states, joint-major, and their sines and cosines.
+    q: Vec<f64>,
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+}
+
+impl PairWorkspace {
+    pub fn new(n: usize) -> PairWorkspace {
+        PairWorkspace {
+            n: vec![V2::ZERO; n],
+            f: vec![V2::ZERO; n],
+            q: vec![0.0; 2 * n],
+            sin: vec![0.0; 2 * n],
+            cos: vec![0.0; 2 * n],
+        }
+    }
+}
+
+impl RevoluteChain {
+    /// [`RevoluteChain::inverse_dynamics`] for two states at once, `q[s]`, `qd[s]`, `qdd[s]` →
+    /// `tau[s]` (s = 0, 1): the same recursion, every scalar a pair of lanes (`L2`).
+    pub fn inverse_dynamics_pair(
+        &self,
+        ws: &mut PairWorkspace,
+        q: [&[f64]; 2],
+        qd: [&[f64]; 2],
+        qdd: [&[f64]; 2],
+        gravity: &Vector3<f64>,
+        tau: [&mut [f64]; 2],
+    ) {
+        let nj = self.links.len();
+        for i in 0..nj {
+            ws.q[2 * i] = q[0][i];
+            ws.q[2 * i + 1] = q[1][i];
+        }
+        sin_cos_into(&ws.q, &mut ws.sin, &mut ws.cos);
+        let mut w = V2::ZERO;
+        let mut v = V2::ZERO;
+        let mut dw = V2::ZERO;
+        let mut dv = V2::splat(&-gravity);
+        for (i, l) in self.pairs.iter().enumerate() {
+            let s = L2([ws.sin[2 * i], ws.sin[2 * i + 1]]);
+            let c = L2([ws.cos[2 * i], ws.cos[2 * i + 1]]);
+            // Rᵀx = Rz(q)ᵀ(Tᵀx): only cos q, sin q vary, R is never formed
+            let tr = |x: V2| {
+                let y = V2 {
+                    x: l.t[0].dot(x),
+                    y: l.t[1].dot(x),
+                    z: l.t[2].dot(x),
+                };
+                V2 {
+                    x: c * y.x + s * y.y,
+                    y: c * y.y - s * y.x,
+                    z: y.z,
+                }
+            };
+            let qdi = L2([qd[0][i], qd[1][i]]);
+            let qddi = L2([qdd[0][i], qdd[1][i]]);
+            let mut wi = tr(w);
+            wi.z = wi.z + qdi;
+            let vi = tr(v.add(w.cross(l.p)));
+            let mut dwi = tr(dw);
+            dwi.x = dwi.x + wi.y * qdi;
+            dwi.y = dwi.y - wi.x * qdi;
+            dwi.z = dwi.z + qddi;
+            let mut dvi = tr(dv.add(dw.cross(l.p)));
+            dvi.x = dvi.x + vi.y * qdi;
+            dvi.y = dvi.y - vi.x * qdi;
+            let io = |x: V2| {
+                l.io[0]
+                    .times(x.x)
+                    .add(l.io[1].times(x.y))
+                    .add(l.io[2].times(x.z))
+            };
+            let hw = l.h.cross(wi);
+            let nv = io(wi).add(l.h.cross(vi));
+            let fv = vi.times(l.m).sub(hw);
+            ws.n[i] = io(dwi)
+                .add(l.h.cross(dvi))
+                .add(wi.cross(nv))
+                .sub(vi.cross(hw));
+            ws.f[i] = dvi.times(l.m).sub(l.h.cross(dwi)).add(wi.cross(fv));
+            w = wi;
+            v = vi;
+            dw = dwi;
+            dv = dvi;
+        }
+        let mut nc = V2::ZERO;
+        let mut fc = V2::ZERO;
+        let [tau0, tau1] = tau;
+        for i in (0..nj).rev() {
+            let n = ws.n[i].add(nc);
+            let f = ws.f[i].add(fc);
+            tau0[i] = n.z.0[0];
+            tau1[i] = n.z.0[1];
+            let l = &self.pairs[i];
+            let s = L2([ws.sin[2 * i], ws.sin[2 * i + 1]]);
+            let c = L2([ws.cos[2 * i], ws.cos[2 * i + 1]]);
+            // R x = T(Rz(q) x)
+            let rot = |x: V2| {
+                let (u0, u1) = (c * x.x - s * x.y, s * x.x + c * x.y);
+                l.t[0]
+                    .times(u0)
+                    .add(l.t[1].times(u1))
+                    .add(l.t[2].times(x.z))
+            };
+            fc = rot(f);
+            nc = rot(n).add(l.p.cross(fc));
         }
     }
 }

@@ -6,6 +6,7 @@
 //! 3-vectors. Gravity enters as a fictitious upward acceleration of the base, a₀ = −g, so one
 //! pass gives all of D θ̈ + h + c.
 
+use super::revolute::PairWorkspace;
 use super::robot::Robot;
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
@@ -23,6 +24,8 @@ pub struct RneaWorkspace {
     /// sin q_i, cos q_i for the joint-frame recursion.
     pub(super) sin: Vec<f64>,
     pub(super) cos: Vec<f64>,
+    /// For two states at once ([`Robot::inverse_dynamics_scan_pair`]).
+    pub(super) pair: PairWorkspace,
 }
 
 impl RneaWorkspace {
@@ -35,6 +38,7 @@ impl RneaWorkspace {
             f: vec![Vector3::zeros(); k],
             sin: vec![0.0; k],
             cos: vec![0.0; k],
+            pair: PairWorkspace::new(k),
         }
     }
     fn fits(&self, n: usize) -> bool {
@@ -160,6 +164,44 @@ impl Robot {
             None => self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau),
         }
         Ok(())
+    }
+
+    /// [`Robot::inverse_dynamics_scan`] for two states at once (`[s]`, s = 0, 1): the joint-frame
+    /// recursion with every quantity a pair of SIMD lanes when every joint is revolute, else two
+    /// calls of the generic one.
+    pub(crate) fn inverse_dynamics_scan_pair(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: [&[f64]; 2],
+        qd: [&[f64]; 2],
+        qdd: [&[f64]; 2],
+        tau: [&mut [f64]; 2],
+    ) -> Result<()> {
+        let [t0, t1] = tau;
+        self.check_into(ws, q[0], qd[0], qdd[0], t0)?;
+        self.check_into(ws, q[1], qd[1], qdd[1], t1)?;
+        let g = self.gravity_vector();
+        match &self.revolute {
+            Some(chain) => chain.inverse_dynamics_pair(&mut ws.pair, q, qd, qdd, &g, [t0, t1]),
+            None => {
+                self.rnea_core(ws, q[0], qd[0], qdd[0], &g, t0);
+                self.rnea_core(ws, q[1], qd[1], qdd[1], &g, t1);
+            }
+        }
+        Ok(())
+    }
+
+    /// As [`Robot::inverse_dynamics_scan_into`], two states at once; for the benchmarks.
+    #[doc(hidden)]
+    pub fn inverse_dynamics_scan_pair_into(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: [&[f64]; 2],
+        qd: [&[f64]; 2],
+        qdd: [&[f64]; 2],
+        tau: [&mut [f64]; 2],
+    ) -> Result<()> {
+        self.inverse_dynamics_scan_pair(ws, q, qd, qdd, tau)
     }
 
     /// [`Robot::inverse_dynamics_into`] by the planner's torque-scan path (the joint-frame

@@ -325,10 +325,12 @@ const UR5_URDF: &str = r#"<robot name="ur5">
 <link name="ee_link"><inertial><mass value="0"/><origin rpy="0 0 0" xyz="0 0 0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
 </robot>"#;
 
-/// The planner's joint-frame recursion (`revolute`) against the generic link-frame one
-/// (`rnea_core`, which the verifier uses): the PUMA 600 (loaded and not), the UR5 and random
-/// all-revolute chains, states with angles up to ±2π and large rates, under each robot's gravity
-/// and a random one; relative to the largest torque of the state. A chain with a prismatic
+/// The planner's joint-frame recursion (`revolute`), alone and in its pair form (two states in
+/// SIMD lanes, each state in either lane), against the generic link-frame one (`rnea_core`,
+/// which the verifier uses): the PUMA 600 (loaded and not), the UR5 and random all-revolute
+/// chains, states with angles up to ±2π and large rates, under each robot's gravity and a random
+/// one; relative to the size of the state's terms (the largest |τ| of the state, of gravity
+/// alone and of the motion alone). A chain with a prismatic
 /// joint has no joint-frame form (the scans fall back to the generic recursion).
 #[test]
 fn revolute_recursion_agrees_with_the_generic_one() {
@@ -346,6 +348,33 @@ fn revolute_recursion_agrees_with_the_generic_one() {
             assert_eq!(chain.n_joints(), n);
             let mut ws = RneaWorkspace::new(&r);
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            // the size of a state's torque terms: the largest |τ| of the state, of gravity alone
+            // and of the motion alone (a torque that cancels to ~0 is still computed from them)
+            let size = |q: &[f64], qd: &[f64], qdd: &[f64], tau: &[f64]| {
+                let (mut c, mut m) = (vec![0.0; n], vec![0.0; n]);
+                let z = vec![0.0; n];
+                r.rnea_core(
+                    &mut RneaWorkspace::new(&r),
+                    q,
+                    &z,
+                    &z,
+                    &r.gravity_vector(),
+                    &mut c,
+                );
+                r.rnea_core(
+                    &mut RneaWorkspace::new(&r),
+                    q,
+                    qd,
+                    qdd,
+                    &Vector3::zeros(),
+                    &mut m,
+                );
+                tau.iter()
+                    .chain(&c)
+                    .chain(&m)
+                    .map(|x| x.abs())
+                    .fold(1e-300, f64::max)
+            };
             for k in 0..200 {
                 let q = random_state(&mut rng, n, 2.0 * PI);
                 let (sv, sa) = if k % 2 == 0 { (2.0, 5.0) } else { (10.0, 50.0) };
@@ -354,7 +383,7 @@ fn revolute_recursion_agrees_with_the_generic_one() {
                 let gv = r.gravity_vector();
                 r.rnea_core(&mut ws, &q, &qd, &qdd, &gv, &mut a);
                 chain.inverse_dynamics(&mut ws, &q, &qd, &qdd, &gv, &mut b);
-                let scale = a.iter().map(|x| x.abs()).fold(1e-300, f64::max);
+                let scale = size(&q, &qd, &qdd, &a);
                 let rel = max_abs_diff(&a, &b) / scale;
                 worst = worst.max(rel);
                 assert!(
@@ -365,6 +394,38 @@ fn revolute_recursion_agrees_with_the_generic_one() {
                 r.inverse_dynamics_scan(&mut ws, &q, &qd, &qdd, &mut b)
                     .unwrap();
                 assert!(max_abs_diff(&a, &b) <= 1e-12 * scale);
+                // the pair form, this state in either lane next to another one
+                let q2 = random_state(&mut rng, n, 2.0 * PI);
+                let qd2 = random_state(&mut rng, n, sv);
+                let qdd2 = random_state(&mut rng, n, sa);
+                let mut a2 = vec![0.0; n];
+                r.rnea_core(&mut ws, &q2, &qd2, &qdd2, &gv, &mut a2);
+                let scale2 = size(&q2, &qd2, &qdd2, &a2);
+                let (mut p0, mut p1) = (vec![0.0; n], vec![0.0; n]);
+                for swap in [false, true] {
+                    let (s0, s1) = if swap {
+                        ((&q2, &qd2, &qdd2), (&q, &qd, &qdd))
+                    } else {
+                        ((&q, &qd, &qdd), (&q2, &qd2, &qdd2))
+                    };
+                    r.inverse_dynamics_scan_pair(
+                        &mut ws,
+                        [s0.0, s1.0],
+                        [s0.1, s1.1],
+                        [s0.2, s1.2],
+                        [&mut p0, &mut p1],
+                    )
+                    .unwrap();
+                    let (this, other) = if swap { (&p1, &p0) } else { (&p0, &p1) };
+                    let rel = max_abs_diff(&a, this) / scale;
+                    worst = worst.max(rel);
+                    assert!(
+                        rel < 1e-12,
+                        "{} pair state {k}: {a:?} vs {this:?} ({rel:e})",
+                        r.name()
+                    );
+                    assert!(max_abs_diff(&a2, other) <= 1e-12 * scale2);
+                }
             }
         }
     }

@@ -145,6 +145,41 @@ struct Probe<'a> {
     qd: Vec<f64>,
     qdd: Vec<f64>,
     tau: Vec<f64>,
+    /// The second state of [`Probe::pair_from`].
+    q2: Vec<f64>,
+    qd2: Vec<f64>,
+    qdd2: Vec<f64>,
+    tau2: Vec<f64>,
+}
+
+/// θ, θ̇, θ̈ (radians) of every joint at `t` (one piece look-up per joint for the three
+/// derivatives, the same values as `eval`); with `cursor`, stepping forward from it.
+fn state_into(
+    traj: &Trajectory,
+    t: f64,
+    mut cursor: Option<&mut [usize]>,
+    q: &mut [f64],
+    qd: &mut [f64],
+    qdd: &mut [f64],
+) {
+    for (j, p) in traj.joints().iter().enumerate() {
+        let k = p.piece_at(t, cursor.as_deref_mut().map(|c| &mut c[j]));
+        let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
+        q[j] = poly_eval(c, s, 0);
+        qd[j] = poly_eval(c, s, 1);
+        qdd[j] = poly_eval(c, s, 2);
+    }
+}
+
+/// Non-finite torques at `t` are an error naming the joint.
+fn finite(tau: &[f64], t: f64) -> Result<()> {
+    match tau.iter().position(|x| !x.is_finite()) {
+        Some(j) => Err(Error::task(
+            Location::field("robot").joint(j),
+            format!("inverse dynamics is not finite at t = {t}"),
+        )),
+        None => Ok(()),
+    }
 }
 
 impl<'a> Probe<'a> {
@@ -157,6 +192,10 @@ impl<'a> Probe<'a> {
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
             tau: vec![0.0; n],
+            q2: vec![0.0; n],
+            qd2: vec![0.0; n],
+            qdd2: vec![0.0; n],
+            tau2: vec![0.0; n],
         }
     }
 
@@ -167,20 +206,8 @@ impl<'a> Probe<'a> {
 
     /// As [`Probe::at`]; with `cursor` (one piece index per joint, from the previous, earlier
     /// instant) the pieces are found by stepping forward from it, and the cursor is updated.
-    fn at_from(
-        &mut self,
-        traj: &Trajectory,
-        t: f64,
-        mut cursor: Option<&mut [usize]>,
-    ) -> Result<()> {
-        // one piece look-up per joint for the three derivatives (the same values as `eval`)
-        for (j, p) in traj.joints().iter().enumerate() {
-            let k = p.piece_at(t, cursor.as_deref_mut().map(|c| &mut c[j]));
-            let (c, s) = (&p.coeffs()[k], t - p.breaks()[k]);
-            self.q[j] = poly_eval(c, s, 0);
-            self.qd[j] = poly_eval(c, s, 1);
-            self.qdd[j] = poly_eval(c, s, 2);
-        }
+    fn at_from(&mut self, traj: &Trajectory, t: f64, cursor: Option<&mut [usize]>) -> Result<()> {
+        state_into(traj, t, cursor, &mut self.q, &mut self.qd, &mut self.qdd);
         self.lim.robot.inverse_dynamics_scan(
             &mut self.ws,
             &self.q,
@@ -188,13 +215,44 @@ impl<'a> Probe<'a> {
             &self.qdd,
             &mut self.tau,
         )?;
-        if let Some(j) = self.tau.iter().position(|x| !x.is_finite()) {
-            return Err(Error::task(
-                Location::field("robot").joint(j),
-                format!("inverse dynamics is not finite at t = {t}"),
-            ));
-        }
-        Ok(())
+        finite(&self.tau, t)
+    }
+
+    /// τ at two instants `ta` ≤ `tb` at once (the pair form of the joint-frame recursion) into
+    /// `self.tau` and `self.tau2`, the pieces found from `cursor` forward; errors as
+    /// [`Probe::at`], `ta`'s first.
+    fn pair_from(
+        &mut self,
+        traj: &Trajectory,
+        ta: f64,
+        tb: f64,
+        cursor: &mut [usize],
+    ) -> Result<()> {
+        state_into(
+            traj,
+            ta,
+            Some(cursor),
+            &mut self.q,
+            &mut self.qd,
+            &mut self.qdd,
+        );
+        state_into(
+            traj,
+            tb,
+            Some(cursor),
+            &mut self.q2,
+            &mut self.qd2,
+            &mut self.qdd2,
+        );
+        self.lim.robot.inverse_dynamics_scan_pair(
+            &mut self.ws,
+            [&self.q, &self.q2],
+            [&self.qd, &self.qd2],
+            [&self.qdd, &self.qdd2],
+            [&mut self.tau, &mut self.tau2],
+        )?;
+        finite(&self.tau, ta)?;
+        finite(&self.tau2, tb)
     }
 
     fn ratio(&self, j: usize) -> f64 {
@@ -239,12 +297,26 @@ impl<'a> Probe<'a> {
             .zip(times.par_chunks(SCAN_CHUNK))
             .map(|(out, ts)| {
                 let mut p = Probe::new(lim);
-                // the chunk's times increase: a forward cursor over every joint's pieces
+                // the chunk's times increase: a forward cursor over every joint's pieces; the
+                // samples two at a time (the last one of an odd chunk alone)
                 let mut cursor = vec![0usize; n];
-                for (row, &t) in out.chunks_exact_mut(n).zip(ts) {
-                    p.at_from(traj, t, Some(&mut cursor))?;
-                    for (j, x) in row.iter_mut().enumerate() {
-                        *x = p.ratio(j);
+                let mut rows = out.chunks_exact_mut(n);
+                for pair in ts.chunks(2) {
+                    if let [ta, tb] = *pair {
+                        p.pair_from(traj, ta, tb, &mut cursor)?;
+                        let lim = p.lim.limit;
+                        for tau in [&p.tau, &p.tau2] {
+                            let row = rows.next().expect("a row per sample");
+                            for (j, x) in row.iter_mut().enumerate() {
+                                *x = tau[j].abs() / lim[j].abs();
+                            }
+                        }
+                    } else {
+                        p.at_from(traj, pair[0], Some(&mut cursor))?;
+                        let row = rows.next().expect("a row per sample");
+                        for (j, x) in row.iter_mut().enumerate() {
+                            *x = p.ratio(j);
+                        }
                     }
                 }
                 Ok(())
