@@ -13,6 +13,8 @@
 //! J_{i−1} → J_i is `R = T·Rz(q)` (12 products from cos q, sin q) with p constant. Each link's
 //! inertia is moved once into its joint frame. Why: the PUMA's 1 kHz torque check evaluates
 //! ~14 000 states per plan and this recursion is most of the torque stage (`docs/numerics.md`).
+//! The scans take their samples two at a time through [`RevoluteChain::inverse_dynamics_pair`],
+//! the same recursion with every scalar a pair of SSE2 lanes (~20 % less per state).
 
 use super::rnea::RneaWorkspace;
 use super::robot::Robot;
@@ -181,13 +183,6 @@ impl std::ops::Mul for L2 {
     #[inline(always)]
     fn mul(self, o: L2) -> L2 {
         L2([self.0[0] * o.0[0], self.0[1] * o.0[1]])
-    }
-}
-impl std::ops::Mul<f64> for L2 {
-    type Output = L2;
-    #[inline(always)]
-    fn mul(self, o: f64) -> L2 {
-        L2([self.0[0] * o, self.0[1] * o])
     }
 }
 
