@@ -6,6 +6,7 @@
 //! 3-vectors. Gravity enters as a fictitious upward acceleration of the base, a₀ = −g, so one
 //! pass gives all of D θ̈ + h + c.
 
+use super::revolute::PairWorkspace;
 use super::robot::Robot;
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
@@ -16,10 +17,15 @@ use rayon::prelude::*;
 /// for a robot so that repeated calls allocate nothing.
 #[derive(Debug, Clone)]
 pub struct RneaWorkspace {
-    r: Vec<Matrix3<f64>>,
+    pub(super) r: Vec<Matrix3<f64>>,
     p: Vec<Vector3<f64>>,
-    n: Vec<Vector3<f64>>,
-    f: Vec<Vector3<f64>>,
+    pub(super) n: Vec<Vector3<f64>>,
+    pub(super) f: Vec<Vector3<f64>>,
+    /// sin q_i, cos q_i for the joint-frame recursion.
+    pub(super) sin: Vec<f64>,
+    pub(super) cos: Vec<f64>,
+    /// For two states at once ([`Robot::inverse_dynamics_scan_pair`]).
+    pub(super) pair: PairWorkspace,
 }
 
 impl RneaWorkspace {
@@ -30,6 +36,9 @@ impl RneaWorkspace {
             p: vec![Vector3::zeros(); k],
             n: vec![Vector3::zeros(); k],
             f: vec![Vector3::zeros(); k],
+            sin: vec![0.0; k],
+            cos: vec![0.0; k],
+            pair: PairWorkspace::new(k),
         }
     }
     fn fits(&self, n: usize) -> bool {
@@ -133,6 +142,91 @@ impl Robot {
         qdd: &[f64],
         tau: &mut [f64],
     ) -> Result<()> {
+        self.check_into(ws, q, qd, qdd, tau)?;
+        self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau);
+        Ok(())
+    }
+
+    /// Eq. 52 for the planner's torque scans (`strict::torque`): the joint-frame recursion of
+    /// [`super::revolute`] when every joint is revolute, else [`Robot::rnea_core`]. The same
+    /// checks as [`Robot::inverse_dynamics_into`]; the verifier does not use it.
+    pub(crate) fn inverse_dynamics_scan(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<()> {
+        self.check_into(ws, q, qd, qdd, tau)?;
+        match &self.revolute {
+            Some(chain) => chain.inverse_dynamics(ws, q, qd, qdd, &self.gravity_vector(), tau),
+            None => self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau),
+        }
+        Ok(())
+    }
+
+    /// [`Robot::inverse_dynamics_scan`] for two states at once (`[s]`, s = 0, 1): the joint-frame
+    /// recursion with every quantity a pair of SIMD lanes when every joint is revolute, else two
+    /// calls of the generic one.
+    pub(crate) fn inverse_dynamics_scan_pair(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: [&[f64]; 2],
+        qd: [&[f64]; 2],
+        qdd: [&[f64]; 2],
+        tau: [&mut [f64]; 2],
+    ) -> Result<()> {
+        let [t0, t1] = tau;
+        self.check_into(ws, q[0], qd[0], qdd[0], t0)?;
+        self.check_into(ws, q[1], qd[1], qdd[1], t1)?;
+        let g = self.gravity_vector();
+        match &self.revolute {
+            Some(chain) => chain.inverse_dynamics_pair(&mut ws.pair, q, qd, qdd, &g, [t0, t1]),
+            None => {
+                self.rnea_core(ws, q[0], qd[0], qdd[0], &g, t0);
+                self.rnea_core(ws, q[1], qd[1], qdd[1], &g, t1);
+            }
+        }
+        Ok(())
+    }
+
+    /// As [`Robot::inverse_dynamics_scan_into`], two states at once; for the benchmarks.
+    #[doc(hidden)]
+    pub fn inverse_dynamics_scan_pair_into(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: [&[f64]; 2],
+        qd: [&[f64]; 2],
+        qdd: [&[f64]; 2],
+        tau: [&mut [f64]; 2],
+    ) -> Result<()> {
+        self.inverse_dynamics_scan_pair(ws, q, qd, qdd, tau)
+    }
+
+    /// [`Robot::inverse_dynamics_into`] by the planner's torque-scan path (the joint-frame
+    /// recursion for an all-revolute robot), exposed for the benchmarks (`rnea_speed`,
+    /// `hot_paths`); not part of the API.
+    #[doc(hidden)]
+    pub fn inverse_dynamics_scan_into(
+        &self,
+        ws: &mut RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<()> {
+        self.inverse_dynamics_scan(ws, q, qd, qdd, tau)
+    }
+
+    fn check_into(
+        &self,
+        ws: &RneaWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+    ) -> Result<()> {
         let n = self.n_joints();
         for (field, len) in [
             ("q", q.len()),
@@ -153,7 +247,6 @@ impl Robot {
                 "was made for a robot with another number of joints",
             ));
         }
-        self.rnea_core(ws, q, qd, qdd, &self.gravity_vector(), tau);
         Ok(())
     }
 

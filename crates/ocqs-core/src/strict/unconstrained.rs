@@ -5,10 +5,10 @@
 //! moving monotonically, each run between stops a time-optimal [`crate::profile`] run. The
 //! acceleration at a turn is shared by the two runs that meet there (one decelerates into it, the
 //! other starts with it), so it is chosen to minimise their summed time: a coordinate descent over
-//! the turns, each a 1-D golden-section search within the range both runs admit. Then every joint
-//! is brought to the slowest joint's time: an exact uniform time scaling `t → k t` (v, a, j divided
-//! by k, k², k³) when its boundary values are zero, otherwise one run is stretched (lower peak
-//! velocity) or the joint dwells at rest.
+//! the turns, each a 1-D Brent search within the range both runs admit (each run's peak solved
+//! from its last one). Then every joint is brought to the slowest joint's time: an exact uniform
+//! time scaling `t → k t` (v, a, j divided by k, k², k³) when its boundary values are zero,
+//! otherwise one run is stretched (lower peak velocity) or the joint dwells at rest.
 
 use super::boundary::least_peak_speed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
@@ -16,12 +16,13 @@ use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
 use crate::plan::{JointRow, MethodOutput};
 use crate::profile::{
-    min_time_run, run_fits, run_min_distance, stretch_run, KinLimits, Phase, Profile, Run, Side,
-    State,
+    min_time_run, min_time_run_from, run_fits, run_min_distance, stretch_run, KinLimits, Phase,
+    Profile, Run, Side, State,
 };
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
+use std::cell::Cell;
 
 /// Time reversal `q̂(t) = q(T − t)`: velocity and jerk change sign, acceleration does not.
 pub(crate) fn reversed(p: &Profile) -> Profile {
@@ -691,13 +692,20 @@ impl JointMotion {
                 } else {
                     edge(cur, 0.0)
                 };
+                // each run's peak is solved from the last peak found for it (the search moves
+                // v by ever smaller steps, so the Newton iteration starts next to the root)
+                let peaks: Cell<[Option<f64>; 2]> = Cell::new([None; 2]);
                 let f = |v: f64| {
                     let ((s0, e0), (s1, e1)) = sides(v);
+                    let [h0, h1] = peaks.get();
                     match (
-                        min_time_run(s0, e0, self.dist(k - 1), &self.lim),
-                        min_time_run(s1, e1, self.dist(k), &self.lim),
+                        min_time_run_from(s0, e0, self.dist(k - 1), &self.lim, h0),
+                        min_time_run_from(s1, e1, self.dist(k), &self.lim, h1),
                     ) {
-                        (Some(a), Some(b)) => a.duration() + b.duration(),
+                        (Some(a), Some(b)) => {
+                            peaks.set([Some(a.v_m), Some(b.v_m)]);
+                            a.duration() + b.duration()
+                        }
                         _ => f64::INFINITY,
                     }
                 };
