@@ -414,10 +414,7 @@ pub fn plan_with_post(
         (Err(_), Ok(p)) => Some(p),
         _ => None,
     };
-    let h0: Option<Vec<f64>> = start.map(|o| {
-        let t: Vec<f64> = o.trajectory.via_times().iter().map(|r| r[0]).collect();
-        t.windows(2).map(|w| w[1] - w[0]).collect()
-    });
+    let h0: Option<Vec<f64>> = start.map(|o| super::constrained_lp::via_intervals(&o.trajectory));
     // the LP's knot states meet its equalities to the solver's residual: re-integrate exactly
     let lpd = super::constrained_lp::plan_lp(task, h0.as_deref(), lp).and_then(|mut o| {
         o.trajectory = super::polish::exact_continuity(&o.trajectory, task)?;

@@ -1114,6 +1114,13 @@ fn grid_breaks(t_via: &[f64], grid: &[Vec<f64>]) -> Vec<f64> {
     br
 }
 
+/// The via intervals `h_i` of a constrained trajectory (its via instants are shared; joint 0's
+/// are read): the start durations the LP design takes from another portfolio member.
+pub(crate) fn via_intervals(traj: &Trajectory) -> Vec<f64> {
+    let t: Vec<f64> = traj.via_times().iter().map(|r| r[0]).collect();
+    t.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
 /// Plan the constrained path with the LP design, starting from `h0` (e.g. the Lin 1983 via
 /// intervals). The output is checked by the caller.
 pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<MethodOutput> {
@@ -1304,8 +1311,10 @@ mod tests {
     fn gradient_matches_finite_differences() {
         let task = Task::new(puma600_kinematic_spec()).unwrap();
         let lin = crate::lin1983::plan_lin1983(&task).unwrap();
-        let vt: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-        let h: Vec<f64> = vt.windows(2).map(|w| (w[1] - w[0]) * 0.9).collect();
+        let h: Vec<f64> = via_intervals(&lin.trajectory)
+            .iter()
+            .map(|h| h * 0.9)
+            .collect();
         for j in 0..task.n_joints() {
             let jl = joint(&task, j);
             let g6 = uniform_grid(h.len(), 6);
@@ -1486,8 +1495,10 @@ mod tests {
         };
         let task = Task::new(puma600_kinematic_spec()).unwrap();
         let lin = crate::lin1983::plan_lin1983(&task).unwrap();
-        let vt: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-        let h: Vec<f64> = vt.windows(2).map(|w| (w[1] - w[0]) * 0.9).collect();
+        let h: Vec<f64> = via_intervals(&lin.trajectory)
+            .iter()
+            .map(|h| h * 0.9)
+            .collect();
         let mut cases = vec![(one, vec![12.3], uniform_grid(1, 5))];
         for j in 0..task.n_joints() {
             cases.push((joint(&task, j), h.clone(), uniform_grid(h.len(), 6)));
@@ -1622,8 +1633,7 @@ mod tests {
 fn zz_trace() {
     let task = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
-    let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-    let h0: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let h0 = via_intervals(&lin.trajectory);
     let k: usize = std::env::var("K")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -1638,8 +1648,7 @@ fn zz_trace() {
         "profile" => {
             let p =
                 crate::strict::constrained::plan_profiles(&task, Some(&lin.trajectory)).unwrap();
-            let t: Vec<f64> = p.trajectory.via_times().iter().map(|r| r[0]).collect();
-            Some(t.windows(2).map(|w| w[1] - w[0]).collect())
+            Some(via_intervals(&p.trajectory))
         }
         "uniform" => Some(vec![1.0; h0.len()]),
         _ => Some(h0),
@@ -1751,8 +1760,7 @@ fn zz_members() {
             );
         }
         let t_prof = t0.elapsed().as_secs_f64() / reps as f64;
-        let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-        let h0: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        let h0 = via_intervals(&lin.trajectory);
         let t0 = Instant::now();
         let mut out = None;
         for _ in 0..reps {
@@ -1790,8 +1798,7 @@ fn zz_multistart() {
     use rayon::prelude::*;
     let task = Task::new(crate::examples::puma600_kinematic_spec()).unwrap();
     let lin = crate::lin1983::plan_lin1983(&task).unwrap();
-    let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-    let h_lin: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let h_lin = via_intervals(&lin.trajectory);
     let env = |k: &str, d: f64| {
         std::env::var(k)
             .ok()
@@ -1889,8 +1896,7 @@ fn zz_seed_from_unconstrained() {
         .map(|(i, task)| {
             let opts = LpOptions::default();
             let lin = crate::lin1983::plan_lin1983(task).unwrap();
-            let t: Vec<f64> = lin.trajectory.via_times().iter().map(|r| r[0]).collect();
-            let h_lin: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let h_lin = via_intervals(&lin.trajectory);
             let un = super::unconstrained::plan(task).unwrap();
             let vt = un.trajectory.via_times();
             let bind = (0..task.n_joints())
