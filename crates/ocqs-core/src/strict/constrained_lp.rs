@@ -1211,18 +1211,18 @@ mod tests {
         );
     }
 
-    /// Independent cross-check on one rest-to-rest segment of one joint: the LP family's least
-    /// time (bisection on the duration) is never below the exact jerk-limited optimum of
-    /// [`crate::profile::min_time_run`] and within a few per cent of it.
-    #[test]
-    fn single_segment_is_near_the_exact_optimum() {
+    /// The single-segment cross-check cases `(d, V, A, J, exact)`: one rest-to-rest segment and
+    /// its exact jerk-limited least time by [`crate::profile::min_time_run`].
+    fn single_segment_cases() -> Vec<(f64, f64, f64, f64, f64)> {
         use crate::profile::{min_time_run, KinLimits, Side};
-        for (d, v, a, jk) in [
+        [
             (10.0, 1.0, 1.0, 1.0),
             (1.0, 2.0, 1.5, 3.0),
             (0.2, 1.0, 2.0, 5.0),
             (3.0, 0.5, 4.0, 2.0),
-        ] {
+        ]
+        .into_iter()
+        .map(|(d, v, a, jk)| {
             let lim = KinLimits {
                 velocity: v,
                 acceleration: a,
@@ -1231,6 +1231,17 @@ mod tests {
             let exact = min_time_run(Side::rest(), Side::rest(), d, &lim)
                 .unwrap()
                 .duration();
+            (d, v, a, jk, exact)
+        })
+        .collect()
+    }
+
+    /// Independent cross-check on one rest-to-rest segment of one joint: the LP family's least
+    /// time (bisection on the duration) is never below the exact jerk-limited optimum of
+    /// [`crate::profile::min_time_run`] and within a few per cent of it.
+    #[test]
+    fn single_segment_is_near_the_exact_optimum() {
+        for (d, v, a, jk, exact) in single_segment_cases() {
             let jl = JointLp {
                 v,
                 a,
@@ -1437,21 +1448,7 @@ mod tests {
     /// [`crate::profile::min_time_run`], and the adaptive grid brings it within 0.5 %.
     #[test]
     fn single_segment_design_is_near_the_exact_optimum() {
-        use crate::profile::{min_time_run, KinLimits, Side};
-        for (d, v, a, jk) in [
-            (10.0, 1.0, 1.0, 1.0),
-            (1.0, 2.0, 1.5, 3.0),
-            (0.2, 1.0, 2.0, 5.0),
-            (3.0, 0.5, 4.0, 2.0),
-        ] {
-            let lim = KinLimits {
-                velocity: v,
-                acceleration: a,
-                jerk: jk,
-            };
-            let exact = min_time_run(Side::rest(), Side::rest(), d, &lim)
-                .unwrap()
-                .duration();
+        for (d, v, a, jk, exact) in single_segment_cases() {
             let task = Task::new(TaskSpec {
                 angle_unit: "rad".into(),
                 via_points: vec![vec![0.0], vec![d]],
