@@ -390,6 +390,35 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
     plan_with(task, &LpOptions::default())
 }
 
+/// The constrained strict motion whose segment durations are exactly `h` (seconds, one per
+/// segment between consecutive via points): what `via_times`, a control `cycle` and a stretched
+/// `duration` with moving boundaries need. Every joint is planned for the given durations (the
+/// LP design at fixed durations), re-integrated exactly and checked like every strict output.
+/// `TaskError` on `via_times` when `h` is malformed; `Infeasible` naming the joint when no motion
+/// of it fits the durations.
+pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
+    let nseg = task.n_via() - 1;
+    if h.len() != nseg {
+        return Err(Error::task(
+            Location::field("via_times"),
+            format!("needs {nseg} segment durations, got {}", h.len()),
+        ));
+    }
+    if let Some(i) = h.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(Error::task(
+            Location::field("via_times").via_point(i + 1),
+            format!(
+                "via times must increase strictly; segment {i} lasts {} s",
+                h[i]
+            ),
+        ));
+    }
+    let mut out = super::constrained_lp::plan_lp_at(task, h)?;
+    out.trajectory = super::polish::exact_continuity(&out.trajectory, task)?;
+    check(&out.trajectory, task, true)?;
+    Ok(out)
+}
+
 /// [`plan`] with the LP design's options (sub-pieces per segment, budget of LP solves).
 pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
     plan_with_post(task, lp, &Ok)

@@ -1098,6 +1098,60 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
     })
 }
 
+/// Sub-pieces per segment of the uniform grid that [`design_at`] starts from.
+const FIXED_PIECES: usize = 12;
+
+/// The LP design at **fixed** segment durations `h` (seconds): every joint's margin LP on a
+/// uniform grid of [`FIXED_PIECES`], then rounds of adaptive splits of the joints whose margin is
+/// negative or nearly so (`refine_grids`), until every joint is feasible. `Infeasible` naming the
+/// first joint without a feasible motion when none is found (the durations are too short for it,
+/// or the grid cannot represent a motion that fits).
+pub(crate) fn design_at(task: &Task, h: &[f64]) -> Result<LpDesign> {
+    let nj = task.n_joints();
+    let nseg = task.n_via() - 1;
+    let mut o = Outer {
+        joints: (0..nj).map(|j| JointLp::of(task, j)).collect(),
+        grids: vec![uniform_grid(nseg, FIXED_PIECES); nj],
+        hulls: vec![vec![false; FIXED_PIECES * nseg]; nj],
+        lps: 0,
+        work: 0,
+        max_work: usize::MAX,
+    };
+    let mut ev = o.eval(h);
+    for _ in 0..REFINE_ROUNDS {
+        if Outer::margin(&ev) >= 0.0 {
+            break;
+        }
+        let (grids, splits) = refine_grids(&o.grids, &ev);
+        if splits == 0 {
+            break;
+        }
+        o.hulls = (0..nj)
+            .map(|j| inherit_flags(&o.grids[j], &grids[j], &o.hulls[j]))
+            .collect();
+        o.grids = grids;
+        ev = o.eval(h);
+    }
+    if let Some(j) = ev.iter().position(|e| !(e.mu >= 0.0)) {
+        return Err(Error::infeasible(
+            Location::field("via_times").joint(j),
+            format!(
+                "no motion of this joint fits the given segment durations (margin {:.3e} of its \
+                 limits after {} LP solves)",
+                ev[j].mu, o.lps
+            ),
+        ));
+    }
+    let total = h.iter().sum::<f64>();
+    Ok(LpDesign {
+        h: h.to_vec(),
+        grids: o.grids,
+        coeffs: ev.into_iter().map(|e| e.coeffs).collect(),
+        stages: vec![("LP design at fixed durations".to_string(), total)],
+        lps: o.lps,
+    })
+}
+
 /// A joint's break times from the via instants `t_via` and its grid: the via instants exactly,
 /// the interior knots at the cumulative fractions.
 fn grid_breaks(t_via: &[f64], grid: &[Vec<f64>]) -> Vec<f64> {
@@ -1124,7 +1178,16 @@ pub(crate) fn via_intervals(traj: &Trajectory) -> Vec<f64> {
 /// Plan the constrained path with the LP design, starting from `h0` (e.g. the Lin 1983 via
 /// intervals). The output is checked by the caller.
 pub(crate) fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<MethodOutput> {
-    let d = design(task, h0, opts)?;
+    assemble(task, design(task, h0, opts)?)
+}
+
+/// [`design_at`] as a trajectory: the motion whose segment durations are exactly `h`.
+pub(crate) fn plan_lp_at(task: &Task, h: &[f64]) -> Result<MethodOutput> {
+    assemble(task, design_at(task, h)?)
+}
+
+/// The trajectory of an LP design: per-joint breaks from its grids, its pieces, via instants.
+fn assemble(task: &Task, d: LpDesign) -> Result<MethodOutput> {
     let nj = task.n_joints();
     let mut t_via = vec![0.0];
     for &hi in &d.h {
@@ -1209,6 +1272,43 @@ mod tests {
             "{:?}",
             out.notes
         );
+    }
+
+    /// Fixed durations: the Lin 1983 via intervals (feasible for the splines, so for the family
+    /// too) and their stretch by 1.3 give a checked, verified motion with exactly those via
+    /// instants; a 0.6 scale of them (below the constrained floor's total) is `Infeasible`.
+    #[test]
+    fn fixed_durations_are_met_exactly_or_refused() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let lin = crate::lin1983::plan_lin1983(&task).unwrap();
+        let h = via_intervals(&lin.trajectory);
+        for scale in [1.0, 1.3] {
+            let hs: Vec<f64> = h.iter().map(|x| x * scale).collect();
+            let out = crate::strict::constrained::plan_at_durations(&task, &hs).unwrap();
+            let got = via_intervals(&out.trajectory);
+            for (a, b) in got.iter().zip(&hs) {
+                assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
+            }
+            let v = crate::verify(
+                &out.trajectory,
+                &task,
+                &crate::VerifyOptions {
+                    path: crate::PathMode::Constrained,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert!(v.ok, "{v}");
+        }
+        let floor = crate::bounds::lower_bound(&task).constrained;
+        let total: f64 = h.iter().sum();
+        let short: Vec<f64> = h.iter().map(|x| x * 0.6).collect();
+        assert!(0.6 * total < floor);
+        let err = crate::strict::constrained::plan_at_durations(&task, &short).unwrap_err();
+        assert!(matches!(err, Error::Infeasible { .. }), "{err}");
+        assert!(err.location().joint.is_some(), "{err}");
+        let bad = crate::strict::constrained::plan_at_durations(&task, &h[1..]).unwrap_err();
+        assert!(matches!(bad, Error::Task { .. }), "{bad}");
     }
 
     /// The single-segment cross-check cases `(d, V, A, J, exact)`: one rest-to-rest segment and

@@ -19,6 +19,7 @@ pub mod boundary;
 pub mod constrained;
 pub mod constrained_lp;
 mod lp_ipm;
+pub mod nlp;
 mod polish;
 pub mod torque;
 pub mod unconstrained;

@@ -1,0 +1,266 @@
+//! The Newton step's linear system, solved block by block.
+//!
+//! With the slacks and bound multipliers eliminated (`ipm.rs`), the step solves
+//!
+//! ```text
+//! [ H    J_cᵀ ] [Δx ]   [ −g ]       H = W + Σ_x + J_dᵀ Σ_d J_d
+//! [ J_c  −δ_c ] [Δy_c] = [ −c ]
+//! ```
+//!
+//! (`W` the Lagrangian's curvature, `Σ` the barrier weights, `d` the limit rows, `c` the end
+//! conditions). Every row belongs to one block (one joint over one segment), so in the ordering
+//! *block interiors first* the matrix is block diagonal with a border: a block's interior is its
+//! jerks and its three end-condition multipliers, its border the segment's duration `ĥ_s` and
+//! the joint's via states at both ends. Eliminating a block's interior — a dense Cholesky of its
+//! jerk Hessian `H_uu` (positive definite: every jerk has barrier terms) and of the 3 × 3 Schur
+//! complement `C_u H_uu⁻¹ C_uᵀ + δ_c I` — leaves a 5 × 5 contribution on its border. Summed, the
+//! border's system over `(ĥ_0, z_1, ĥ_1, z_2, …)` is banded with half-bandwidth `2N + 2` and is
+//! positive definite exactly when the whole matrix has the inertia of a local minimiser (its
+//! other pivots have the right signs by construction), so a failed banded Cholesky is the
+//! inertia test: the duration diagonal is then regularised (the curvature `W` only couples
+//! `ĥ_s` with the block's variables; every other direction is barrier-positive).
+//! Cost per block `O(K³)` plus `O(K²)` per row, linear in the via points.
+
+use super::dense::{cholesky, cholesky_solve};
+use super::transcription::{A0, U0, V0};
+
+/// Border of a block, as local indices: `v0, a0, v1, a1, ĥ` (for `K` pieces, `L = K + 4`).
+pub(super) fn border(k: usize) -> [usize; 5] {
+    [V0, A0, k + 2, k + 3, k + 4]
+}
+
+/// Dual regularisation of the end conditions, relative to the largest diagonal entry of their
+/// 3 × 3 Schur complement `C_u H_uu⁻¹ C_uᵀ` (which becomes tiny and rounding-dominated when
+/// every jerk sits at a bound, `H_uu ~ 1/μ`); raised a hundredfold per failed factorisation.
+const DELTA_C: f64 = 1e-13;
+/// Attempts at the dual regularisation before the block is reported as failed.
+const DELTA_C_TRIES: usize = 4;
+
+/// A block's factored interior and its coupling to the border.
+#[derive(Clone, Debug, Default)]
+pub(super) struct BlockFactor {
+    k: usize,
+    /// Cholesky factor of `H_uu` (k × k)
+    luu: Vec<f64>,
+    /// `C_u` (3 × k)
+    cu: Vec<f64>,
+    /// Cholesky factor of `C_u H_uu⁻¹ C_uᵀ + δ_c I`
+    ls: [f64; 9],
+    /// `X = M_ii⁻¹ M_ib`, (k + 3) × 5 row-major
+    x: Vec<f64>,
+    /// scratch of length k + 3
+    tmp: Vec<f64>,
+    /// the dual regularisation used
+    delta_c: f64,
+}
+
+impl BlockFactor {
+    /// Factor the block whose full local Hessian is `h` (`(L+1)²`, row-major over the local
+    /// variables and `ĥ`) and end-condition gradients `cg` (`3 × (L+1)`); write the border's
+    /// Schur complement (5 × 5) into `schur`. `false` if `H_uu` is not definite (cannot happen
+    /// with barrier terms on every jerk; a numerical failure).
+    pub fn factor(&mut self, k: usize, h: &[f64], cg: &[f64], schur: &mut [f64; 25]) -> bool {
+        let n = k + 5;
+        self.k = k;
+        self.luu.resize(k * k, 0.0);
+        let maxdiag = (0..k)
+            .map(|i| h[(U0 + i) * n + U0 + i])
+            .fold(f64::MIN_POSITIVE, f64::max);
+        let mut delta = 0.0;
+        let mut ok = false;
+        for _ in 0..=DELTA_C_TRIES {
+            for i in 0..k {
+                for j in 0..k {
+                    self.luu[i * k + j] = h[(U0 + i) * n + U0 + j];
+                }
+                self.luu[i * k + i] += delta;
+            }
+            if cholesky(&mut self.luu, k) {
+                ok = true;
+                break;
+            }
+            // positive definite in exact arithmetic (barrier terms on every jerk): a failure is
+            // the rounding of large rank-one terms; a relative diagonal shift restores it
+            delta = if delta == 0.0 {
+                DELTA_C * maxdiag
+            } else {
+                delta * 100.0
+            };
+        }
+        if !ok {
+            return false;
+        }
+        self.cu.resize(3 * k, 0.0);
+        for e in 0..3 {
+            for i in 0..k {
+                self.cu[e * k + i] = cg[e * n + U0 + i];
+            }
+        }
+        // S = C_u H⁻¹ C_uᵀ + δ_c I
+        let mut y = vec![0.0; k];
+        let mut s = [0.0; 9];
+        for e in 0..3 {
+            y.copy_from_slice(&self.cu[e * k..(e + 1) * k]);
+            cholesky_solve(&self.luu, k, &mut y);
+            for f in 0..3 {
+                s[f * 3 + e] = (0..k).map(|i| self.cu[f * k + i] * y[i]).sum::<f64>();
+            }
+        }
+        let scale = s[0].max(s[4]).max(s[8]).max(f64::MIN_POSITIVE);
+        let mut delta = DELTA_C * scale;
+        let mut ok = false;
+        for _ in 0..DELTA_C_TRIES {
+            let mut sd = s;
+            for e in 0..3 {
+                sd[e * 3 + e] += delta;
+            }
+            if cholesky(&mut sd, 3) {
+                self.ls = sd;
+                self.delta_c = delta;
+                ok = true;
+                break;
+            }
+            delta *= 100.0;
+        }
+        if !ok {
+            return false;
+        }
+        // X = M_ii⁻¹ M_ib, column by column; M_ib = [H_ub; C_b]
+        let bd = border(k);
+        self.x.resize((k + 3) * 5, 0.0);
+        self.tmp.resize(k + 3, 0.0);
+        let mut col = vec![0.0; k + 3];
+        for (b, &lb) in bd.iter().enumerate() {
+            for i in 0..k {
+                col[i] = h[(U0 + i) * n + lb];
+            }
+            for e in 0..3 {
+                col[k + e] = cg[e * n + lb];
+            }
+            self.solve_interior(&mut col);
+            for r in 0..k + 3 {
+                self.x[r * 5 + b] = col[r];
+            }
+        }
+        // Schur = H_bb − M_ibᵀ X
+        for (a, &la) in bd.iter().enumerate() {
+            for (b, &lb) in bd.iter().enumerate() {
+                let mut v = h[la * n + lb];
+                for i in 0..k {
+                    v -= h[(U0 + i) * n + la] * self.x[i * 5 + b];
+                }
+                for e in 0..3 {
+                    v -= cg[e * n + la] * self.x[(k + e) * 5 + b];
+                }
+                schur[a * 5 + b] = v;
+            }
+        }
+        true
+    }
+
+    /// Solve `M_ii [x1; x2] = [r1; r2]` in place (`r` of length k + 3): `x1` the jerks' part,
+    /// `x2` the end-condition multipliers'.
+    pub fn solve_interior(&mut self, r: &mut [f64]) {
+        let k = self.k;
+        let (r1, r2) = r.split_at_mut(k);
+        self.tmp[..k].copy_from_slice(r1);
+        cholesky_solve(&self.luu, k, &mut self.tmp[..k]);
+        let mut x2 = [0.0; 3];
+        for e in 0..3 {
+            x2[e] = (0..k)
+                .map(|i| self.cu[e * k + i] * self.tmp[i])
+                .sum::<f64>()
+                - r2[e];
+        }
+        cholesky_solve(&self.ls, 3, &mut x2);
+        for i in 0..k {
+            r1[i] -= (0..3).map(|e| self.cu[e * k + i] * x2[e]).sum::<f64>();
+        }
+        cholesky_solve(&self.luu, k, r1);
+        r2.copy_from_slice(&x2);
+    }
+
+    /// `Xᵀ r = M_ibᵀ M_ii⁻¹ r`: the interior right-hand side `r` (before it is solved) carried
+    /// to the border.
+    pub fn xt(&self, r: &[f64]) -> [f64; 5] {
+        let mut out = [0.0; 5];
+        for (i, ri) in r.iter().enumerate() {
+            for (b, o) in out.iter_mut().enumerate() {
+                *o += self.x[i * 5 + b] * ri;
+            }
+        }
+        out
+    }
+
+    /// `y − X Δb` in place: the interior step from its solved right-hand side `y` and the
+    /// border step `db`.
+    pub fn back(&self, y: &mut [f64], db: &[f64; 5]) {
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi -= (0..5).map(|b| self.x[i * 5 + b] * db[b]).sum::<f64>();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    /// The block elimination solves the bordered KKT system exactly: compare with a dense LU
+    /// of the whole `[[H, Cᵀ], [C, −δ_c]]` on a random block.
+    #[test]
+    fn block_elimination_matches_a_dense_solve() {
+        let k = 6;
+        let n = k + 5;
+        let mut s = 11u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let b = DMatrix::<f64>::from_fn(n, n, |_, _| rnd());
+        let mut hm = &b * b.transpose();
+        for i in 0..n {
+            hm[(i, i)] += 0.5;
+        }
+        let cm = DMatrix::<f64>::from_fn(3, n, |_, _| rnd());
+        let h: Vec<f64> = (0..n * n).map(|q| hm[(q / n, q % n)]).collect();
+        let cg: Vec<f64> = (0..3 * n).map(|q| cm[(q / n, q % n)]).collect();
+        let mut f = BlockFactor::default();
+        let mut schur = [0.0; 25];
+        assert!(f.factor(k, &h, &cg, &mut schur));
+        // full system in the order: all n local vars, then 3 multipliers
+        let mut full = DMatrix::<f64>::zeros(n + 3, n + 3);
+        full.view_mut((0, 0), (n, n)).copy_from(&hm);
+        full.view_mut((n, 0), (3, n)).copy_from(&cm);
+        full.view_mut((0, n), (n, 3)).copy_from(&cm.transpose());
+        for e in 0..3 {
+            full[(n + e, n + e)] = -f.delta_c;
+        }
+        let rhs = DVector::<f64>::from_fn(n + 3, |_, _| rnd());
+        let want = full.clone().lu().solve(&rhs).unwrap();
+        // structured: interior rhs, reduced border solve (dense 5 × 5 here), back-substitution
+        let bd = border(k);
+        let mut ri: Vec<f64> = (0..k)
+            .map(|i| rhs[U0 + i])
+            .chain((0..3).map(|e| rhs[n + e]))
+            .collect();
+        let xt = f.xt(&ri);
+        f.solve_interior(&mut ri);
+        let sm = DMatrix::<f64>::from_fn(5, 5, |a, b| schur[a * 5 + b]);
+        let rb = DVector::<f64>::from_fn(5, |a, _| rhs[bd[a]] - xt[a]);
+        let db = sm.lu().solve(&rb).unwrap();
+        let db: [f64; 5] = std::array::from_fn(|a| db[a]);
+        f.back(&mut ri, &db);
+        for a in 0..5 {
+            assert!((db[a] - want[bd[a]]).abs() < 1e-9, "border {a}");
+        }
+        for i in 0..k {
+            assert!((ri[i] - want[U0 + i]).abs() < 1e-9, "jerk {i}");
+        }
+        for e in 0..3 {
+            assert!((ri[k + e] - want[n + e]).abs() < 1e-9, "multiplier {e}");
+        }
+    }
+}
