@@ -1,19 +1,31 @@
 //! A primal–dual interior point for the full-space problem of `problem.rs` (beyond the paper):
-//! Newton steps on the barrier KKT conditions with the exact Lagrangian curvature, the adaptive
-//! barrier parameter of Mehrotra's predictor–corrector (an affine probe with the same
-//! factorisation decides how far μ falls; its second-order term corrects the step),
-//! fraction-to-the-boundary step lengths, and an ℓ1-penalty merit line search. The structured
-//! linear algebra is `kkt.rs`.
+//! Newton steps on the barrier KKT conditions with the exact Lagrangian curvature, and the
+//! adaptive barrier parameter of Mehrotra's predictor–corrector: an affine probe (μ = 0) with
+//! the same factorisation decides how far μ falls (`σ = (μ_aff/μ)³`), and its second-order term
+//! corrects the step; separate primal and dual fraction-to-the-boundary step lengths. The
+//! structured linear algebra is `kkt.rs`.
 //!
 //! Unknowns in one vector `x = (ĥ, z, u, s)`: durations, via states (those at the first and
 //! last via point fixed), jerks, and one slack per limit row (`d(x) − s = 0`,
 //! `lo ≤ s ≤ hi`); bounds on `ĥ` (below), `z`, `u` and `s` carry multipliers `zl, zu ≥ 0`; the
 //! end conditions `c(x) = 0` multipliers `y_c`, the rows `y_d`.
+//!
+//! Eliminating the bound multipliers and the slacks from the Newton system leaves (`Σ` the
+//! barrier weights `zl/(x − lo) + zu/(hi − x)`, `μ_l`, `μ_u` the per-bound targets)
+//!
+//! ```text
+//! [ W + Σ_x + J_dᵀ Σ_s J_d   J_cᵀ ] [Δx ]   [ −(∇f + J_cᵀ y_c + J_dᵀ ỹ + b_x) ]
+//! [ J_c                      0    ] [Δy_c] = [ −c                              ]
+//! ỹ = Σ_s (d − s) + b_s,   b = −μ_l/(x − lo) + μ_u/(hi − x),
+//! Δs = J_d Δx + d − s,   Δy_d = Σ_s Δs − y_d + b_s,   Δzl = μ_l/(x − lo) − zl − Σ_l Δx, …
+//! ```
+//!
+//! (tested against a dense Newton solve of the whole primal–dual system).
 
 use super::dense::Band;
 use super::kkt::{border, BlockFactor};
-use super::problem::Problem;
-use super::transcription::U0;
+use super::problem::{Block, Problem};
+use super::transcription::{Poly, U0};
 
 /// Settings of [`solve`].
 #[derive(Clone, Copy, Debug)]
@@ -27,6 +39,8 @@ pub(super) struct Settings {
     pub mu0: f64,
     /// how far the start is pushed inside its bounds (fraction of the bound interval)
     pub push: f64,
+    /// start in the monotone mode (a cold start far from the solution) rather than the free one
+    pub monotone_start: bool,
 }
 
 impl Default for Settings {
@@ -37,21 +51,23 @@ impl Default for Settings {
             dual_tol: 1e-6,
             mu0: 0.1,
             push: 1e-2,
+            monotone_start: true,
         }
     }
 }
 
 /// Fraction-to-the-boundary factor (at least; `1 − μ` when that is closer to one).
 const TAU_MIN: f64 = 0.99;
-/// Armijo constant of the merit line search.
-const ARMIJO: f64 = 1e-4;
-/// Backtracking steps before a step is taken anyway.
-const MAX_BACKTRACK: usize = 0;
 /// Smallest barrier parameter, relative to the tolerance: below it the barrier weights reach
-/// `1/μ` and the reduced system's durations rows lose their accuracy.
+/// `1/μ` and the reduced system's duration rows lose their accuracy.
 const MU_FLOOR: f64 = 0.1;
 /// First regularisation of the durations' diagonal when the inertia is wrong.
 const DELTA_W0: f64 = 1e-6;
+/// Largest regularisation tried before the linearisation is given up.
+const DELTA_W_MAX: f64 = 1e12;
+/// Scale of the dual error: multipliers larger on average than this scale it down (IPOPT's
+/// `s_max`), since the stationarity residual grows with them.
+const DUAL_SCALE: f64 = 100.0;
 
 /// The iterate.
 #[derive(Clone, Debug)]
@@ -72,8 +88,6 @@ pub(super) struct Outcome {
     pub iterate: Iterate,
     pub iterations: usize,
     pub converged: bool,
-    /// final scaled errors (primal, dual, complementarity)
-    pub errors: [f64; 3],
 }
 
 /// Offsets of the parts of `x`.
@@ -131,104 +145,70 @@ pub(super) fn bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
     (lo, hi)
 }
 
-/// A block's local variables `(v0, a0, u, v1, a1)` and `ĥ` gathered from `x`.
-fn gather(p: &Problem, lay: &Layout, bi: usize, x: &[f64], w: &mut Vec<f64>) -> f64 {
-    let b = &p.blocks[bi];
-    let k = b.k();
-    w.clear();
+/// The positions in `x` of a block's local variables `(v0, a0, u, v1, a1)` and `ĥ`, in order.
+fn local_map(p: &Problem, lay: &Layout, b: &Block) -> impl Iterator<Item = usize> {
     let z0 = lay.z + p.z_index(b.seg, b.joint);
     let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
-    w.extend_from_slice(&x[z0..z0 + 2]);
-    w.extend_from_slice(&x[lay.u + b.u_off..lay.u + b.u_off + k]);
-    w.extend_from_slice(&x[z1..z1 + 2]);
-    x[lay.h + b.seg]
+    let u0 = lay.u + b.u_off;
+    [z0, z0 + 1]
+        .into_iter()
+        .chain(u0..u0 + b.k())
+        .chain([z1, z1 + 1, lay.h + b.seg])
 }
 
 fn powers(h: f64) -> [f64; 4] {
     [1.0, h, h * h, h * h * h]
 }
 
-/// Evaluations of one block at one point.
+/// One block's workspace, kept across iterations.
 #[derive(Clone, Debug, Default)]
-struct BlockEval {
+struct BlockWork {
+    /// local variables `(v0, a0, u, v1, a1, ĥ)`
+    w: Vec<f64>,
     /// row values
     d: Vec<f64>,
-    /// row gradients, rows × (L+1) (local variables, then ĥ)
+    /// row gradients on their supports (`Block::row_ptr`), and in `ĥ`
     g: Vec<f64>,
-    /// end-condition values and gradients (3 × (L+1))
+    gh: Vec<f64>,
+    /// end conditions and their gradients (3 × n, dense)
     c: [f64; 3],
     cg: Vec<f64>,
+    /// local Hessian (n × n)
+    hm: Vec<f64>,
+    factor: BlockFactor,
+    /// interior right-hand side, then solution (k + 3)
+    ri: Vec<f64>,
+    /// local gradient (n)
+    gl: Vec<f64>,
 }
 
-/// Evaluate the rows of block `bi` (values and gradients) at `x`.
-fn eval_block(
-    p: &Problem,
-    lay: &Layout,
-    bi: usize,
-    x: &[f64],
-    w: &mut Vec<f64>,
-    out: &mut BlockEval,
-) {
-    let b = &p.blocks[bi];
-    let hh = gather(p, lay, bi, x, w);
-    let hp = powers(hh);
-    let n = b.k() + 5;
-    let hl = n - 1;
-    let nr = b.rows.rows.len();
-    out.d.resize(nr, 0.0);
-    out.g.clear();
-    out.g.resize(nr * n, 0.0);
-    out.cg.clear();
-    out.cg.resize(3 * n, 0.0);
-    let grad = |poly: &super::transcription::Poly, g: &mut [f64]| -> f64 {
-        let mut val = poly.konst;
-        for t in &poly.terms {
-            let pw = t.pow as usize;
-            let ch = t.coef * hp[pw];
-            val += ch * w[t.var];
-            g[t.var] += ch;
-            if pw > 0 {
-                g[hl] += t.coef * pw as f64 * hp[pw - 1] * w[t.var];
-            }
+/// Value of `poly` and its gradient: on the support (terms sorted by variable) into `g`, and
+/// in `ĥ` (returned second).
+fn value_grad(poly: &Poly, hp: &[f64; 4], w: &[f64], g: &mut [f64]) -> (f64, f64) {
+    let mut val = poly.konst;
+    let mut gh = 0.0;
+    let mut slot = usize::MAX;
+    let mut last = usize::MAX;
+    for t in &poly.terms {
+        if t.var != last {
+            slot = slot.wrapping_add(1);
+            last = t.var;
+            g[slot] = 0.0;
         }
-        val
-    };
-    for (r, row) in b.rows.rows.iter().enumerate() {
-        out.d[r] = grad(&row.poly, &mut out.g[r * n..(r + 1) * n]);
+        let pw = t.pow as usize;
+        let ch = t.coef * hp[pw];
+        val += ch * w[t.var];
+        g[slot] += ch;
+        if pw > 0 {
+            gh += t.coef * pw as f64 * hp[pw - 1] * w[t.var];
+        }
     }
-    for e in 0..3 {
-        out.c[e] = grad(&b.rows.ends[e], &mut out.cg[e * n..(e + 1) * n]);
-    }
+    (val, gh)
 }
 
-/// Row values and end values of block `bi` at `x` (no derivatives): for the line search.
-fn values_block(
-    p: &Problem,
-    lay: &Layout,
-    bi: usize,
-    x: &[f64],
-    w: &mut Vec<f64>,
-    d: &mut [f64],
-) -> [f64; 3] {
-    let b = &p.blocks[bi];
-    let hh = gather(p, lay, bi, x, w);
-    let hp = powers(hh);
-    for (r, row) in b.rows.rows.iter().enumerate() {
-        d[r] = row.poly.value(&hp, w);
-    }
-    std::array::from_fn(|e| b.rows.ends[e].value(&hp, w))
-}
-
-/// Add the curvature `Σ y ∇²(row)` of `poly` with multiplier `y` to the local Hessian `hm`
-/// (`n × n`; only the `ĥ` row and column are nonzero: the rows are linear in the variables).
-fn add_curvature(
-    poly: &super::transcription::Poly,
-    y: f64,
-    hp: &[f64; 4],
-    w: &[f64],
-    hm: &mut [f64],
-    n: usize,
-) {
+/// Add the curvature `y ∇²(poly)` to the local Hessian `hm` (`n × n`; only the `ĥ` row and
+/// column are nonzero: the rows are linear in the variables for a fixed duration).
+fn add_curvature(poly: &Poly, y: f64, hp: &[f64; 4], w: &[f64], hm: &mut [f64], n: usize) {
     if y == 0.0 {
         return;
     }
@@ -247,35 +227,101 @@ fn add_curvature(
     }
 }
 
-/// Everything of one iteration's linearisation: evaluations, factors, the reduced system.
-struct Linear {
-    evals: Vec<BlockEval>,
-    factors: Vec<BlockFactor>,
-    /// the reduced matrix before regularisation, and its factor
-    band0: Band,
-    band: Band,
-    /// regularisation used on the durations' diagonal
-    delta_w: f64,
+impl BlockWork {
+    /// Gather the local variables of `b` from `x` and evaluate its rows and end conditions.
+    fn evaluate(&mut self, p: &Problem, lay: &Layout, b: &Block, x: &[f64]) {
+        let n = b.k() + 5;
+        self.w.clear();
+        self.w.extend(local_map(p, lay, b).map(|q| x[q]));
+        let hp = powers(self.w[n - 1]);
+        let nr = b.rows.rows.len();
+        self.d.resize(nr, 0.0);
+        self.gh.resize(nr, 0.0);
+        self.g.resize(b.sup.len(), 0.0);
+        for (r, row) in b.rows.rows.iter().enumerate() {
+            let g = &mut self.g[b.row_ptr[r]..b.row_ptr[r + 1]];
+            (self.d[r], self.gh[r]) = value_grad(&row.poly, &hp, &self.w, g);
+        }
+        self.cg.clear();
+        self.cg.resize(3 * n, 0.0);
+        for e in 0..3 {
+            let cg = &mut self.cg[e * n..(e + 1) * n];
+            let mut val = b.rows.ends[e].konst;
+            for t in &b.rows.ends[e].terms {
+                let pw = t.pow as usize;
+                let ch = t.coef * hp[pw];
+                val += ch * self.w[t.var];
+                cg[t.var] += ch;
+                if pw > 0 {
+                    cg[n - 1] += t.coef * pw as f64 * hp[pw - 1] * self.w[t.var];
+                }
+            }
+            self.c[e] = val;
+        }
+    }
+
+    /// Form the local Hessian `Σ_s g gᵀ + W + Σ_u` (rows' slack weights `sig_s`, the jerks'
+    /// bound weights `sig_u`, multipliers `yd`, `yc`), factor the interior and return the
+    /// border's Schur complement; `None` on a numerical failure.
+    fn factor(
+        &mut self,
+        b: &Block,
+        sig_s: &[f64],
+        sig_u: &[f64],
+        yd: &[f64],
+        yc: &[f64],
+    ) -> Option<[f64; 25]> {
+        let k = b.k();
+        let n = k + 5;
+        let hl = n - 1;
+        let hp = powers(self.w[hl]);
+        self.hm.clear();
+        self.hm.resize(n * n, 0.0);
+        for (r, row) in b.rows.rows.iter().enumerate() {
+            let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+            let sr = sig_s[r];
+            let sup = &b.sup[lo..hi];
+            let g = &self.g[lo..hi];
+            let gh = self.gh[r];
+            for (ia, &a) in sup.iter().enumerate() {
+                let ga = sr * g[ia];
+                let rowa = &mut self.hm[a * n..(a + 1) * n];
+                for (ic, &c) in sup.iter().enumerate() {
+                    rowa[c] += ga * g[ic];
+                }
+                rowa[hl] += ga * gh;
+                self.hm[hl * n + a] += ga * gh;
+            }
+            self.hm[hl * n + hl] += sr * gh * gh;
+            add_curvature(&row.poly, yd[r], &hp, &self.w, &mut self.hm, n);
+        }
+        for e in 0..3 {
+            add_curvature(&b.rows.ends[e], yc[e], &hp, &self.w, &mut self.hm, n);
+        }
+        for m in 0..k {
+            self.hm[(U0 + m) * n + U0 + m] += sig_u[m];
+        }
+        let mut schur = [0.0; 25];
+        self.factor
+            .factor(k, &self.hm, &self.cg, &mut schur)
+            .then_some(schur)
+    }
 }
 
-/// Barrier weights `Σ = zl/(x − lo) + zu/(hi − x)`.
-fn sigma(it: &Iterate, lo: &[f64], hi: &[f64]) -> Vec<f64> {
-    (0..it.x.len())
-        .map(|i| {
-            let mut s = 0.0;
-            if lo[i].is_finite() {
-                s += it.zl[i] / (it.x[i] - lo[i]);
-            }
-            if hi[i].is_finite() {
-                s += it.zu[i] / (hi[i] - it.x[i]);
-            }
-            s
-        })
-        .collect()
+/// Row values of one block at a point (a small reusable workspace).
+#[derive(Clone, Debug, Default)]
+pub(super) struct RowValues(BlockWork);
+
+impl RowValues {
+    /// The values of block `b`'s limit rows at `x`.
+    pub fn rows(&mut self, p: &Problem, lay: &Layout, b: &Block, x: &[f64]) -> &[f64] {
+        self.0.evaluate(p, lay, b, x);
+        &self.0.d
+    }
 }
 
 /// A search direction.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 struct Direction {
     dx: Vec<f64>,
     dzl: Vec<f64>,
@@ -290,260 +336,237 @@ struct Solver<'a> {
     lay: Layout,
     lo: Vec<f64>,
     hi: Vec<f64>,
-    w: Vec<f64>,
+    works: Vec<BlockWork>,
+    /// the reduced matrix before regularisation, and its factor
+    band0: Band,
+    band: Band,
+    sig: Vec<f64>,
+    bterm: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl<'a> Solver<'a> {
-    /// Linearise at `it`: evaluate every block, form and factor its interior, assemble and
-    /// factor the reduced system (regularising the durations until it is definite).
-    fn linearise(&mut self, it: &Iterate, sig: &[f64], delta_prev: f64) -> Option<Linear> {
-        let p = self.p;
-        let lay = self.lay;
-        let nb = p.blocks.len();
-        let mut evals = vec![BlockEval::default(); nb];
-        let mut factors = vec![BlockFactor::default(); nb];
-        let mut band0 = Band::new(p.reduced_size(), p.reduced_bandwidth());
-        let mut hm = Vec::new();
-        for bi in 0..nb {
-            let b = &p.blocks[bi];
-            let k = b.k();
-            let n = k + 5;
-            eval_block(p, &lay, bi, &it.x, &mut self.w, &mut evals[bi]);
-            let ev = &evals[bi];
-            let hh = it.x[lay.h + b.seg];
-            let hp = powers(hh);
-            hm.clear();
-            hm.resize(n * n, 0.0);
-            for (r, row) in b.rows.rows.iter().enumerate() {
-                let q = lay.s + b.row_off + r;
-                let sr = sig[q];
-                let g = &ev.g[r * n..(r + 1) * n];
-                let vars = &b.row_vars[r];
-                // Σ_d g gᵀ over the row's support and ĥ
-                for &a in vars.iter().chain([n - 1].iter()) {
-                    let ga = sr * g[a];
-                    for &c in vars.iter().chain([n - 1].iter()) {
-                        hm[a * n + c] += ga * g[c];
-                    }
-                }
-                add_curvature(&row.poly, it.yd[b.row_off + r], &hp, &self.w, &mut hm, n);
+    fn new(p: &'a Problem) -> Solver<'a> {
+        let lay = Layout::of(p);
+        let (lo, hi) = bounds(p, &lay);
+        let m = p.reduced_size();
+        let bw = p.reduced_bandwidth();
+        Solver {
+            p,
+            lay,
+            lo,
+            hi,
+            works: vec![BlockWork::default(); p.blocks.len()],
+            band0: Band::new(m, bw),
+            band: Band::new(m, bw),
+            sig: vec![0.0; lay.n],
+            bterm: vec![0.0; lay.n],
+            rhs: vec![0.0; m],
+        }
+    }
+
+    /// Evaluate every block at `x`; the primal infeasibility `max(|c|, |d − s|)`.
+    fn evaluate(&mut self, x: &[f64]) -> f64 {
+        let (p, lay) = (self.p, self.lay);
+        let mut inf: f64 = 0.0;
+        for (b, wk) in p.blocks.iter().zip(&mut self.works) {
+            wk.evaluate(p, &lay, b, x);
+            for c in wk.c {
+                inf = inf.max(c.abs());
             }
-            for e in 0..3 {
-                add_curvature(&b.rows.ends[e], it.yc[3 * bi + e], &hp, &self.w, &mut hm, n);
+            for (r, d) in wk.d.iter().enumerate() {
+                inf = inf.max((d - x[lay.s + b.row_off + r]).abs());
             }
-            for m in 0..k {
-                hm[(U0 + m) * n + U0 + m] += sig[lay.u + b.u_off + m];
+        }
+        inf
+    }
+
+    /// Factor the linearisation at `it` (after [`Self::evaluate`]): every block's interior,
+    /// then the reduced system, regularising the durations until it is definite. Returns the
+    /// regularisation used, `None` on failure.
+    fn factorise(&mut self, it: &Iterate, delta_prev: f64) -> Option<f64> {
+        let (p, lay) = (self.p, self.lay);
+        for i in 0..lay.n {
+            let mut s = 0.0;
+            if self.lo[i].is_finite() {
+                s += it.zl[i] / (it.x[i] - self.lo[i]);
             }
-            let mut schur = [0.0; 25];
-            if !factors[bi].factor(k, &hm, &ev.cg, &mut schur) {
-                if std::env::var_os("OCQS_NLP_TRACE").is_some() {
-                    eprintln!("nlp: block {bi} interior not definite");
-                }
-                return None;
+            if self.hi[i].is_finite() {
+                s += it.zu[i] / (self.hi[i] - it.x[i]);
             }
-            let pos = self.border_pos(bi);
+            self.sig[i] = s;
+        }
+        self.band0.clear();
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let nr = b.rows.rows.len();
+            let sig_s = &self.sig[lay.s + b.row_off..lay.s + b.row_off + nr];
+            let sig_u = &self.sig[lay.u + b.u_off..lay.u + b.u_off + b.k()];
+            let yd = &it.yd[b.row_off..b.row_off + nr];
+            let schur = self.works[bi].factor(b, sig_s, sig_u, yd, &it.yc[3 * bi..3 * bi + 3])?;
+            let pos = border_pos(p, b);
             for a in 0..5 {
                 let Some(pa) = pos[a] else { continue };
                 for c in 0..=a {
-                    let Some(pc) = pos[c] else { continue };
-                    band0.add(pa, pc, schur[a * 5 + c]);
+                    if let Some(pc) = pos[c] {
+                        self.band0.add(pa, pc, schur[a * 5 + c]);
+                    }
                 }
             }
         }
-        // the border variables' own barrier weights
         for s in 0..p.nseg {
-            band0.add(p.h_pos(s), p.h_pos(s), sig[lay.h + s]);
+            self.band0.add(p.h_pos(s), p.h_pos(s), self.sig[lay.h + s]);
         }
         for i in 1..p.nseg {
             for j in 0..p.nj {
                 for c in 0..2 {
                     let q = lay.z + p.z_index(i, j) + c;
-                    band0.add(p.z_pos(i, j, c), p.z_pos(i, j, c), sig[q]);
+                    self.band0
+                        .add(p.z_pos(i, j, c), p.z_pos(i, j, c), self.sig[q]);
                 }
             }
         }
         let mut delta = 0.0;
         loop {
-            let mut band = band0.clone();
+            self.band.clone_from(&self.band0);
             if delta > 0.0 {
                 for s in 0..p.nseg {
-                    band.add(p.h_pos(s), p.h_pos(s), delta);
+                    self.band.add(p.h_pos(s), p.h_pos(s), delta);
                 }
             }
-            if band.cholesky() {
-                return Some(Linear {
-                    evals,
-                    factors,
-                    band0,
-                    band,
-                    delta_w: delta,
-                });
+            if self.band.cholesky() {
+                return Some(delta);
             }
-            delta = if delta == 0.0 {
-                if delta_prev > 0.0 {
-                    (delta_prev / 3.0).max(1e-12)
-                } else {
-                    DELTA_W0
-                }
-            } else {
-                delta * 10.0
+            delta = match (delta == 0.0, delta_prev > 0.0) {
+                (true, true) => (delta_prev / 3.0).max(DELTA_W0 * 1e-6),
+                (true, false) => DELTA_W0,
+                (false, _) => delta * 10.0,
             };
-            if delta > 1e12 {
+            if delta > DELTA_W_MAX {
                 return None;
             }
         }
     }
 
-    /// Positions in the reduced system of a block's border `(v0, a0, v1, a1, ĥ)` (`None`: fixed).
-    fn border_pos(&self, bi: usize) -> [Option<usize>; 5] {
-        let p = self.p;
-        let b = &p.blocks[bi];
-        let (s, j) = (b.seg, b.joint);
-        let z = |i: usize, c: usize| p.z_free(i).then(|| p.z_pos(i, j, c));
-        [z(s, 0), z(s, 1), z(s + 1, 0), z(s + 1, 1), Some(p.h_pos(s))]
-    }
-
-    /// The Newton direction for the barrier targets `ml`, `mu` (per bound: μ less the
-    /// predictor–corrector term; zero for the affine probe).
-    fn direction(
-        &mut self,
-        it: &Iterate,
-        lin: &mut Linear,
-        sig: &[f64],
-        ml: &[f64],
-        mu: &[f64],
-    ) -> Direction {
-        let p = self.p;
-        let lay = self.lay;
-        let (lo, hi) = (&self.lo, &self.hi);
-        let nx = it.x.len();
-        // barrier gradient term per entry: −ml/(x − lo) + mu/(hi − x)
-        let bterm: Vec<f64> = (0..nx)
-            .map(|i| {
-                let mut t = 0.0;
-                if lo[i].is_finite() {
-                    t -= ml[i] / (it.x[i] - lo[i]);
-                }
-                if hi[i].is_finite() {
-                    t += mu[i] / (hi[i] - it.x[i]);
-                }
-                t
-            })
-            .collect();
-        let mut rhs = vec![0.0; p.reduced_size()];
-        let mut interior: Vec<Vec<f64>> = Vec::with_capacity(p.blocks.len());
-        for bi in 0..p.blocks.len() {
-            let b = &p.blocks[bi];
+    /// The Newton direction for the per-bound barrier targets `ml`, `mu` (module doc).
+    fn direction(&mut self, it: &Iterate, ml: &[f64], mu: &[f64], out: &mut Direction) {
+        let (p, lay) = (self.p, self.lay);
+        let nx = lay.n;
+        for i in 0..nx {
+            let mut t = 0.0;
+            if self.lo[i].is_finite() {
+                t -= ml[i] / (it.x[i] - self.lo[i]);
+            }
+            if self.hi[i].is_finite() {
+                t += mu[i] / (self.hi[i] - it.x[i]);
+            }
+            self.bterm[i] = t;
+        }
+        self.rhs.iter_mut().for_each(|r| *r = 0.0);
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
             let k = b.k();
             let n = k + 5;
-            let ev = &lin.evals[bi];
-            // local gradient: Σ_r ỹ_r g_r + Σ_e y_c g_e (+ the jerks' barrier terms)
-            let mut gl = vec![0.0; n];
+            let hl = n - 1;
+            wk.gl.clear();
+            wk.gl.resize(n, 0.0);
             for r in 0..b.rows.rows.len() {
                 let q = lay.s + b.row_off + r;
-                let yt = sig[q] * (ev.d[r] - it.x[q]) + bterm[q];
-                if yt != 0.0 {
-                    for &a in b.row_vars[r].iter().chain([n - 1].iter()) {
-                        gl[a] += yt * ev.g[r * n + a];
-                    }
+                let yt = self.sig[q] * (wk.d[r] - it.x[q]) + self.bterm[q];
+                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    wk.gl[a] += yt * wk.g[lo + ia];
                 }
+                wk.gl[hl] += yt * wk.gh[r];
             }
             for e in 0..3 {
                 let y = it.yc[3 * bi + e];
                 for a in 0..n {
-                    gl[a] += y * ev.cg[e * n + a];
+                    wk.gl[a] += y * wk.cg[e * n + a];
                 }
             }
             for m in 0..k {
-                gl[U0 + m] += bterm[lay.u + b.u_off + m];
+                wk.gl[U0 + m] += self.bterm[lay.u + b.u_off + m];
             }
-            let mut ri: Vec<f64> = (0..k)
-                .map(|m| -gl[U0 + m])
-                .chain(ev.c.iter().map(|c| -c))
-                .collect();
-            let xt = lin.factors[bi].xt(&ri);
-            lin.factors[bi].solve_interior(&mut ri);
+            wk.ri.clear();
+            wk.ri.extend((0..k).map(|m| -wk.gl[U0 + m]));
+            wk.ri.extend(wk.c.iter().map(|c| -c));
+            let xt = wk.factor.xt(&wk.ri);
+            wk.factor.solve_interior(&mut wk.ri);
             let bd = border(k);
-            for (a, pa) in self.border_pos(bi).into_iter().enumerate() {
+            for (a, pa) in border_pos(p, b).into_iter().enumerate() {
                 if let Some(pa) = pa {
-                    rhs[pa] += -gl[bd[a]] - xt[a];
+                    self.rhs[pa] += -wk.gl[bd[a]] - xt[a];
                 }
             }
-            interior.push(ri);
         }
         for s in 0..p.nseg {
-            rhs[p.h_pos(s)] += -1.0 - bterm[lay.h + s];
+            self.rhs[p.h_pos(s)] += -1.0 - self.bterm[lay.h + s];
         }
         for i in 1..p.nseg {
             for j in 0..p.nj {
                 for c in 0..2 {
-                    rhs[p.z_pos(i, j, c)] -= bterm[lay.z + p.z_index(i, j) + c];
+                    self.rhs[p.z_pos(i, j, c)] -= self.bterm[lay.z + p.z_index(i, j) + c];
                 }
             }
         }
-        lin.band.solve(&mut rhs);
+        self.band.solve(&mut self.rhs);
         // recover the full step
-        let mut dx = vec![0.0; nx];
+        let d = out;
+        d.dx.clear();
+        d.dx.resize(nx, 0.0);
+        d.dyc.resize(3 * p.blocks.len(), 0.0);
+        d.dyd.resize(p.n_rows, 0.0);
         for s in 0..p.nseg {
-            dx[lay.h + s] = rhs[p.h_pos(s)];
+            d.dx[lay.h + s] = self.rhs[p.h_pos(s)];
         }
         for i in 1..p.nseg {
             for j in 0..p.nj {
                 for c in 0..2 {
-                    dx[lay.z + p.z_index(i, j) + c] = rhs[p.z_pos(i, j, c)];
+                    d.dx[lay.z + p.z_index(i, j) + c] = self.rhs[p.z_pos(i, j, c)];
                 }
             }
         }
-        let mut dyc = vec![0.0; 3 * p.blocks.len()];
-        let mut dyd = vec![0.0; p.n_rows];
-        for (bi, mut ri) in interior.into_iter().enumerate() {
-            let b = &p.blocks[bi];
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
             let k = b.k();
             let n = k + 5;
-            let pos = self.border_pos(bi);
-            let db: [f64; 5] = std::array::from_fn(|a| pos[a].map_or(0.0, |q| rhs[q]));
-            lin.factors[bi].back(&mut ri, &db);
-            dx[lay.u + b.u_off..lay.u + b.u_off + k].copy_from_slice(&ri[..k]);
-            dyc[3 * bi..3 * bi + 3].copy_from_slice(&ri[k..]);
-            // local step (v0, a0, u, v1, a1, ĥ)
+            let pos = border_pos(p, b);
+            let db: [f64; 5] = std::array::from_fn(|a| pos[a].map_or(0.0, |q| self.rhs[q]));
+            wk.factor.back(&mut wk.ri, &db);
+            d.dx[lay.u + b.u_off..lay.u + b.u_off + k].copy_from_slice(&wk.ri[..k]);
+            d.dyc[3 * bi..3 * bi + 3].copy_from_slice(&wk.ri[k..]);
+            // the local step (v0, a0, u, v1, a1, ĥ), reusing the gradient buffer
             let bd = border(k);
-            let mut dl = vec![0.0; n];
+            let dl = &mut wk.gl;
             for a in 0..5 {
                 dl[bd[a]] = db[a];
             }
-            dl[U0..U0 + k].copy_from_slice(&ri[..k]);
-            let ev = &lin.evals[bi];
+            dl[U0..U0 + k].copy_from_slice(&wk.ri[..k]);
             for r in 0..b.rows.rows.len() {
                 let q = lay.s + b.row_off + r;
-                let dd: f64 = b.row_vars[r]
-                    .iter()
-                    .chain([n - 1].iter())
-                    .map(|&a| ev.g[r * n + a] * dl[a])
-                    .sum();
-                let ds = dd + ev.d[r] - it.x[q];
-                dx[q] = ds;
-                dyd[b.row_off + r] = sig[q] * ds - it.yd[b.row_off + r] + bterm[q];
+                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+                let mut dd = wk.gh[r] * dl[n - 1];
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    dd += wk.g[lo + ia] * dl[a];
+                }
+                let ds = dd + wk.d[r] - it.x[q];
+                d.dx[q] = ds;
+                d.dyd[b.row_off + r] = self.sig[q] * ds - it.yd[b.row_off + r] + self.bterm[q];
             }
         }
-        // bound multipliers
-        let mut dzl = vec![0.0; nx];
-        let mut dzu = vec![0.0; nx];
+        d.dzl.clear();
+        d.dzl.resize(nx, 0.0);
+        d.dzu.clear();
+        d.dzu.resize(nx, 0.0);
         for i in 0..nx {
-            if lo[i].is_finite() {
-                let g = it.x[i] - lo[i];
-                dzl[i] = ml[i] / g - it.zl[i] - it.zl[i] / g * dx[i];
+            if self.lo[i].is_finite() {
+                let g = it.x[i] - self.lo[i];
+                d.dzl[i] = ml[i] / g - it.zl[i] - it.zl[i] / g * d.dx[i];
             }
-            if hi[i].is_finite() {
-                let g = hi[i] - it.x[i];
-                dzu[i] = mu[i] / g - it.zu[i] + it.zu[i] / g * dx[i];
+            if self.hi[i].is_finite() {
+                let g = self.hi[i] - it.x[i];
+                d.dzu[i] = mu[i] / g - it.zu[i] + it.zu[i] / g * d.dx[i];
             }
-        }
-        Direction {
-            dx,
-            dzl,
-            dzu,
-            dyc,
-            dyd,
         }
     }
 
@@ -571,7 +594,7 @@ impl<'a> Solver<'a> {
         (ap, ad)
     }
 
-    /// `(Σ gap·z, number of bounds)`, optionally after steps `(ap, ad)` along `d`.
+    /// `(Σ gap·z, number of bounds)`, after steps `(ap, ad)` along `d` if given.
     fn complementarity(&self, it: &Iterate, d: Option<(&Direction, f64, f64)>) -> (f64, usize) {
         let (mut sum, mut cnt) = (0.0, 0);
         for i in 0..it.x.len() {
@@ -591,151 +614,255 @@ impl<'a> Solver<'a> {
         (sum, cnt)
     }
 
-    /// Infeasibility `(Σ|c|, Σ|d − s|, max of both)` and the barrier objective at `x`.
-    fn merit_parts(&mut self, x: &[f64], mu: f64) -> Option<(f64, f64, f64)> {
-        let p = self.p;
-        let lay = self.lay;
-        let mut inf1 = 0.0;
-        let mut infmax: f64 = 0.0;
-        let mut d = Vec::new();
-        for bi in 0..p.blocks.len() {
-            let b = &p.blocks[bi];
-            d.resize(b.rows.rows.len(), 0.0);
-            let c = values_block(p, &lay, bi, x, &mut self.w, &mut d);
-            for v in c {
-                inf1 += v.abs();
-                infmax = infmax.max(v.abs());
-            }
-            for (r, dr) in d.iter().enumerate() {
-                let e = (dr - x[lay.s + b.row_off + r]).abs();
-                inf1 += e;
-                infmax = infmax.max(e);
-            }
-        }
-        let mut barrier = x[lay.h..lay.h + p.nseg].iter().sum::<f64>();
-        for i in 0..x.len() {
-            if self.lo[i].is_finite() {
-                let g = x[i] - self.lo[i];
-                if !(g > 0.0) {
-                    return None;
-                }
-                barrier -= mu * g.ln();
-            }
-            if self.hi[i].is_finite() {
-                let g = self.hi[i] - x[i];
-                if !(g > 0.0) {
-                    return None;
-                }
-                barrier -= mu * g.ln();
-            }
-        }
-        Some((barrier, inf1, infmax))
-    }
-
-    /// Scaled dual infeasibility of the iterate (needs the linearisation's evaluations).
-    fn dual_error(&self, it: &Iterate, lin: &Linear) -> f64 {
-        let p = self.p;
-        let lay = self.lay;
-        let nx = it.x.len();
-        let mut r = vec![0.0; nx];
+    /// Scaled dual infeasibility of the iterate (after [`Self::evaluate`]).
+    fn dual_error(&mut self, it: &Iterate) -> f64 {
+        let (p, lay) = (self.p, self.lay);
+        // the stationarity residual of every unknown, gathered in `bterm`'s buffer
+        let r = &mut self.bterm;
+        r.iter_mut().for_each(|v| *v = 0.0);
         for s in 0..p.nseg {
             r[lay.h + s] = 1.0;
         }
         for (bi, b) in p.blocks.iter().enumerate() {
-            let k = b.k();
-            let n = k + 5;
-            let ev = &lin.evals[bi];
-            let mut gl = vec![0.0; n];
+            let wk = &mut self.works[bi];
+            let n = b.k() + 5;
+            wk.gl.clear();
+            wk.gl.resize(n, 0.0);
             for rr in 0..b.rows.rows.len() {
                 let y = it.yd[b.row_off + rr];
-                for &a in b.row_vars[rr].iter().chain([n - 1].iter()) {
-                    gl[a] += y * ev.g[rr * n + a];
+                let (lo, hi) = (b.row_ptr[rr], b.row_ptr[rr + 1]);
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    wk.gl[a] += y * wk.g[lo + ia];
                 }
+                wk.gl[n - 1] += y * wk.gh[rr];
                 // slack stationarity: −y − zl + zu
-                let q = lay.s + b.row_off + rr;
-                r[q] += -y;
+                r[lay.s + b.row_off + rr] -= y;
             }
             for e in 0..3 {
                 for a in 0..n {
-                    gl[a] += it.yc[3 * bi + e] * ev.cg[e * n + a];
+                    wk.gl[a] += it.yc[3 * bi + e] * wk.cg[e * n + a];
                 }
             }
-            let z0 = lay.z + p.z_index(b.seg, b.joint);
-            let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
-            let targets = [z0, z0 + 1]
-                .into_iter()
-                .chain((0..k).map(|m| lay.u + b.u_off + m))
-                .chain([z1, z1 + 1, lay.h + b.seg]);
-            for (a, q) in targets.enumerate() {
-                r[q] += gl[a];
+            for (a, q) in local_map(p, &lay, b).enumerate() {
+                r[q] += wk.gl[a];
             }
         }
         let mut err: f64 = 0.0;
         let mut ysum = 0.0;
-        for i in 0..nx {
+        for i in 0..lay.n {
             let fixed_z = i >= lay.z && i < lay.u && !self.lo[i].is_finite();
-            if fixed_z {
-                continue;
+            if !fixed_z {
+                err = err.max((r[i] - it.zl[i] + it.zu[i]).abs());
+                ysum += it.zl[i] + it.zu[i];
             }
-            let e = (r[i] - it.zl[i] + it.zu[i]).abs();
-            if e > err && std::env::var_os("OCQS_NLP_TRACE_DUAL").is_some() {
-                eprintln!("   dual max at {i} (h {} z {} u {} s {}): {e:.3e} x {} lo {} hi {} zl {} zu {}", lay.h, lay.z, lay.u, lay.s, it.x[i], self.lo[i], self.hi[i], it.zl[i], it.zu[i]);
-            }
-            err = err.max(e);
-            ysum += it.zl[i] + it.zu[i];
         }
-        let ymean = (ysum
-            + it.yd.iter().map(|y| y.abs()).sum::<f64>()
-            + it.yc.iter().map(|y| y.abs()).sum::<f64>())
-            / (2 * nx + it.yc.len()) as f64;
-        err / (ymean / 100.0).max(1.0)
+        let ynorm = ysum + it.yd.iter().chain(&it.yc).map(|y| y.abs()).sum::<f64>();
+        let ymean = ynorm / (2 * lay.n + it.yc.len()) as f64;
+        err / (ymean / DUAL_SCALE).max(1.0)
     }
 }
 
-/// Solve from `start` (primal; multipliers initialised here). Returns the last iterate and
-/// whether it converged.
-pub(super) fn solve(p: &Problem, start: &[f64], set: &Settings) -> Outcome {
-    let lay = Layout::of(p);
-    let (lo, hi) = bounds(p, &lay);
-    let mut sv = Solver {
-        p,
-        lay,
-        lo,
-        hi,
-        w: Vec::new(),
-    };
-    let mut it = initial_iterate(&mut sv, start, set);
-    let mut delta_w = 0.0;
-    let mut nu = 1.0;
-    let mut errors = [f64::INFINITY; 3];
-    for iter in 0..set.max_iter {
-        let sig = sigma(&it, &sv.lo, &sv.hi);
-        let Some(mut lin) = sv.linearise(&it, &sig, delta_w) else {
-            if std::env::var_os("OCQS_NLP_TRACE").is_some() {
-                eprintln!("nlp: linearisation failed");
+/// Positions in the reduced system of a block's border `(v0, a0, v1, a1, ĥ)` (`None`: fixed).
+fn border_pos(p: &Problem, b: &Block) -> [Option<usize>; 5] {
+    let (s, j) = (b.seg, b.joint);
+    let z = |i: usize, c: usize| p.z_free(i).then(|| p.z_pos(i, j, c));
+    [z(s, 0), z(s, 1), z(s + 1, 0), z(s + 1, 1), Some(p.h_pos(s))]
+}
+
+/// Growth of the KKT error a free-mode step may not exceed against the largest of the last
+/// [`KKT_MEMORY`] accepted ones (IPOPT's non-monotone `kkt-error` globalisation of the adaptive
+/// barrier); a step that does is taken back and the solver continues in monotone mode.
+const KKT_DECREASE: f64 = 0.9999;
+const KKT_MEMORY: usize = 4;
+/// Monotone mode: the barrier problem counts as solved when its error is below this many μ;
+/// μ then falls to `min(MU_LINEAR·μ, μ^MU_SUPERLINEAR)` (IPOPT's Fiacco–McCormick update).
+const BARRIER_SOLVED: f64 = 10.0;
+const MU_LINEAR: f64 = 0.2;
+const MU_SUPERLINEAR: f64 = 1.5;
+/// μ of the monotone mode when it is entered, relative to the mean complementarity there.
+const MONOTONE_ENTRY: f64 = 0.8;
+/// Backtracking steps of the filter line search before the shortest step is taken anyway.
+const MAX_BACKTRACK: usize = 30;
+
+/// How the barrier parameter is chosen.
+enum Mode {
+    /// Mehrotra's adaptive μ, full fraction-to-the-boundary steps judged by the KKT error
+    Free,
+    /// fixed μ and a filter line search until its barrier problem is solved
+    Monotone {
+        mu: f64,
+        filter: super::filter::Filter,
+        /// the KKT error when the mode was entered: back to the free mode once it has fallen
+        /// below [`MONOTONE_EXIT`] of it
+        entry: f64,
+    },
+}
+
+/// Fraction of the entry KKT error below which the monotone mode hands back to the free mode.
+const MONOTONE_EXIT: f64 = 0.5;
+
+impl<'a> Solver<'a> {
+    /// The constraint violation `θ = Σ|c| + Σ|d − s|` and the barrier objective
+    /// `φ = Σĥ − μ Σ log(gaps)` at `x` (values only); `None` outside the bounds.
+    fn theta_phi(&mut self, x: &[f64], mu: f64, scratch: &mut BlockWork) -> Option<(f64, f64)> {
+        let (p, lay) = (self.p, self.lay);
+        let mut theta = 0.0;
+        for b in &p.blocks {
+            scratch.evaluate(p, &lay, b, x);
+            theta += scratch.c.iter().map(|c| c.abs()).sum::<f64>();
+            for (r, d) in scratch.d.iter().enumerate() {
+                theta += (d - x[lay.s + b.row_off + r]).abs();
             }
-            return Outcome {
-                iterate: it,
-                iterations: iter,
-                converged: false,
-                errors,
-            };
+        }
+        let mut phi = x[lay.h..lay.h + p.nseg].iter().sum::<f64>();
+        for i in 0..lay.n {
+            for gap in [x[i] - self.lo[i], self.hi[i] - x[i]] {
+                if gap.is_finite() {
+                    if !(gap > 0.0) {
+                        return None;
+                    }
+                    phi -= mu * gap.ln();
+                }
+            }
+        }
+        Some((theta, phi))
+    }
+
+    /// Directional derivative of the barrier objective along `d`.
+    fn barrier_slope(&self, it: &Iterate, d: &Direction, mu: f64) -> f64 {
+        let lay = self.lay;
+        let mut g = d.dx[lay.h..lay.h + self.p.nseg].iter().sum::<f64>();
+        for i in 0..lay.n {
+            if self.lo[i].is_finite() {
+                g -= mu * d.dx[i] / (it.x[i] - self.lo[i]);
+            }
+            if self.hi[i].is_finite() {
+                g += mu * d.dx[i] / (self.hi[i] - it.x[i]);
+            }
+        }
+        g
+    }
+
+    /// `max |gap·z − μ|` over every bound.
+    fn centrality(&self, it: &Iterate, mu: f64) -> f64 {
+        let mut e: f64 = 0.0;
+        for i in 0..self.lay.n {
+            if self.lo[i].is_finite() {
+                e = e.max(((it.x[i] - self.lo[i]) * it.zl[i] - mu).abs());
+            }
+            if self.hi[i].is_finite() {
+                e = e.max(((self.hi[i] - it.x[i]) * it.zu[i] - mu).abs());
+            }
+        }
+        e
+    }
+}
+
+/// Take the step `(ap, ad)` along `d`: primal and equality multipliers by `ap`, bound
+/// multipliers by `ad`.
+fn take_step(it: &mut Iterate, d: &Direction, ap: f64, ad: f64) {
+    for i in 0..it.x.len() {
+        it.x[i] += ap * d.dx[i];
+        it.zl[i] += ad * d.dzl[i];
+        it.zu[i] += ad * d.dzu[i];
+    }
+    for (y, dy) in it.yc.iter_mut().zip(&d.dyc) {
+        *y += ap * dy;
+    }
+    for (y, dy) in it.yd.iter_mut().zip(&d.dyd) {
+        *y += ap * dy;
+    }
+}
+
+/// Where a solve starts.
+pub(super) enum Start {
+    /// a primal `(ĥ, z, u)`; slacks and multipliers are initialised here
+    Cold(Vec<f64>),
+    /// a whole iterate (e.g. a previous solution carried to a refined grid)
+    Warm(Iterate),
+}
+
+/// Solve from `start`. Returns the last iterate and whether it converged.
+///
+/// Two modes (Nocedal, Wächter & Waltz 2009, as in IPOPT's adaptive barrier): *free* — μ by
+/// Mehrotra's probe, the full step to the boundary, kept if the KKT error does not grow against
+/// the last few; otherwise the step is taken back and the *monotone* mode solves barrier
+/// problems of fixed, decreasing μ with the filter line search, returning to the free mode once
+/// one is solved.
+pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
+    let mut sv = Solver::new(p);
+    let lay = sv.lay;
+    let mut it = match start {
+        Start::Cold(x) => initial_iterate(&mut sv, &x, set),
+        Start::Warm(it) => it,
+    };
+    let trace = std::env::var_os("OCQS_NLP_TRACE").is_some();
+    let mut delta_w = 0.0;
+    let (mut aff, mut dir) = (Direction::default(), Direction::default());
+    let (mut ml, mut mu_t) = (vec![0.0; lay.n], vec![0.0; lay.n]);
+    let zero = vec![0.0; lay.n];
+    let mut scratch = BlockWork::default();
+    let mut mode = if set.monotone_start {
+        let theta0 = {
+            sv.evaluate(&it.x);
+            sv.theta_phi(&it.x, set.mu0, &mut scratch)
+                .map_or(1.0, |t| t.0)
         };
-        delta_w = lin.delta_w;
+        Mode::Monotone {
+            mu: set.mu0,
+            filter: super::filter::Filter::new(theta0),
+            entry: f64::INFINITY,
+        }
+    } else {
+        Mode::Free
+    };
+    let mut history: Vec<f64> = Vec::with_capacity(KKT_MEMORY);
+    let mut saved: Option<Iterate> = None;
+    let mut trial = it.x.clone();
+    let failed = |it: Iterate, iter| Outcome {
+        iterate: it,
+        iterations: iter,
+        converged: false,
+    };
+    for iter in 0..set.max_iter {
+        let pinf = sv.evaluate(&it.x);
         let (csum, ccnt) = sv.complementarity(&it, None);
         let mu_avg = csum / ccnt.max(1) as f64;
-        let Some((_, _, pinf)) = sv.merit_parts(&it.x, 0.0) else {
-            if std::env::var_os("OCQS_NLP_TRACE").is_some() {
-                eprintln!("nlp: iterate left its bounds");
+        let dinf = sv.dual_error(&it);
+        let kkt = pinf + dinf + mu_avg;
+        // free mode: judge the last step by the KKT error; take it back if it grew
+        if let (Mode::Free, Some(prev)) = (&mode, saved.take()) {
+            let worst = history.iter().copied().fold(0.0, f64::max);
+            if !(kkt <= KKT_DECREASE * worst) {
+                it = prev;
+                sv.evaluate(&it.x);
+                let (c, n) = sv.complementarity(&it, None);
+                let mu = MONOTONE_ENTRY * c / n.max(1) as f64;
+                let theta0 = sv.theta_phi(&it.x, mu, &mut scratch).map_or(1.0, |t| t.0);
+                mode = Mode::Monotone {
+                    mu: mu.max(set.tol * MU_FLOOR),
+                    filter: super::filter::Filter::new(theta0),
+                    entry: worst,
+                };
+                history.clear();
+                if trace {
+                    eprintln!("nlp {iter:3}: KKT error {kkt:.2e} > {worst:.2e}: back, monotone mode at mu {mu:.2e}");
+                }
+                continue;
             }
-            break;
+        }
+        let Some(dw) = sv.factorise(&it, delta_w) else {
+            if trace {
+                eprintln!("nlp: the linearisation could not be factored");
+            }
+            return failed(it, iter);
         };
-        let dinf = sv.dual_error(&it, &lin);
-        errors = [pinf, dinf, mu_avg];
-        if std::env::var_os("OCQS_NLP_TRACE").is_some() {
+        delta_w = dw;
+        if trace {
             eprintln!(
-                "nlp {iter:3}: total {:.9} primal {pinf:.2e} dual {dinf:.2e} mu {mu_avg:.2e} delta_w {delta_w:.1e}",
-                it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>() * p.time
+                "nlp {iter:3}: total {:.9} primal {pinf:.2e} dual {dinf:.2e} mu {mu_avg:.2e} delta_w {delta_w:.1e} {}",
+                it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>() * p.time,
+                if matches!(mode, Mode::Free) { "free" } else { "monotone" }
             );
         }
         if pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol {
@@ -743,100 +870,106 @@ pub(super) fn solve(p: &Problem, start: &[f64], set: &Settings) -> Outcome {
                 iterate: it,
                 iterations: iter,
                 converged: true,
-                errors,
             };
         }
-        // predictor: the affine direction (μ = 0)
-        let zero = vec![0.0; it.x.len()];
-        let aff = sv.direction(&it, &mut lin, &sig, &zero, &zero);
-        let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
-        let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
-        let sigma_c = (caff / csum.max(1e-300)).clamp(0.0, 1.0).powi(3);
-        let mu = (sigma_c * mu_avg).max(set.tol * MU_FLOOR);
-        // corrector: target μ less the second-order term of the affine step
-        let mut ml = vec![0.0; it.x.len()];
-        let mut mu_t = vec![0.0; it.x.len()];
-        for i in 0..it.x.len() {
-            if sv.lo[i].is_finite() {
-                ml[i] = mu - aff.dx[i] * aff.dzl[i];
-            }
-            if sv.hi[i].is_finite() {
-                mu_t[i] = mu + aff.dx[i] * aff.dzu[i];
-            }
-        }
-        let d = sv.direction(&it, &mut lin, &sig, &ml, &mu_t);
-        let tau = TAU_MIN.max(1.0 - mu);
-        let (ap, ad) = sv.step_lengths(&it, &d, tau);
-        // merit line search (ℓ1 penalty on the equalities, barrier at μ)
-        let y_max = it
-            .yc
-            .iter()
-            .zip(&d.dyc)
-            .chain(it.yd.iter().zip(&d.dyd))
-            .map(|(y, dy)| (y + dy).abs())
-            .fold(0.0, f64::max);
-        nu = f64::max(nu, 1.1 * y_max + 1e-3);
-        let (b0, inf0, _) = sv.merit_parts(&it.x, mu).expect("the iterate is interior");
-        let phi0 = b0 + nu * inf0;
-        let mut slope = d.dx[lay.h..lay.h + p.nseg].iter().sum::<f64>() - nu * inf0;
-        for i in 0..it.x.len() {
-            if sv.lo[i].is_finite() {
-                slope -= mu * d.dx[i] / (it.x[i] - sv.lo[i]);
-            }
-            if sv.hi[i].is_finite() {
-                slope += mu * d.dx[i] / (sv.hi[i] - it.x[i]);
-            }
-        }
-        let mut alpha = ap;
-        let mut trial = it.x.clone();
-        for _ in 0..MAX_BACKTRACK {
-            for i in 0..trial.len() {
-                trial[i] = it.x[i] + alpha * d.dx[i];
-            }
-            if let Some((b1, inf1, _)) = sv.merit_parts(&trial, mu) {
-                if b1 + nu * inf1 <= phi0 + ARMIJO * alpha * slope.min(0.0) {
-                    break;
+        match &mut mode {
+            Mode::Free => {
+                // predictor: the affine direction (μ = 0) and how far it gets
+                sv.direction(&it, &zero, &zero, &mut aff);
+                let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
+                let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
+                let sigma = (caff / csum.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0).powi(3);
+                let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
+                // corrector: target μ less the affine step's second-order term
+                for i in 0..lay.n {
+                    ml[i] = if sv.lo[i].is_finite() {
+                        mu - aff.dx[i] * aff.dzl[i]
+                    } else {
+                        0.0
+                    };
+                    mu_t[i] = if sv.hi[i].is_finite() {
+                        mu + aff.dx[i] * aff.dzu[i]
+                    } else {
+                        0.0
+                    };
                 }
+                sv.direction(&it, &ml, &mu_t, &mut dir);
+                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - mu));
+                if history.len() == KKT_MEMORY {
+                    history.remove(0);
+                }
+                history.push(kkt);
+                saved = Some(it.clone());
+                take_step(&mut it, &dir, ap, ad);
             }
-            alpha *= 0.5;
-        }
-        if std::env::var_os("OCQS_NLP_TRACE").is_some() {
-            eprintln!("      sigma {sigma_c:.2e} aff ({:.2e}, {:.2e}) step ap {ap:.2e} ad {ad:.2e} alpha {alpha:.2e} nu {nu:.2e} slope {slope:.2e}", 
-                sv.step_lengths(&it, &aff, 1.0).0, sv.step_lengths(&it, &aff, 1.0).1);
-        }
-        for i in 0..it.x.len() {
-            it.x[i] += alpha * d.dx[i];
-            it.zl[i] += ad * d.dzl[i];
-            it.zu[i] += ad * d.dzu[i];
-        }
-        for (y, dy) in it.yc.iter_mut().zip(&d.dyc) {
-            *y += alpha * dy;
-        }
-        for (y, dy) in it.yd.iter_mut().zip(&d.dyd) {
-            *y += alpha * dy;
+            Mode::Monotone { mu, filter, entry } => {
+                // the barrier problem solved: lower μ and forget the filter; back to the free
+                // mode once the KKT error has fallen enough
+                let e_mu = pinf.max(dinf).max(sv.centrality(&it, *mu));
+                if e_mu <= BARRIER_SOLVED * *mu {
+                    if kkt <= MONOTONE_EXIT * *entry {
+                        if trace {
+                            eprintln!("      barrier problem at mu {mu:.2e} solved: free mode");
+                        }
+                        mode = Mode::Free;
+                        history.clear();
+                        history.push(kkt);
+                        continue;
+                    }
+                    *mu = (MU_LINEAR * *mu)
+                        .min(mu.powf(MU_SUPERLINEAR))
+                        .max(set.tol * MU_FLOOR);
+                    *filter = super::filter::Filter::new(
+                        sv.theta_phi(&it.x, *mu, &mut scratch).map_or(1.0, |t| t.0),
+                    );
+                    if trace {
+                        eprintln!("      barrier problem solved: mu {mu:.2e}");
+                    }
+                }
+                let m = *mu;
+                for i in 0..lay.n {
+                    ml[i] = if sv.lo[i].is_finite() { m } else { 0.0 };
+                    mu_t[i] = if sv.hi[i].is_finite() { m } else { 0.0 };
+                }
+                sv.direction(&it, &ml, &mu_t, &mut dir);
+                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - m));
+                let cur = sv
+                    .theta_phi(&it.x, m, &mut scratch)
+                    .expect("the iterate is interior");
+                let gphi = sv.barrier_slope(&it, &dir, m);
+                let mut alpha = ap;
+                for _ in 0..MAX_BACKTRACK {
+                    for i in 0..lay.n {
+                        trial[i] = it.x[i] + alpha * dir.dx[i];
+                    }
+                    let t = sv
+                        .theta_phi(&trial, m, &mut scratch)
+                        .unwrap_or((f64::INFINITY, f64::INFINITY));
+                    if filter.accept(cur, gphi, alpha, t) {
+                        break;
+                    }
+                    alpha *= 0.5;
+                }
+                if trace {
+                    eprintln!("      monotone mu {m:.2e}: step {alpha:.2e} of {ap:.2e}");
+                }
+                take_step(&mut it, &dir, alpha, ad);
+            }
         }
     }
-    Outcome {
-        iterate: it,
-        iterations: set.max_iter,
-        converged: false,
-        errors,
-    }
+    failed(it, set.max_iter)
 }
 
 /// The start: the given primal `(ĥ, z, u)` pushed inside its bounds, slacks at the rows' values
 /// (pushed inside theirs), bound multipliers at `μ0/gap`, row multipliers from the slacks'
 /// stationarity, end-condition multipliers zero.
 fn initial_iterate(sv: &mut Solver, start: &[f64], set: &Settings) -> Iterate {
-    let p = sv.p;
-    let lay = sv.lay;
+    let (p, lay) = (sv.p, sv.lay);
     let mut x = vec![0.0; lay.n];
     x[..lay.s].copy_from_slice(&start[..lay.s]);
-    for bi in 0..p.blocks.len() {
-        let b = &p.blocks[bi];
-        let mut d = vec![0.0; b.rows.rows.len()];
-        values_block(p, &lay, bi, &x, &mut sv.w, &mut d);
-        x[lay.s + b.row_off..lay.s + b.row_off + d.len()].copy_from_slice(&d);
+    sv.evaluate(&x);
+    for (b, wk) in p.blocks.iter().zip(&sv.works) {
+        x[lay.s + b.row_off..lay.s + b.row_off + wk.d.len()].copy_from_slice(&wk.d);
     }
     for i in 0..lay.n {
         let (l, h) = (sv.lo[i], sv.hi[i]);
@@ -882,6 +1015,7 @@ fn initial_iterate(sv: &mut Solver, start: &[f64], set: &Settings) -> Iterate {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::strict::nlp::transcription::Hulls;
     use crate::task::Task;
     use crate::task::{LimitsSpec, TaskSpec};
     use nalgebra::{DMatrix, DVector};
@@ -906,8 +1040,14 @@ mod tests {
         })
         .unwrap();
         let grids = vec![vec![vec![0.2, 0.5, 0.3]; 3]; 2];
+        // hull rows on some pieces only
+        let hl = Hulls {
+            velocity: vec![true, false, true],
+            position: vec![false, true, true],
+        };
+        let hulls = vec![vec![hl; 3]; 2];
         let h = [2.0, 1.5, 2.5];
-        let p = Problem::new(&task, &grids, 2.0);
+        let p = Problem::new(&task, &grids, &hulls, 2.0);
         let x0 = super::super::start::start(&p, task.via_points(), &h);
         (p, x0)
     }
@@ -926,40 +1066,38 @@ mod tests {
         let lay = Layout::of(&p);
         let mut x = vec![0.0; lay.n];
         x[..lay.s].copy_from_slice(&x0);
-        let mut w = Vec::new();
-        for bi in 0..p.blocks.len() {
-            let b = &p.blocks[bi];
+        for b in &p.blocks {
             let n = b.k() + 5;
-            let mut ev = BlockEval::default();
-            eval_block(&p, &lay, bi, &x, &mut w, &mut ev);
-            // local index → global index of x
-            let z0 = lay.z + p.z_index(b.seg, b.joint);
-            let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
-            let map: Vec<usize> = [z0, z0 + 1]
-                .into_iter()
-                .chain((0..b.k()).map(|m| lay.u + b.u_off + m))
-                .chain([z1, z1 + 1, lay.h + b.seg])
-                .collect();
+            let mut wk = BlockWork::default();
+            wk.evaluate(&p, &lay, b, &x);
             let nr = b.rows.rows.len();
-            for (a, &q) in map.iter().enumerate() {
+            // dense gradient of each row from its support
+            let mut dense = vec![0.0; nr * n];
+            for r in 0..nr {
+                for q in b.row_ptr[r]..b.row_ptr[r + 1] {
+                    dense[r * n + b.sup[q]] += wk.g[q];
+                }
+                dense[r * n + n - 1] = wk.gh[r];
+            }
+            for (a, q) in local_map(&p, &lay, b).enumerate() {
                 let eps = 1e-6;
                 let (mut xp, mut xm) = (x.clone(), x.clone());
                 xp[q] += eps;
                 xm[q] -= eps;
-                let (mut dp, mut dm) = (vec![0.0; nr], vec![0.0; nr]);
-                let cp = values_block(&p, &lay, bi, &xp, &mut w, &mut dp);
-                let cm = values_block(&p, &lay, bi, &xm, &mut w, &mut dm);
+                let (mut wp, mut wm) = (BlockWork::default(), BlockWork::default());
+                wp.evaluate(&p, &lay, b, &xp);
+                wm.evaluate(&p, &lay, b, &xm);
                 for r in 0..nr {
-                    let fd = (dp[r] - dm[r]) / (2.0 * eps);
+                    let fd = (wp.d[r] - wm.d[r]) / (2.0 * eps);
                     assert!(
-                        (fd - ev.g[r * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        (fd - dense[r * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
                         "row {r} var {a}"
                     );
                 }
                 for e in 0..3 {
-                    let fd = (cp[e] - cm[e]) / (2.0 * eps);
+                    let fd = (wp.c[e] - wm.c[e]) / (2.0 * eps);
                     assert!(
-                        (fd - ev.cg[e * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        (fd - wk.cg[e * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
                         "end {e} var {a}"
                     );
                 }
@@ -974,19 +1112,13 @@ mod tests {
     fn direction_matches_a_dense_newton_solve() {
         for position in [false, true] {
             let (p, x0) = small_problem(position);
-            let lay = Layout::of(&p);
-            let (lo, hi) = bounds(&p, &lay);
-            let mut sv = Solver {
-                p: &p,
-                lay,
-                lo: lo.clone(),
-                hi: hi.clone(),
-                w: Vec::new(),
-            };
+            let mut sv = Solver::new(&p);
+            let lay = sv.lay;
+            let (lo, hi) = (sv.lo.clone(), sv.hi.clone());
             let mut it = initial_iterate(&mut sv, &x0, &Settings::default());
             let mut seed = 3u64;
             for v in it.yc.iter_mut().chain(it.yd.iter_mut()) {
-                *v = rnd(&mut seed) - 0.5;
+                *v = 0.1 * (rnd(&mut seed) - 0.5);
             }
             for i in 0..lay.n {
                 it.zl[i] *= 0.5 + rnd(&mut seed);
@@ -999,21 +1131,18 @@ mod tests {
             let mu: Vec<f64> = (0..lay.n)
                 .map(|i| if hi[i].is_finite() { mu_t } else { 0.0 })
                 .collect();
-            let sig = sigma(&it, &lo, &hi);
-            let mut lin = sv.linearise(&it, &sig, 0.0).expect("definite");
-            assert_eq!(
-                lin.delta_w, 0.0,
-                "this test needs an iterate without regularisation"
-            );
-            let d = sv.direction(&it, &mut lin, &sig, &ml, &mu);
+            sv.evaluate(&it.x);
+            let dw = sv.factorise(&it, 0.0).expect("factors");
+            assert_eq!(dw, 0.0, "this test needs an iterate without regularisation");
+            let mut d = Direction::default();
+            sv.direction(&it, &ml, &mu, &mut d);
             // unknowns: free entries of x, y_c, y_d, zl (finite lo), zu (finite hi)
             let free: Vec<usize> = (0..lay.n)
                 .filter(|&i| !(i >= lay.z && i < lay.u && !lo[i].is_finite()))
                 .collect();
             let lows: Vec<usize> = (0..lay.n).filter(|&i| lo[i].is_finite()).collect();
             let highs: Vec<usize> = (0..lay.n).filter(|&i| hi[i].is_finite()).collect();
-            let (nf, nc, nd) = (free.len(), it.yc.len(), it.yd.len());
-            let nunk = nf + nc + nd + lows.len() + highs.len();
+            let nunk = free.len() + it.yc.len() + it.yd.len() + lows.len() + highs.len();
             let pack = |it: &Iterate| -> Vec<f64> {
                 free.iter()
                     .map(|&i| it.x[i])
@@ -1026,28 +1155,27 @@ mod tests {
             let unpack = |v: &[f64]| -> Iterate {
                 let mut o = it.clone();
                 let mut q = 0;
-                for &i in &free {
-                    o.x[i] = v[q];
+                let mut next = || {
                     q += 1;
+                    v[q - 1]
+                };
+                for &i in &free {
+                    o.x[i] = next();
                 }
                 for y in o.yc.iter_mut().chain(o.yd.iter_mut()) {
-                    *y = v[q];
-                    q += 1;
+                    *y = next();
                 }
                 for &i in &lows {
-                    o.zl[i] = v[q];
-                    q += 1;
+                    o.zl[i] = next();
                 }
                 for &i in &highs {
-                    o.zu[i] = v[q];
-                    q += 1;
+                    o.zu[i] = next();
                 }
                 o
             };
             // the perturbed KKT residual, from the analytic first derivatives
             let residual = |v: &[f64]| -> Vec<f64> {
                 let o = unpack(v);
-                let mut w = Vec::new();
                 let mut rx = vec![0.0; lay.n];
                 for s in 0..p.nseg {
                     rx[lay.h + s] = 1.0;
@@ -1056,29 +1184,25 @@ mod tests {
                 let mut dres = vec![0.0; p.n_rows];
                 for (bi, b) in p.blocks.iter().enumerate() {
                     let n = b.k() + 5;
-                    let mut ev = BlockEval::default();
-                    eval_block(&p, &lay, bi, &o.x, &mut w, &mut ev);
-                    let z0 = lay.z + p.z_index(b.seg, b.joint);
-                    let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
-                    let map: Vec<usize> = [z0, z0 + 1]
-                        .into_iter()
-                        .chain((0..b.k()).map(|m| lay.u + b.u_off + m))
-                        .chain([z1, z1 + 1, lay.h + b.seg])
-                        .collect();
-                    for (a, &q) in map.iter().enumerate() {
-                        for r in 0..b.rows.rows.len() {
-                            rx[q] += o.yd[b.row_off + r] * ev.g[r * n + a];
-                        }
-                        for e in 0..3 {
-                            rx[q] += o.yc[3 * bi + e] * ev.cg[e * n + a];
-                        }
-                    }
+                    let mut wk = BlockWork::default();
+                    wk.evaluate(&p, &lay, b, &o.x);
+                    let map: Vec<usize> = local_map(&p, &lay, b).collect();
                     for r in 0..b.rows.rows.len() {
-                        let q = lay.s + b.row_off + r;
-                        rx[q] -= o.yd[b.row_off + r];
-                        dres[b.row_off + r] = ev.d[r] - o.x[q];
+                        let y = o.yd[b.row_off + r];
+                        for q in b.row_ptr[r]..b.row_ptr[r + 1] {
+                            rx[map[b.sup[q]]] += y * wk.g[q];
+                        }
+                        rx[map[n - 1]] += y * wk.gh[r];
+                        let qs = lay.s + b.row_off + r;
+                        rx[qs] -= y;
+                        dres[b.row_off + r] = wk.d[r] - o.x[qs];
                     }
-                    cres.extend_from_slice(&ev.c);
+                    for e in 0..3 {
+                        for (a, &q) in map.iter().enumerate() {
+                            rx[q] += o.yc[3 * bi + e] * wk.cg[e * n + a];
+                        }
+                    }
+                    cres.extend_from_slice(&wk.c);
                 }
                 let mut out: Vec<f64> = free.iter().map(|&i| rx[i] - o.zl[i] + o.zu[i]).collect();
                 out.extend(cres);
@@ -1101,20 +1225,19 @@ mod tests {
                 }
             }
             let want = jac.lu().solve(&(-DVector::from_vec(f0))).expect("regular");
-            let got = {
-                let mut g = Vec::with_capacity(nunk);
-                g.extend(free.iter().map(|&i| d.dx[i]));
-                g.extend(d.dyc.iter().copied());
-                g.extend(d.dyd.iter().copied());
-                g.extend(lows.iter().map(|&i| d.dzl[i]));
-                g.extend(highs.iter().map(|&i| d.dzu[i]));
-                g
-            };
+            let got: Vec<f64> = free
+                .iter()
+                .map(|&i| d.dx[i])
+                .chain(d.dyc.iter().copied())
+                .chain(d.dyd.iter().copied())
+                .chain(lows.iter().map(|&i| d.dzl[i]))
+                .chain(highs.iter().map(|&i| d.dzu[i]))
+                .collect();
             let scale = want.amax().max(1.0);
             for q in 0..nunk {
                 assert!(
                     (got[q] - want[q]).abs() < 1e-5 * scale,
-                    "unknown {q} of {nunk} (free {nf}, yc {nc}, yd {nd}): {} vs {}",
+                    "unknown {q} of {nunk}: {} vs {}",
                     got[q],
                     want[q]
                 );

@@ -13,9 +13,11 @@
 //! `kkt.rs` + `dense.rs` (its linear algebra), then this file assembles the trajectory.
 
 mod dense;
+mod filter;
 mod ipm;
 mod kkt;
 mod problem;
+mod refine;
 mod start;
 mod transcription;
 
@@ -24,25 +26,38 @@ use crate::plan::{JointRow, MethodOutput};
 use crate::task::{AngleUnit, Task};
 use crate::trajectory::{Piecewise, Trajectory};
 use ipm::Layout;
-use problem::{Grids, Problem};
+use problem::{Grids, HullSets, Problem};
+use transcription::Hulls;
 
 /// Options of the full-space design.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NlpOptions {
-    /// Equal constant-jerk pieces per joint and segment (at least 3).
+    /// Equal constant-jerk pieces per joint and segment of the first grid (at least 3).
     pub pieces: usize,
-    /// Interior-point iterations at most.
+    /// Rounds of adaptive splits after the first solve (each a warm-started solve).
+    pub rounds: usize,
+    /// Interior-point iterations at most, per solve.
     pub max_iter: usize,
 }
 
 impl Default for NlpOptions {
     fn default() -> Self {
         NlpOptions {
-            pieces: 8,
+            pieces: 6,
+            rounds: 3,
             max_iter: 200,
         }
     }
 }
+
+/// Solves that only add hull rows (no splits) after the last round, at most: each makes the
+/// previous solution's violations between knots impossible, so one or two suffice.
+const HULL_ROUNDS: usize = 4;
+
+/// Barrier parameter and bound push of a warm start (the previous solution sits on its active
+/// bounds; it is moved this far inside them and its multipliers set to this complementarity).
+const WARM_MU: f64 = 1e-4;
+const WARM_PUSH: f64 = 1e-3;
 
 /// What the design found.
 #[derive(Debug, Clone)]
@@ -53,6 +68,7 @@ pub(crate) struct NlpDesign {
     pub coeffs: Vec<Vec<[f64; 4]>>,
     pub grids: Grids,
     pub iterations: usize,
+    pub solves: usize,
     pub converged: bool,
 }
 
@@ -84,33 +100,107 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         None => guess_durations(task),
     };
     let k = opts.pieces.max(3);
-    let grids: Grids = vec![vec![vec![1.0 / k as f64; k]; nseg]; nj];
+    let mut grids: Grids = vec![vec![vec![1.0 / k as f64; k]; nseg]; nj];
+    let all = std::env::var_os("OCQS_NLP_ALL_HULLS").is_some();
+    let mut hulls: HullSets = vec![
+        vec![
+            Hulls {
+                velocity: vec![all; k],
+                position: vec![all; k]
+            };
+            nseg
+        ];
+        nj
+    ];
     let time = h0.iter().sum::<f64>() / nseg as f64;
-    let p = Problem::new(task, &grids, time);
-    let x0 = start::start(&p, task.via_points(), &h0);
-    let set = ipm::Settings {
+    let cold = ipm::Settings {
         max_iter: opts.max_iter,
         ..Default::default()
     };
-    let out = ipm::solve(&p, &x0, &set);
-    let lay = Layout::of(&p);
-    let x = &out.iterate.x;
-    let h: Vec<f64> = (0..nseg).map(|s| x[lay.h + s] * time).collect();
-    if !h.iter().all(|v| v.is_finite() && *v > 0.0) {
+    let warm = ipm::Settings {
+        mu0: WARM_MU,
+        push: WARM_PUSH,
+        monotone_start: false,
+        ..cold
+    };
+    let mut best: Option<(Problem, ipm::Iterate)> = None;
+    let mut next: Option<ipm::Iterate> = None;
+    let (mut iterations, mut solves) = (0, 0);
+    for round in 0..=opts.rounds + HULL_ROUNDS {
+        let p = Problem::new(task, &grids, &hulls, time);
+        let (start, set) = match next.take() {
+            None => (
+                ipm::Start::Cold(start::start(&p, task.via_points(), &h0)),
+                cold,
+            ),
+            Some(it) => (ipm::Start::Warm(it), warm),
+        };
+        let out = ipm::solve(&p, start, &set);
+        iterations += out.iterations;
+        solves += 1;
+        if !out.converged {
+            break;
+        }
+        let lay = Layout::of(&p);
+        let r = refine::refine(&p, &lay, &out.iterate, round < opts.rounds);
+        let done = r.splits == 0 && r.new_hulls == 0;
+        if std::env::var_os("OCQS_NLP_TRACE").is_some() {
+            eprintln!(
+                "round {round}: {} iterations, total {:.6}, {} pieces; next: {} splits, {} hull pieces",
+                out.iterations,
+                (0..nseg).map(|s| out.iterate.x[s]).sum::<f64>() * time,
+                p.n_u,
+                r.splits,
+                r.new_hulls
+            );
+        }
+        if !done {
+            grids = r.grids;
+            hulls = r.hulls;
+            let np = Problem::new(task, &grids, &hulls, time);
+            next = Some(refine::warm_iterate(
+                &np,
+                &p,
+                &out.iterate,
+                &r.spans,
+                WARM_MU,
+                WARM_PUSH,
+            ));
+        }
+        // only a solution with no violation between its knots is kept
+        if r.new_hulls == 0 {
+            best = Some((p, out.iterate));
+        }
+        if done {
+            break;
+        }
+    }
+    let Some((p, it)) = best else {
         return Err(Error::infeasible(
             Location::field("via_points"),
-            "full-space design: no solution",
+            format!("full-space design: no convergence ({iterations} interior-point iterations)"),
         ));
-    }
+    };
+    let lay = Layout::of(&p);
+    let x = &it.x;
+    let h: Vec<f64> = (0..nseg).map(|s| x[lay.h + s] * time).collect();
     let coeffs = (0..nj)
         .map(|j| joint_pieces(&p, &lay, x, task, j))
+        .collect();
+    let grids = (0..nj)
+        .map(|j| {
+            (0..nseg)
+                .map(|s| p.blocks[s * nj + j].frac.clone())
+                .collect()
+        })
         .collect();
     Ok(NlpDesign {
         h,
         coeffs,
         grids,
-        iterations: out.iterations,
-        converged: out.converged,
+        iterations,
+        solves,
+        converged: true,
     })
 }
 
@@ -168,7 +258,7 @@ fn trajectory(task: &Task, d: &NlpDesign) -> Result<Trajectory> {
 }
 
 /// Plan the constrained path with the full-space design; the output passes `strict::check`.
-pub(crate) fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<MethodOutput> {
+pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<MethodOutput> {
     let d = design(task, h0, opts)?;
     if !d.converged {
         return Err(Error::infeasible(

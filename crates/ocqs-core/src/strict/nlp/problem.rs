@@ -15,7 +15,7 @@
 //! `(v, a)` at the via point between them. That is the structure the KKT solve of `kkt.rs`
 //! eliminates block by block.
 
-use super::transcription::{block_rows, BlockRows, JointScale};
+use super::transcription::{block_rows, BlockRows, Hulls, JointScale};
 use crate::strict::constrained_lp::TIGHTEN;
 use crate::task::Task;
 
@@ -26,10 +26,12 @@ pub(super) struct Block {
     pub seg: usize,
     /// piece fractions of the segment's duration (sum one)
     pub frac: Vec<f64>,
+    pub hulls: Hulls,
     pub rows: BlockRows,
-    /// for each limit row, the distinct local variables it involves (its gradient's support
-    /// besides `ĥ`)
-    pub row_vars: Vec<Vec<usize>>,
+    /// the limit rows' gradient supports besides `ĥ`: row r's distinct local variables are
+    /// `sup[row_ptr[r]..row_ptr[r + 1]]`, in the order of its (sorted) terms
+    pub row_ptr: Vec<usize>,
+    pub sup: Vec<usize>,
     /// offset of this block's jerks in the problem's jerk vector
     pub u_off: usize,
     /// offset of this block's rows in the problem's row vector
@@ -37,22 +39,27 @@ pub(super) struct Block {
 }
 
 impl Block {
-    fn new(joint: usize, seg: usize, frac: Vec<f64>, rows: BlockRows) -> Block {
-        let row_vars = rows
-            .rows
-            .iter()
-            .map(|r| {
-                let mut v: Vec<usize> = r.poly.terms.iter().map(|t| t.var).collect();
-                v.dedup();
-                v
-            })
-            .collect();
+    fn new(joint: usize, seg: usize, frac: Vec<f64>, hulls: Hulls, rows: BlockRows) -> Block {
+        let mut row_ptr = vec![0];
+        let mut sup = Vec::new();
+        for r in &rows.rows {
+            let mut last = usize::MAX;
+            for t in &r.poly.terms {
+                if t.var != last {
+                    sup.push(t.var);
+                    last = t.var;
+                }
+            }
+            row_ptr.push(sup.len());
+        }
         Block {
             joint,
             seg,
             frac,
+            hulls,
             rows,
-            row_vars,
+            row_ptr,
+            sup,
             u_off: 0,
             row_off: 0,
         }
@@ -77,10 +84,14 @@ pub(super) struct Problem {
     pub boundary: Vec<[f64; 4]>,
     /// lower bound of every `ĥ`
     pub h_min: f64,
+    /// the via values (joint units), rows via points
+    pub via: Vec<Vec<f64>>,
 }
 
 /// Per joint, per segment: the piece fractions.
 pub(super) type Grids = Vec<Vec<Vec<f64>>>;
+/// Per joint, per segment: the optional hull rows.
+pub(super) type HullSets = Vec<Vec<Hulls>>;
 
 /// Position unit of a joint, in seconds of its velocity limit: `P = V·T`.
 fn joint_scale(task: &Task, j: usize, time: f64) -> JointScale {
@@ -106,8 +117,9 @@ fn joint_scale(task: &Task, j: usize, time: f64) -> JointScale {
 }
 
 impl Problem {
-    /// The problem of `task` on `grids` with time scale `time` (seconds).
-    pub fn new(task: &Task, grids: &Grids, time: f64) -> Problem {
+    /// The problem of `task` on `grids` with the optional rows `hulls` and time scale `time`
+    /// (seconds).
+    pub fn new(task: &Task, grids: &Grids, hulls: &HullSets, time: f64) -> Problem {
         let nj = task.n_joints();
         let nseg = task.n_via() - 1;
         let scales: Vec<JointScale> = (0..nj).map(|j| joint_scale(task, j, time)).collect();
@@ -117,8 +129,9 @@ impl Problem {
         for s in 0..nseg {
             for (j, sc) in scales.iter().enumerate() {
                 let frac = grids[j][s].clone();
-                let rows = block_rows(&frac, sc, time, q[s][j], q[s + 1][j]);
-                let mut b = Block::new(j, s, frac, rows);
+                let hl = hulls[j][s].clone();
+                let rows = block_rows(&frac, sc, time, (q[s][j], q[s + 1][j]), &hl);
+                let mut b = Block::new(j, s, frac, hl, rows);
                 b.u_off = n_u;
                 b.row_off = n_rows;
                 n_u += b.k();
@@ -147,6 +160,7 @@ impl Problem {
             n_rows,
             boundary,
             h_min: 1e-9,
+            via: q.to_vec(),
         }
     }
 

@@ -206,9 +206,33 @@ pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> V
         .collect()
 }
 
+/// Which optional rows a block carries: per piece, the velocity hull rows and (with a position
+/// range) the position hull rows. Without them a piece's interior is unconstrained and is
+/// checked at its exact extremum after the solve (`mod.rs` adds the rows where needed).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Hulls {
+    pub velocity: Vec<bool>,
+    pub position: Vec<bool>,
+}
+
+impl Hulls {
+    pub fn none(k: usize) -> Hulls {
+        Hulls {
+            velocity: vec![false; k],
+            position: vec![false; k],
+        }
+    }
+}
+
 /// The rows of a block: `frac` the piece fractions (summing to one), `q0`, `q1` the via values
-/// at its ends (joint units), `time` the task's time scale.
-pub(super) fn block_rows(frac: &[f64], sc: &JointScale, time: f64, q0: f64, q1: f64) -> BlockRows {
+/// at its ends (joint units), `time` the task's time scale, `hulls` the optional rows.
+pub(super) fn block_rows(
+    frac: &[f64],
+    sc: &JointScale,
+    time: f64,
+    (q0, q1): (f64, f64),
+    hulls: &Hulls,
+) -> BlockRows {
     let k = frac.len();
     let knots = knot_polys(frac, sc, time, q0);
     let (v1, a1) = (k + 2, k + 3);
@@ -241,7 +265,7 @@ pub(super) fn block_rows(frac: &[f64], sc: &JointScale, time: f64, q0: f64, q1: 
     }
     // velocity control points: v_k + (A/V)(f_k/4) τ-term · a_k, with τ = T ĥ f_k
     let ra = sc.a * time / sc.v;
-    for kk in 0..k {
+    for kk in (0..k).filter(|&kk| hulls.velocity[kk]) {
         let [_, vk0, ak0] = &knots[kk];
         let vk1 = &knots[kk + 1][1];
         let quarter = ra * frac[kk] / 4.0;
@@ -263,7 +287,7 @@ pub(super) fn block_rows(frac: &[f64], sc: &JointScale, time: f64, q0: f64, q1: 
         for (m, [p, _, _]) in knots.iter().enumerate().take(k).skip(1) {
             push(p.clone(), pb, RowKind::Pos(m));
         }
-        for kk in 0..k {
+        for kk in (0..k).filter(|&kk| hulls.position[kk]) {
             let third = rp * frac[kk] / 3.0;
             let [p0, v0, _] = &knots[kk];
             let [p1, v1k, _] = &knots[kk + 1];
@@ -332,7 +356,11 @@ mod tests {
     fn velocity_hull_contains_the_piece() {
         let sc = scale();
         let frac = [0.2, 0.5, 0.3];
-        let b = block_rows(&frac, &sc, 1.0, 0.0, 1.0);
+        let all = Hulls {
+            velocity: vec![true; 3],
+            position: vec![true; 3],
+        };
+        let b = block_rows(&frac, &sc, 1.0, (0.0, 1.0), &all);
         let mut seed = 7u64;
         let mut rnd = || {
             seed = seed

@@ -1,0 +1,31 @@
+//! Scratch timing of the full-space constrained design (not a test).
+use ocqs_core::examples::puma600_kinematic_spec;
+use ocqs_core::strict::nlp::{plan_nlp, NlpOptions};
+use ocqs_core::Task;
+use std::time::Instant;
+
+fn main() {
+    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    let k: usize = std::env::args().nth(1).map_or(8, |s| s.parse().unwrap());
+    let rounds: usize = std::env::args().nth(2).map_or(3, |s| s.parse().unwrap());
+    let opts = NlpOptions {
+        pieces: k,
+        rounds,
+        ..Default::default()
+    };
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..20 {
+        let t0 = Instant::now();
+        let o = plan_nlp(&task, None, &opts).unwrap();
+        best = best.min(t0.elapsed().as_secs_f64());
+        out = Some(o);
+    }
+    let o = out.unwrap();
+    println!(
+        "k={k} total {:.6} s, best {:.3} ms, {:?}",
+        o.trajectory.duration(),
+        best * 1e3,
+        o.notes
+    );
+}
