@@ -15,7 +15,11 @@ fn main() {
     };
     let mut best = f64::INFINITY;
     let mut out = None;
-    for _ in 0..20 {
+    let reps: usize = std::env::var("REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    for _ in 0..reps {
         let t0 = Instant::now();
         let o = plan_nlp(&task, None, &opts).unwrap();
         best = best.min(t0.elapsed().as_secs_f64());

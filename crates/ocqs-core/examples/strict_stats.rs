@@ -30,7 +30,7 @@ use std::time::Instant;
 
 #[path = "support/tasks.rs"]
 mod tasks;
-use tasks::{random_task, Rng};
+use tasks::strict_suite;
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
@@ -68,17 +68,11 @@ struct Case {
 }
 
 fn suite(n: usize) -> Vec<Case> {
-    let mut rng = Rng(0x0c95_2024);
-    (0..n)
-        .map(|_| {
-            let nj = rng.int(1, 7);
-            let nv = rng.int(2, 50);
-            let moving = rng.int(0, 2) == 0;
-            let spec = random_task(&mut rng, nj, nv, moving);
-            Case {
-                task: Task::new(spec).expect("random task is valid"),
-                moving,
-            }
+    strict_suite(n)
+        .into_iter()
+        .map(|(spec, moving)| Case {
+            task: Task::new(spec).expect("random task is valid"),
+            moving,
         })
         .collect()
 }

@@ -69,3 +69,17 @@ pub fn random_task(rng: &mut Rng, nj: usize, nv: usize, moving: bool) -> TaskSpe
 pub fn hundred_via_task() -> TaskSpec {
     random_task(&mut Rng(100), 6, 100, false)
 }
+
+/// The seeded suite of `strict_stats` (joints 1–7, via points 2–50, limits 0.1–10, a third of
+/// the tasks with moving boundaries): `(task, moving)` for the first `n`.
+pub fn strict_suite(n: usize) -> Vec<(TaskSpec, bool)> {
+    let mut rng = Rng(0x0c95_2024);
+    (0..n)
+        .map(|_| {
+            let nj = rng.int(1, 7);
+            let nv = rng.int(2, 50);
+            let moving = rng.int(0, 2) == 0;
+            (random_task(&mut rng, nj, nv, moving), moving)
+        })
+        .collect()
+}

@@ -390,6 +390,67 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
     plan_with(task, &LpOptions::default())
 }
 
+/// The constrained strict planner: the full-space design of [`super::nlp`] (every joint's
+/// motion and the segment durations solved together), through `post` (the torque stage).
+///
+/// The older designs (the portfolio of [`plan_with_post`]: LP design, profile design, Lin 1983)
+/// run only when they can matter: when the full-space design fails (no convergence, or its
+/// output fails the exact check — counted in the notes, never returned), and when the torque
+/// stage had to slow its output down, since a design that is slower kinematically can need less
+/// slowing (until torque rows are inside the full-space problem). With one joint every timing
+/// is common and the unconstrained planner joins too. The fastest result wins.
+pub fn plan_full_space(
+    task: &Task,
+    opts: &super::nlp::NlpOptions,
+    post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
+    let kinematic = super::nlp::plan_nlp(task, None, opts);
+    let before = kinematic
+        .as_ref()
+        .map_or(f64::NAN, |o| o.trajectory.duration());
+    let full = kinematic.and_then(post);
+    let slowed = full
+        .as_ref()
+        .map_or(true, |o| !(o.trajectory.duration() <= before));
+    let single = (task.n_joints() == 1).then(|| {
+        super::unconstrained::plan(task)
+            .and_then(|o| check(&o.trajectory, task, true).map(|()| o))
+            .and_then(post)
+    });
+    let mut best = match (full, single) {
+        (Ok(a), Some(Ok(b))) if b.trajectory.duration() < a.trajectory.duration() => Ok(b),
+        (Ok(a), _) => Ok(a),
+        (Err(_), Some(Ok(b))) => Ok(b),
+        (Err(e), _) => Err(e),
+    };
+    if slowed {
+        let reason = match &best {
+            Ok(_) => "the torque stage slowed the full-space design".to_string(),
+            Err(e) => format!("full-space design failed ({e})"),
+        };
+        let other = plan_with_post(task, &LpOptions::default(), post);
+        best = match (best, other) {
+            (Ok(a), Ok(b)) if b.trajectory.duration() < a.trajectory.duration() => {
+                let mut b = b;
+                b.notes.push(format!("{reason}: the older designs won"));
+                Ok(b)
+            }
+            (Ok(mut a), _) => {
+                a.notes
+                    .push(format!("{reason}; the older designs were no faster"));
+                Ok(a)
+            }
+            (Err(_), Ok(mut b)) => {
+                b.notes
+                    .push(format!("{reason}: the older designs planned it"));
+                Ok(b)
+            }
+            (Err(e), Err(_)) => Err(e),
+        };
+    }
+    best
+}
+
 /// The constrained strict motion whose segment durations are exactly `h` (seconds, one per
 /// segment between consecutive via points): what `via_times`, a control `cycle` and a stretched
 /// `duration` with moving boundaries need. Every joint is planned for the given durations (the

@@ -42,7 +42,7 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
         PathMode::Unconstrained => torque(unconstrained::plan(task)?),
         // every member of the portfolio goes through the torque stage before they are compared
         PathMode::Constrained => {
-            constrained::plan_with_post(task, &constrained_lp::LpOptions::default(), &torque)
+            constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
         }
     }
 }

@@ -25,15 +25,17 @@ pub(super) fn cholesky(a: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// Solve `L Lᵀ x = b` in place, `l` from [`cholesky`].
-pub(super) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+/// Solve `L y = b` in place (forward substitution), `l` from [`cholesky`].
+pub(super) fn forward(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
+        let row = &l[i * n..i * n + i];
+        let s = b[i] - row.iter().zip(&b[..i]).map(|(a, c)| a * c).sum::<f64>();
         b[i] = s / l[i * n + i];
     }
+}
+
+/// Solve `Lᵀ x = y` in place (back substitution), `l` from [`cholesky`].
+pub(super) fn backward(l: &[f64], n: usize, b: &mut [f64]) {
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
@@ -41,6 +43,12 @@ pub(super) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
         }
         b[i] = s / l[i * n + i];
     }
+}
+
+/// Solve `L Lᵀ x = b` in place, `l` from [`cholesky`].
+pub(super) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    forward(l, n, b);
+    backward(l, n, b);
 }
 
 /// A symmetric banded matrix of half-bandwidth `bw`, stored by rows of its lower band:

@@ -56,6 +56,13 @@ impl Default for Settings {
     }
 }
 
+/// Acceptable termination: a feasible point without barrier whose scaled dual error stays
+/// below this for [`ACCEPTABLE_ITERATIONS`] consecutive iterations is taken as the solution.
+const ACCEPTABLE_DUAL: f64 = 1e-4;
+/// The primal error of an acceptable point: far below the limits' tightening (`TIGHTEN`,
+/// relative 1e-6), and the polish re-integrates the motion exactly.
+const ACCEPTABLE_PRIMAL: f64 = 1e-7;
+const ACCEPTABLE_ITERATIONS: usize = 5;
 /// Fraction-to-the-boundary factor (at least; `1 − μ` when that is closer to one).
 const TAU_MIN: f64 = 0.99;
 /// Smallest barrier parameter, relative to the tolerance: below it the barrier weights reach
@@ -120,7 +127,7 @@ impl Layout {
 pub(super) fn bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
     let mut lo = vec![f64::NEG_INFINITY; lay.n];
     let mut hi = vec![f64::INFINITY; lay.n];
-    lo[lay.h..lay.h + p.nseg].fill(p.h_min);
+    lo[lay.h..lay.h + p.nseg].copy_from_slice(&p.h_min);
     for i in 1..p.nseg {
         for j in 0..p.nj {
             let zb = p.z_box(j);
@@ -167,9 +174,12 @@ struct BlockWork {
     w: Vec<f64>,
     /// row values
     d: Vec<f64>,
-    /// row gradients on their supports (`Block::row_ptr`), and in `ĥ`
+    /// row gradients on their supports (`Block::row_ptr`), and in `ĥ`; the supports'
+    /// derivatives in `ĥ` and the second derivatives in `ĥ` (the curvature)
     g: Vec<f64>,
     gh: Vec<f64>,
+    gh_w: Vec<f64>,
+    ghh: Vec<f64>,
     /// end conditions and their gradients (3 × n, dense)
     c: [f64; 3],
     cg: Vec<f64>,
@@ -182,28 +192,43 @@ struct BlockWork {
     gl: Vec<f64>,
 }
 
-/// Value of `poly` and its gradient: on the support (terms sorted by variable) into `g`, and
-/// in `ĥ` (returned second).
-fn value_grad(poly: &Poly, hp: &[f64; 4], w: &[f64], g: &mut [f64]) -> (f64, f64) {
-    let mut val = poly.konst;
-    let mut gh = 0.0;
+/// A row's first and second derivatives at a point: the gradient on its support, and in `ĥ`
+/// (the only variable it is nonlinear in) the derivative of each support entry and the second
+/// derivative.
+struct RowDerivatives<'a> {
+    /// ∂/∂w on the support
+    g: &'a mut [f64],
+    /// ∂²/∂ĥ∂w on the support
+    gh_w: &'a mut [f64],
+}
+
+/// Value of `poly`, its gradient on the support (terms sorted by variable) and its `ĥ`
+/// derivatives; returns `(value, ∂/∂ĥ, ∂²/∂ĥ²)`.
+fn value_grad(poly: &Poly, hp: &[f64; 4], w: &[f64], out: RowDerivatives) -> (f64, f64, f64) {
+    let (mut val, mut gh, mut ghh) = (poly.konst, 0.0, 0.0);
     let mut slot = usize::MAX;
     let mut last = usize::MAX;
     for t in &poly.terms {
         if t.var != last {
             slot = slot.wrapping_add(1);
             last = t.var;
-            g[slot] = 0.0;
+            out.g[slot] = 0.0;
+            out.gh_w[slot] = 0.0;
         }
         let pw = t.pow as usize;
         let ch = t.coef * hp[pw];
         val += ch * w[t.var];
-        g[slot] += ch;
+        out.g[slot] += ch;
         if pw > 0 {
-            gh += t.coef * pw as f64 * hp[pw - 1] * w[t.var];
+            let d1 = t.coef * pw as f64 * hp[pw - 1];
+            gh += d1 * w[t.var];
+            out.gh_w[slot] += d1;
+            if pw > 1 {
+                ghh += t.coef * (pw * (pw - 1)) as f64 * hp[pw - 2] * w[t.var];
+            }
         }
     }
-    (val, gh)
+    (val, gh, ghh)
 }
 
 /// Add the curvature `y ∇²(poly)` to the local Hessian `hm` (`n × n`; only the `ĥ` row and
@@ -237,10 +262,16 @@ impl BlockWork {
         let nr = b.rows.rows.len();
         self.d.resize(nr, 0.0);
         self.gh.resize(nr, 0.0);
+        self.ghh.resize(nr, 0.0);
         self.g.resize(b.sup.len(), 0.0);
+        self.gh_w.resize(b.sup.len(), 0.0);
         for (r, row) in b.rows.rows.iter().enumerate() {
-            let g = &mut self.g[b.row_ptr[r]..b.row_ptr[r + 1]];
-            (self.d[r], self.gh[r]) = value_grad(&row.poly, &hp, &self.w, g);
+            let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+            let der = RowDerivatives {
+                g: &mut self.g[lo..hi],
+                gh_w: &mut self.gh_w[lo..hi],
+            };
+            (self.d[r], self.gh[r], self.ghh[r]) = value_grad(&row.poly, &hp, &self.w, der);
         }
         self.cg.clear();
         self.cg.resize(3 * n, 0.0);
@@ -277,23 +308,26 @@ impl BlockWork {
         let hp = powers(self.w[hl]);
         self.hm.clear();
         self.hm.resize(n * n, 0.0);
-        for (r, row) in b.rows.rows.iter().enumerate() {
+        for r in 0..b.rows.rows.len() {
             let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
             let sr = sig_s[r];
             let sup = &b.sup[lo..hi];
             let g = &self.g[lo..hi];
             let gh = self.gh[r];
+            // Σ_d g gᵀ and the curvature y ∇²d (only its ĥ row and column are nonzero)
+            let y = yd[r];
+            let ghw = &self.gh_w[lo..hi];
             for (ia, &a) in sup.iter().enumerate() {
                 let ga = sr * g[ia];
                 let rowa = &mut self.hm[a * n..(a + 1) * n];
                 for (ic, &c) in sup.iter().enumerate() {
                     rowa[c] += ga * g[ic];
                 }
-                rowa[hl] += ga * gh;
-                self.hm[hl * n + a] += ga * gh;
+                let cross = ga * gh + y * ghw[ia];
+                rowa[hl] += cross;
+                self.hm[hl * n + a] += cross;
             }
-            self.hm[hl * n + hl] += sr * gh * gh;
-            add_curvature(&row.poly, yd[r], &hp, &self.w, &mut self.hm, n);
+            self.hm[hl * n + hl] += sr * gh * gh + y * self.ghh[r];
         }
         for e in 0..3 {
             add_curvature(&b.rows.ends[e], yc[e], &hp, &self.w, &mut self.hm, n);
@@ -429,8 +463,10 @@ impl<'a> Solver<'a> {
         loop {
             self.band.clone_from(&self.band0);
             if delta > 0.0 {
-                for s in 0..p.nseg {
-                    self.band.add(p.h_pos(s), p.h_pos(s), delta);
+                // IPOPT's δ_w on the border variables (durations and via states; the block
+                // interiors are definite by construction)
+                for i in 0..self.band.n {
+                    self.band.add(i, i, delta);
                 }
             }
             if self.band.cholesky() {
@@ -442,6 +478,15 @@ impl<'a> Solver<'a> {
                 (false, _) => delta * 10.0,
             };
             if delta > DELTA_W_MAX {
+                if std::env::var_os("OCQS_NLP_TRACE").is_some() {
+                    let bad = (0..self.band0.n)
+                        .filter(|&i| !self.band0.get(i, i).is_finite())
+                        .count();
+                    let neg = (0..self.band0.n)
+                        .filter(|&i| self.band0.get(i, i) <= 0.0)
+                        .collect::<Vec<_>>();
+                    eprintln!("nlp: reduced system not definite: {bad} non-finite diagonal entries, non-positive at {neg:?}; h {:?}", &it.x[..p.nseg]);
+                }
                 return None;
             }
         }
@@ -819,6 +864,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut history: Vec<f64> = Vec::with_capacity(KKT_MEMORY);
     let mut saved: Option<Iterate> = None;
     let mut trial = it.x.clone();
+    let mut acceptable_run = 0;
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
@@ -865,7 +911,14 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 if matches!(mode, Mode::Free) { "free" } else { "monotone" }
             );
         }
-        if pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol {
+        // converged, or stalled at an acceptable point (the dual error of a degenerate problem
+        // can stop falling short of the tolerance while the point is feasible and the barrier
+        // gone: IPOPT's "acceptable" termination)
+        let acceptable = pinf <= ACCEPTABLE_PRIMAL && dinf <= ACCEPTABLE_DUAL && mu_avg <= set.tol;
+        acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
+        if (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
+            || acceptable_run >= ACCEPTABLE_ITERATIONS
+        {
             return Outcome {
                 iterate: it,
                 iterations: iter,

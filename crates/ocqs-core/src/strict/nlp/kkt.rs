@@ -21,7 +21,7 @@
 //! `ĥ_s` with the block's variables; every other direction is barrier-positive).
 //! Cost per block `O(K³)` plus `O(K²)` per row, linear in the via points.
 
-use super::dense::{cholesky, cholesky_solve};
+use super::dense::{backward, cholesky, cholesky_solve, forward};
 use super::transcription::{A0, U0, V0};
 
 /// Border of a block, as local indices: `v0, a0, v1, a1, ĥ` (for `K` pieces, `L = K + 4`).
@@ -46,6 +46,9 @@ pub(super) struct BlockFactor {
     cu: Vec<f64>,
     /// Cholesky factor of `C_u H_uu⁻¹ C_uᵀ + δ_c I`
     ls: [f64; 9],
+    /// `L⁻¹ C_uᵀ` (3 columns of length k) and `L⁻¹ H_ub` (5 columns)
+    z: Vec<f64>,
+    y: Vec<f64>,
     /// `X = M_ii⁻¹ M_ib`, (k + 3) × 5 row-major
     x: Vec<f64>,
     /// scratch of length k + 3
@@ -90,20 +93,26 @@ impl BlockFactor {
         if !ok {
             return false;
         }
+        // with L Lᵀ = H_uu, Z = L⁻¹ C_uᵀ, Y = L⁻¹ H_ub, S = ZᵀZ + δ_c I, E = ZᵀY − C_b:
+        //   X = M_ii⁻¹ [H_ub; C_b] = [L⁻ᵀ (Y − Z S⁻¹ E); S⁻¹ E],
+        //   Schur = H_bb − [H_ub; C_b]ᵀ X = H_bb − YᵀY + Eᵀ S⁻¹ E
+        // (forward substitutions for all eight columns, backward ones for the five of X)
         self.cu.resize(3 * k, 0.0);
+        self.z.resize(3 * k, 0.0);
         for e in 0..3 {
             for i in 0..k {
                 self.cu[e * k + i] = cg[e * n + U0 + i];
             }
+            self.z[e * k..(e + 1) * k].copy_from_slice(&self.cu[e * k..(e + 1) * k]);
+            forward(&self.luu, k, &mut self.z[e * k..(e + 1) * k]);
         }
-        // S = C_u H⁻¹ C_uᵀ + δ_c I
-        let mut y = vec![0.0; k];
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut s = [0.0; 9];
         for e in 0..3 {
-            y.copy_from_slice(&self.cu[e * k..(e + 1) * k]);
-            cholesky_solve(&self.luu, k, &mut y);
-            for f in 0..3 {
-                s[f * 3 + e] = (0..k).map(|i| self.cu[f * k + i] * y[i]).sum::<f64>();
+            for f in 0..=e {
+                let v = dot(&self.z[e * k..(e + 1) * k], &self.z[f * k..(f + 1) * k]);
+                s[e * 3 + f] = v;
+                s[f * 3 + e] = v;
             }
         }
         let scale = s[0].max(s[4]).max(s[8]).max(f64::MIN_POSITIVE);
@@ -125,34 +134,57 @@ impl BlockFactor {
         if !ok {
             return false;
         }
-        // X = M_ii⁻¹ M_ib, column by column; M_ib = [H_ub; C_b]
         let bd = border(k);
-        self.x.resize((k + 3) * 5, 0.0);
-        self.tmp.resize(k + 3, 0.0);
-        let mut col = vec![0.0; k + 3];
+        // Y, column by column (5 columns of length k)
+        self.y.resize(5 * k, 0.0);
         for (b, &lb) in bd.iter().enumerate() {
+            let col = &mut self.y[b * k..(b + 1) * k];
             for i in 0..k {
                 col[i] = h[(U0 + i) * n + lb];
             }
+            forward(&self.luu, k, col);
+        }
+        // E = ZᵀY − C_b (3 × 5) and W = S⁻¹ E
+        let mut e_m = [[0.0; 5]; 3];
+        let mut w = [[0.0; 5]; 3];
+        for b in 0..5 {
+            let yb = &self.y[b * k..(b + 1) * k];
+            let mut col = [0.0; 3];
             for e in 0..3 {
-                col[k + e] = cg[e * n + lb];
+                col[e] = dot(&self.z[e * k..(e + 1) * k], yb) - cg[e * n + bd[b]];
+                e_m[e][b] = col[e];
             }
-            self.solve_interior(&mut col);
-            for r in 0..k + 3 {
-                self.x[r * 5 + b] = col[r];
+            cholesky_solve(&self.ls, 3, &mut col);
+            for e in 0..3 {
+                w[e][b] = col[e];
             }
         }
-        // Schur = H_bb − M_ibᵀ X
-        for (a, &la) in bd.iter().enumerate() {
-            for (b, &lb) in bd.iter().enumerate() {
-                let mut v = h[la * n + lb];
-                for i in 0..k {
-                    v -= h[(U0 + i) * n + la] * self.x[i * 5 + b];
-                }
-                for e in 0..3 {
-                    v -= cg[e * n + la] * self.x[(k + e) * 5 + b];
-                }
+        for b in 0..5 {
+            for a in 0..=b {
+                let v = h[bd[a] * n + bd[b]]
+                    - dot(&self.y[a * k..(a + 1) * k], &self.y[b * k..(b + 1) * k])
+                    + (0..3).map(|e| e_m[e][a] * w[e][b]).sum::<f64>();
                 schur[a * 5 + b] = v;
+                schur[b * 5 + a] = v;
+            }
+        }
+        // X: bottom S⁻¹E, top L⁻ᵀ (Y − Z W)
+        self.x.resize((k + 3) * 5, 0.0);
+        self.tmp.resize(k + 3, 0.0);
+        for b in 0..5 {
+            let t = &mut self.tmp[..k];
+            t.copy_from_slice(&self.y[b * k..(b + 1) * k]);
+            for e in 0..3 {
+                for i in 0..k {
+                    t[i] -= self.z[e * k + i] * w[e][b];
+                }
+            }
+            backward(&self.luu, k, t);
+            for i in 0..k {
+                self.x[i * 5 + b] = t[i];
+            }
+            for e in 0..3 {
+                self.x[(k + e) * 5 + b] = w[e][b];
             }
         }
         true

@@ -100,9 +100,9 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         None => guess_durations(task),
     };
     let k = opts.pieces.max(3);
-    let mut grids: Grids = vec![vec![vec![1.0 / k as f64; k]; nseg]; nj];
+    let grids: Grids = vec![vec![vec![1.0 / k as f64; k]; nseg]; nj];
     let all = std::env::var_os("OCQS_NLP_ALL_HULLS").is_some();
-    let mut hulls: HullSets = vec![
+    let hulls: HullSets = vec![
         vec![
             Hulls {
                 velocity: vec![all; k],
@@ -126,8 +126,8 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
     let mut best: Option<(Problem, ipm::Iterate)> = None;
     let mut next: Option<ipm::Iterate> = None;
     let (mut iterations, mut solves) = (0, 0);
+    let mut p = Problem::new(task, &grids, &hulls, time);
     for round in 0..=opts.rounds + HULL_ROUNDS {
-        let p = Problem::new(task, &grids, &hulls, time);
         let (start, set) = match next.take() {
             None => (
                 ipm::Start::Cold(start::start(&p, task.via_points(), &h0)),
@@ -154,25 +154,26 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
                 r.new_hulls
             );
         }
-        if !done {
-            grids = r.grids;
-            hulls = r.hulls;
-            let np = Problem::new(task, &grids, &hulls, time);
-            next = Some(refine::warm_iterate(
-                &np,
-                &p,
-                &out.iterate,
-                &r.spans,
-                WARM_MU,
-                WARM_PUSH,
-            ));
-        }
         // only a solution with no violation between its knots is kept
-        if r.new_hulls == 0 {
-            best = Some((p, out.iterate));
-        }
+        let clean = r.new_hulls == 0;
         if done {
+            if clean {
+                best = Some((p, out.iterate));
+            }
             break;
+        }
+        let q = Problem::new(task, &r.grids, &r.hulls, time);
+        next = Some(refine::warm_iterate(
+            &q,
+            &p,
+            &out.iterate,
+            &r.spans,
+            WARM_MU,
+            WARM_PUSH,
+        ));
+        let solved = std::mem::replace(&mut p, q);
+        if clean {
+            best = Some((solved, out.iterate));
         }
     }
     let Some((p, it)) = best else {

@@ -82,8 +82,10 @@ pub(super) struct Problem {
     pub n_rows: usize,
     /// per joint the normalised boundary states `(v̂0, â0, v̂1, â1)`
     pub boundary: Vec<[f64; 4]>,
-    /// lower bound of every `ĥ`
-    pub h_min: f64,
+    /// lower bound of each `ĥ_s`: the segment's proven floor `max_j F_j(s, s+1)`
+    /// (`bounds::constrained`), so the iterates never visit durations no motion can have (a
+    /// collapsed segment makes the jerks' columns vanish and the Newton system singular)
+    pub h_min: Vec<f64>,
     /// the via values (joint units), rows via points
     pub via: Vec<Vec<f64>>,
 }
@@ -114,6 +116,17 @@ fn joint_scale(task: &Task, j: usize, time: f64) -> JointScale {
             .as_ref()
             .map(|r| [(r[j][0] - p_ref) / p, (r[j][1] - p_ref) / p]),
     }
+}
+
+/// Smallest normalised duration of a segment whatever its floor (a repeated via point).
+const H_FLOOR_MIN: f64 = 1e-9;
+
+/// Every segment's proven floor in normalised time, rounded down a little more.
+fn segment_floors(task: &Task, time: f64) -> Vec<f64> {
+    let floors = crate::bounds::constrained::BlockFloors::new(task);
+    (0..task.n_via() - 1)
+        .map(|s| (floors.block(s, s + 1) / time * (1.0 - 1e-9)).max(H_FLOOR_MIN))
+        .collect()
 }
 
 impl Problem {
@@ -159,7 +172,7 @@ impl Problem {
             n_u,
             n_rows,
             boundary,
-            h_min: 1e-9,
+            h_min: segment_floors(task, time),
             via: q.to_vec(),
         }
     }

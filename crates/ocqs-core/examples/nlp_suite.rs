@@ -1,0 +1,147 @@
+//! The full-space constrained design against the constrained portfolio of today (LP design,
+//! profile design, Lin 1983) on the first tasks of the `strict_stats` suite with at most 20 via
+//! points (measurement, not a test).
+//!
+//! `cargo run --release -p ocqs-core --example nlp_suite -- [tasks] [baseline file]`
+//! The baseline's durations are computed once and cached in the file (default
+//! `target/nlp_suite_baseline.txt`): the portfolio takes minutes.
+
+#[path = "support/tasks.rs"]
+mod tasks;
+
+use ocqs_core::strict::nlp::{plan_nlp, NlpOptions};
+use ocqs_core::{lower_bound, verify, PathMode, Task, VerifyOptions};
+use rayon::prelude::*;
+use std::time::Instant;
+use tasks::strict_suite;
+
+fn main() {
+    let n: usize = std::env::args().nth(1).map_or(300, |s| s.parse().unwrap());
+    let file = std::env::args()
+        .nth(2)
+        .unwrap_or_else(|| "target/nlp_suite_baseline.txt".into());
+    let cases: Vec<(Task, bool)> = strict_suite(2000)
+        .into_iter()
+        .map(|(s, m)| (Task::new(s).unwrap(), m))
+        .filter(|(t, _)| t.n_via() <= 20)
+        .take(n)
+        .collect();
+    if let Some(i) = std::env::var("ONLY")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        let t = &cases[i].0;
+        eprintln!("task {i}: {:?}", t.spec());
+        let r = plan_nlp(t, None, &NlpOptions::default());
+        eprintln!("{:?}", r.map(|o| (o.trajectory.duration(), o.notes)));
+        return;
+    }
+    let baseline: Vec<f64> = match std::fs::read_to_string(&file) {
+        Ok(text) if text.lines().count() >= cases.len() => text
+            .lines()
+            .map(|l| l.trim().parse().unwrap_or(f64::NAN))
+            .collect(),
+        _ => {
+            let t0 = Instant::now();
+            let b: Vec<f64> = cases
+                .par_iter()
+                .map(|(t, _)| {
+                    ocqs_core::strict::constrained::plan(t)
+                        .map_or(f64::NAN, |o| o.trajectory.duration())
+                })
+                .collect();
+            eprintln!("baseline: {:.1} s", t0.elapsed().as_secs_f64());
+            let text: String = b.iter().map(|x| format!("{x:.12}\n")).collect();
+            std::fs::write(&file, text).expect("write the baseline cache");
+            b
+        }
+    };
+    let vopts = VerifyOptions {
+        path: PathMode::Constrained,
+        ..Default::default()
+    };
+    let t0 = Instant::now();
+    let res: Vec<(Result<f64, String>, f64, usize)> = cases
+        .iter()
+        .map(|(t, _)| {
+            let t1 = Instant::now();
+            let r = plan_nlp(t, None, &NlpOptions::default());
+            let dt = t1.elapsed().as_secs_f64();
+            match r {
+                Ok(o) => {
+                    let v = verify(&o.trajectory, t, &vopts).unwrap();
+                    let it: usize = o.notes[0]
+                        .split_whitespace()
+                        .nth(2)
+                        .and_then(|s| s.parse().ok())
+                        .unwrap_or(0);
+                    if v.ok {
+                        (Ok(o.trajectory.duration()), dt, it)
+                    } else {
+                        (Err(format!("verification: {v}")), dt, it)
+                    }
+                }
+                Err(e) => (Err(e.to_string()), dt, 0),
+            }
+        })
+        .collect();
+    let wall = t0.elapsed().as_secs_f64();
+    let (mut ok, mut fail, mut below, mut worse) = (0, 0, 0, 0);
+    let mut rel = Vec::new();
+    for (i, ((t, moving), (r, dt, it))) in cases.iter().zip(&res).enumerate() {
+        let floor = lower_bound(t).constrained;
+        match r {
+            Ok(d) => {
+                ok += 1;
+                if *d < floor {
+                    below += 1;
+                }
+                let b = baseline[i];
+                let g = (d / b - 1.0) * 100.0;
+                if b.is_finite() {
+                    rel.push(g);
+                    if g > 0.1 {
+                        worse += 1;
+                        println!(
+                            "task {i}: {} joints, {} via{}: nlp {d:.6} vs portfolio {b:.6} ({g:+.3} %), {dt:.3} s, {it} it",
+                            t.n_joints(),
+                            t.n_via(),
+                            if *moving { ", moving" } else { "" }
+                        );
+                    }
+                }
+            }
+            Err(e) => {
+                fail += 1;
+                println!(
+                    "task {i}: {} joints, {} via: FAILED {e}",
+                    t.n_joints(),
+                    t.n_via()
+                );
+            }
+        }
+    }
+    rel.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let q = |p: f64| rel[((rel.len() - 1) as f64 * p).round() as usize];
+    println!(
+        "{} tasks: {ok} verified, {fail} failed, {below} below the constrained floor, {worse} more than +0.1 % slower than the portfolio",
+        cases.len()
+    );
+    if !rel.is_empty() {
+        println!(
+            "nlp vs portfolio (%): min {:+.3} p10 {:+.3} median {:+.3} p90 {:+.3} max {:+.3}",
+            q(0.0),
+            q(0.1),
+            q(0.5),
+            q(0.9),
+            q(1.0)
+        );
+    }
+    let mut times: Vec<f64> = res.iter().map(|r| r.1).collect();
+    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    println!(
+        "nlp wall {wall:.1} s on one thread; per plan median {:.1} ms, max {:.1} ms",
+        times[times.len() / 2] * 1e3,
+        times[times.len() - 1] * 1e3
+    );
+}
