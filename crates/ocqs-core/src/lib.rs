@@ -21,12 +21,15 @@ pub mod error;
 pub mod examples;
 pub mod lin1983;
 pub mod ocqs;
+pub mod options;
 pub mod plan;
 pub mod profile;
+pub mod report;
 pub mod spline;
 pub mod strict;
 pub mod task;
 pub mod trajectory;
+pub mod units;
 pub mod verify;
 
 pub use bounds::{lower_bound, LowerBound};
@@ -34,7 +37,10 @@ pub use dynamics::{Robot, RobotSpec};
 pub use error::{Error, Location, Result};
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).
 pub use nalgebra;
-pub use plan::{plan, plan_many, JointRow, Method, PathMode, PlanOptions, PlanResult};
-pub use task::{AngleUnit, Limits, Task, TaskSpec};
+pub use options::{Method, PlanOptions};
+pub use plan::{plan, plan_many, PlanResult};
+pub use report::{JointRow, MethodOutput, SearchRecord};
+pub use task::{Limits, Task, TaskSpec};
 pub use trajectory::{Piecewise, Trajectory};
+pub use units::{AngleUnit, PathMode};
 pub use verify::{verify, Quantity, Verification, VerifyOptions, Violation};

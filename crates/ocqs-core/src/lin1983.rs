@@ -14,10 +14,11 @@
 //! the paper's case.)
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput};
+use crate::report::{JointRow, MethodOutput};
 use crate::spline::{clamped_cubic_spline, ClampedBoundary, CubicSpline};
-use crate::task::{AngleUnit, Task};
+use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::AngleUnit;
 
 /// Smallest step of the pattern search (relative change of an interval).
 const MIN_STEP: f64 = 1e-7;

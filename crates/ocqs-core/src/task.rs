@@ -8,44 +8,9 @@
 
 use crate::dynamics::{Robot, RobotSpec};
 use crate::error::{Error, Location, Result};
+pub use crate::units::AngleUnit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Unit of joint angles (and of their derivatives per second^k) at the edge of the engine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum AngleUnit {
-    #[default]
-    Rad,
-    Deg,
-}
-
-impl AngleUnit {
-    /// Parse `"rad"` or `"deg"`; anything else is a [`Error::Task`] on `angle_unit`.
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "rad" => Ok(AngleUnit::Rad),
-            "deg" => Ok(AngleUnit::Deg),
-            other => Err(Error::task(
-                Location::field("angle_unit"),
-                format!("unknown angle unit {other:?}; expected \"rad\" or \"deg\""),
-            )),
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            AngleUnit::Rad => "rad",
-            AngleUnit::Deg => "deg",
-        }
-    }
-    /// Multiply a value in this unit by this to get radians.
-    pub fn to_rad(self) -> f64 {
-        match self {
-            AngleUnit::Rad => 1.0,
-            AngleUnit::Deg => std::f64::consts::PI / 180.0,
-        }
-    }
-}
 
 /// Limits as written by the user (task-file `[limits]` table), in the task's angle unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]

@@ -6,7 +6,7 @@
 //! intervals), but all start at 0 and end at the same duration.
 
 use crate::error::{Error, Location, Result};
-use crate::task::AngleUnit;
+use crate::units::AngleUnit;
 use serde::{Deserialize, Serialize};
 
 /// Relative tolerance for joint end times to count as one duration.

@@ -4,8 +4,8 @@
 
 use super::*;
 use crate::error::Error;
-use crate::task::AngleUnit;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::AngleUnit;
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix3, Matrix4, Translation3, UnitQuaternion, Vector3,
 };

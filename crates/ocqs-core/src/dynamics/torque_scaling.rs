@@ -16,9 +16,10 @@
 use crate::dynamics::Robot;
 use crate::error::{Error, Location, Result};
 use crate::ocqs::{assemble_trajectory_places, compensation, JointPlan, Place};
-use crate::plan::{PathMode, PlanOptions};
+use crate::options::PlanOptions;
 use crate::task::Task;
 use crate::trajectory::Trajectory;
+use crate::units::PathMode;
 use crate::verify::{verify, Quantity, Verification, VerifyOptions};
 
 /// Fraction of the dynamic headroom |τlimit| − c left unused by each K*: eq. 56 aims exactly at
@@ -404,7 +405,7 @@ mod tests {
     use super::*;
     use crate::examples::{puma600_kinematic_spec, puma600_spec};
     use crate::plan::{plan, PlanResult};
-    use crate::task::AngleUnit;
+    use crate::units::AngleUnit;
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * (1.0 + b.abs())

@@ -25,9 +25,12 @@ pub use joint_plan::{JointPlan, Place, Quadratic};
 pub use scaling::CubicPiece;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput, PathMode, PlanOptions, SearchRecord};
-use crate::task::{AngleUnit, Task};
+use crate::options::PlanOptions;
+use crate::report::{JointRow, MethodOutput, SearchRecord};
+use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::AngleUnit;
+use crate::units::PathMode;
 
 /// Pieces shorter than this (seconds) are dropped when a trajectory is assembled: a window or
 /// quadratic of zero length has no motion to carry, and the trajectory's breaks must increase.

@@ -11,7 +11,7 @@
 use super::contraction::{contract, TwoCubicSegment, ViaPlace};
 use super::scaling::{scale_segment, CubicPiece};
 use crate::error::Result;
-use crate::plan::SearchRecord;
+use crate::report::SearchRecord;
 use crate::spline::{clamped_cubic_spline, ClampedBoundary};
 
 /// At most this many phases (θ_div/10^7 is far below any useful step).

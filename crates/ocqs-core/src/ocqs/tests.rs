@@ -2,7 +2,8 @@
 
 use super::*;
 use crate::examples::puma600_kinematic_spec;
-use crate::plan::{plan, Method};
+use crate::options::Method;
+use crate::plan::plan;
 use crate::task::{LimitsSpec, Task, TaskSpec};
 use crate::trajectory::poly_eval;
 use proptest::prelude::*;
@@ -588,7 +589,7 @@ fn plan_dispatches_to_the_paper_method() {
         },
     )
     .unwrap();
-    assert_eq!(r.trajectory.angle_unit(), crate::task::AngleUnit::Deg);
+    assert_eq!(r.trajectory.angle_unit(), crate::units::AngleUnit::Deg);
     assert_eq!(r.table.len(), 6);
     assert_eq!(r.stages.len(), 4);
 }

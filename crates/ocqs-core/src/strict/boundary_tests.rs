@@ -4,10 +4,11 @@
 
 use crate::bounds::lower_bound;
 use crate::error::Error;
-use crate::plan::{Method, PathMode, PlanOptions};
+use crate::options::{Method, PlanOptions};
 use crate::strict::boundary::obstructions;
 use crate::strict::plan_strict;
 use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
+use crate::units::PathMode;
 use proptest::prelude::*;
 
 fn opts() -> PlanOptions {

@@ -30,12 +30,13 @@ use super::constrained_lp::LpOptions;
 use super::unconstrained::reversed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput};
 use crate::profile::{
     in_intervals, min_time_run, stretch_intervals, stretch_run, KinLimits, Profile, Side,
 };
-use crate::task::{AngleUnit, Task};
+use crate::report::{JointRow, MethodOutput};
+use crate::task::Task;
 use crate::trajectory::Trajectory;
+use crate::units::AngleUnit;
 
 /// The kind of state a joint has at an interior via point.
 #[derive(Debug, Clone, Copy, PartialEq)]

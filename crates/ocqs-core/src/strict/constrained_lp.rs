@@ -52,9 +52,10 @@
 //! conservative velocity hulls), so its time is an upper bound, never below the floors.
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput};
-use crate::task::{AngleUnit, Task};
+use crate::report::{JointRow, MethodOutput};
+use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::AngleUnit;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -1613,7 +1614,7 @@ mod tests {
                     let exact = exact.unwrap();
                     prop_assert!(crate::strict::check(&exact, &task, true).is_ok());
                     let v = crate::verify::verify(&exact, &task, &crate::verify::VerifyOptions {
-                        path: crate::plan::PathMode::Constrained,
+                        path: crate::units::PathMode::Constrained,
                         ..Default::default()
                     }).unwrap();
                     prop_assert!(v.ok, "{:?}", v.violations);

@@ -24,10 +24,12 @@ pub mod torque;
 pub mod unconstrained;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{MethodOutput, PathMode, PlanOptions};
+use crate::options::PlanOptions;
 use crate::profile::{ramp, KinLimits, Phase, Profile, State};
+use crate::report::MethodOutput;
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::PathMode;
 
 /// Plan with every limit honoured, in the path mode of `options`.
 ///

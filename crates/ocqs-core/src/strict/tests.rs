@@ -2,16 +2,17 @@
 
 use crate::bounds::lower_bound;
 use crate::examples::puma600_kinematic_spec;
-use crate::plan::{PathMode, PlanOptions};
+use crate::options::PlanOptions;
 use crate::strict::constrained_lp::LpOptions;
 use crate::strict::plan_strict;
 use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
 use crate::trajectory::Trajectory;
+use crate::units::PathMode;
 use proptest::prelude::*;
 
 fn opts(path: PathMode) -> PlanOptions {
     PlanOptions {
-        method: crate::plan::Method::Strict,
+        method: crate::options::Method::Strict,
         path,
         ..Default::default()
     }

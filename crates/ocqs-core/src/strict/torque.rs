@@ -34,10 +34,12 @@ use super::unconstrained::{prepare, JointMotion};
 use super::{check, to_piecewise};
 use crate::dynamics::{RneaWorkspace, Robot};
 use crate::error::{Error, Location, Result};
-use crate::plan::{MethodOutput, PathMode};
 use crate::profile::{min_time_run, stretch_run, Profile, Side};
-use crate::task::{AngleUnit, Task};
+use crate::report::MethodOutput;
+use crate::task::Task;
 use crate::trajectory::{poly_eval, Piecewise, Trajectory};
+use crate::units::AngleUnit;
+use crate::units::PathMode;
 use rayon::prelude::*;
 
 /// Relative margin below each torque limit that the planner aims at: the verifier refines peaks

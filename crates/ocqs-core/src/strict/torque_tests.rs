@@ -3,9 +3,10 @@
 use super::torque::{global_scaling, local_unconstrained, time_scaled, TorqueLimits};
 use crate::error::Error;
 use crate::examples::{puma600_kinematic_spec, puma600_spec};
-use crate::plan::{Method, PathMode, PlanOptions};
+use crate::options::{Method, PlanOptions};
 use crate::strict::plan_strict;
 use crate::task::{Task, TaskSpec};
+use crate::units::PathMode;
 use crate::verify::{verify, Quantity, VerifyOptions};
 
 fn opts(path: PathMode) -> PlanOptions {

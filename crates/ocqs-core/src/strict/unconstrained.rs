@@ -14,13 +14,14 @@ use super::boundary::least_peak_speed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput};
 use crate::profile::{
     min_time_run, min_time_run_from, run_fits, run_min_distance, stretch_run, KinLimits, Phase,
     Profile, Run, Side, State,
 };
-use crate::task::{AngleUnit, Task};
+use crate::report::{JointRow, MethodOutput};
+use crate::task::Task;
 use crate::trajectory::Trajectory;
+use crate::units::AngleUnit;
 use rayon::prelude::*;
 use std::cell::Cell;
 

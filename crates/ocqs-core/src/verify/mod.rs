@@ -19,9 +19,10 @@ mod torque;
 mod via;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::PathMode;
-use crate::task::{AngleUnit, Task};
+use crate::task::Task;
 use crate::trajectory::Trajectory;
+use crate::units::AngleUnit;
+use crate::units::PathMode;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;

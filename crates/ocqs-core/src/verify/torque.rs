@@ -237,7 +237,7 @@ mod tests {
     use super::*;
     use crate::task::{LimitsSpec, Task, TaskSpec};
     use crate::trajectory::{Piecewise, Trajectory};
-    use crate::AngleUnit;
+    use crate::units::AngleUnit;
 
     /// q(t) = t on [0, 1]: the synthetic torque below is then a function of time alone.
     fn setup() -> (Trajectory, Task) {

@@ -7,8 +7,8 @@
 //! section holds at most one crossing, bracketed and bisected to the last bit.
 
 use super::{Collector, Context, Quantity, Violation};
-use crate::plan::PathMode;
 use crate::trajectory::{poly_eval, Piecewise};
+use crate::units::PathMode;
 
 /// Real roots of `a s² + b s + c` (NaN where there is none), by the cancellation-free pair of
 /// formulas; degrades to the linear case.
