@@ -22,9 +22,7 @@
 //! ([`FLOOR_MARGIN`], argued there) and of the sum; so no exactly feasible trajectory is below
 //! them, and planner outputs can be compared with them without a tolerance.
 
-use crate::profile::{min_time_lower, KinLimits, Side, FLOOR_MARGIN};
-use crate::strict::boundary::least_stop;
-use crate::strict::joint_limits;
+use crate::profile::{least_stop, min_time_lower, KinLimits, Side, FLOOR_MARGIN};
 use crate::task::Task;
 
 pub mod constrained;
@@ -220,7 +218,7 @@ fn jerk_run_floor(
 
 /// Both floors of one joint: (velocity–acceleration, jerk).
 fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
-    let lim = joint_limits(task, j);
+    let lim = task.kin_limits(j);
     let amax = lim.acceleration;
     let runs = JointRuns::new(&task.joint_via(j));
     let (v0, v1) = (task.start_velocity()[j], task.end_velocity()[j]);

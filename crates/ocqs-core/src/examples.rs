@@ -1,8 +1,7 @@
 //! The paper's case (§V): the PUMA 600 through the 8 via points of Table 1 under the limits of
 //! Table 2 and the joint ranges of Appendix D.
 
-use crate::dynamics::RobotSpec;
-use crate::task::{BoundarySpec, LimitsSpec, TaskSpec};
+use crate::task::{BoundarySpec, LimitsSpec, RobotSpec, TaskSpec};
 
 /// Table 1: joint variables (degrees), one row per via point.
 pub const PUMA600_VIA_POINTS_DEG: [[f64; 6]; 8] = [

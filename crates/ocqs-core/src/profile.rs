@@ -255,6 +255,25 @@ fn quad_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
     vec![q / a, c / q]
 }
 
+/// The least distance and the least time in which a joint moving at speed `u ≥ 0` with
+/// acceleration `w` (both along its motion) can reach `v = 0`, under `|a| ≤ a_max`, `|j| ≤ j_max`:
+/// the hardest brake. `(0, 0)` when `u = 0` and `w ≤ 0` (already not moving forward).
+pub fn least_stop(u: f64, w: f64, a_max: f64, j_max: f64) -> (f64, f64) {
+    if u <= 0.0 && w <= 0.0 {
+        return (0.0, 0.0);
+    }
+    // phase 1: jerk −J from w down to −A; v(t) = u + w t − J t²/2 first reaches 0 at t_z
+    let t1 = ((w + a_max) / j_max).max(0.0);
+    let t_z = (w + (w * w + 2.0 * j_max * u).sqrt()) / j_max;
+    let p = |t: f64| u * t + 0.5 * w * t * t - j_max * t * t * t / 6.0;
+    if t_z <= t1 {
+        return (p(t_z), t_z);
+    }
+    // phase 2: hold at −A
+    let v1 = u + w * t1 - 0.5 * j_max * t1 * t1;
+    (p(t1) + v1 * v1 / (2.0 * a_max), t1 + v1 / a_max)
+}
+
 /// The time-optimal *ramp*: bring the acceleration from `a_s` to 0 while changing the velocity by
 /// `dv`, under `|a| ≤ A`, `|j| ≤ J` (no velocity limit). With `a_e = 0` the double integrator's
 /// optimal control has at most one switch plus an arc on `|a| = A`: a *peak* (`+J`, hold at the
@@ -844,6 +863,19 @@ pub fn in_intervals(intervals: &[(f64, f64)], duration: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn least_stop_by_hand() {
+        // from 1 m/s at a = 0 with A = 1, J large: about v²/2A = 0.5 m in about 1 s
+        let (d, t) = least_stop(1.0, 0.0, 1.0, 1e6);
+        assert!((d - 0.5).abs() < 1e-5 && (t - 1.0).abs() < 1e-5, "{d} {t}");
+        // A not reached: v = J t²/2 = 1 at t = √2 (J = 1), d = t³/3 = 2√2/3
+        let (d, t) = least_stop(1.0, 0.0, 10.0, 1.0);
+        assert!((t - 2f64.sqrt()).abs() < 1e-12);
+        assert!((d - 2.0 * 2f64.sqrt() / 3.0).abs() < 1e-12, "{d}");
+        // at rest, or already accelerating backward from rest: no distance
+        assert_eq!(least_stop(0.0, -1.0, 1.0, 1.0), (0.0, 0.0));
+    }
     use proptest::prelude::*;
     use std::collections::HashMap;
 

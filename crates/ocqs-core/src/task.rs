@@ -3,14 +3,24 @@
 //! (eq. 8), plus boundary velocities and accelerations (Appendix A presets them).
 //!
 //! Two types: [`TaskSpec`] is what a user writes (in their `angle_unit`, the serde schema of task
-//! files), [`Task`] is the validated task in SI units (radians) that every algorithm takes. The only
-//! way to a `Task` is [`Task::new`], so every algorithm may rely on the invariants it checks.
+//! files), [`Task`] is the validated task in SI units (radians) that every algorithm takes. Every
+//! way to a `Task` goes through [`Task::with_model`], so every algorithm may rely on the
+//! invariants it checks.
+//!
+//! The task sees its robot only as an [`InverseDynamics`] model. Building a
+//! [`crate::dynamics::Robot`] from the `[robot]` table happens a layer above, in the dynamics
+//! module (`dynamics/task_robot.rs`: [`Task::new`], [`Task::from_toml_file`], [`Task::with_robot`],
+//! [`Task::robot`]).
 
-use crate::dynamics::{Robot, RobotSpec};
 use crate::error::{Error, Location, Result};
+use crate::profile::KinLimits;
 pub use crate::units::AngleUnit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::Arc;
+
+pub mod inverse_dynamics;
+pub use inverse_dynamics::{InverseDynamics, TorqueEvaluator};
 
 /// Limits as written by the user (task-file `[limits]` table), in the task's angle unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -40,6 +50,27 @@ pub struct BoundarySpec {
     pub end_acceleration: Option<Vec<f64>>,
 }
 
+/// The `[robot]` table of a task file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A built-in model: `"puma600"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// For `puma600`: carry the loaded link 6 of Appendix D (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loaded: Option<bool>,
+    /// Path of a URDF file (relative to the task file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// For `urdf`: the link the chain starts from (default: the URDF's unique root).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_link: Option<String>,
+    /// For `urdf`: the link whose frame is the end effector (default: the end of the unique chain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_link: Option<String>,
+}
+
 /// A task as the user writes it: the one schema of task files (TOML) and of the Python constructor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -63,6 +94,22 @@ fn default_unit() -> String {
 }
 
 impl TaskSpec {
+    /// Read a TOML task file. Errors name the file, and the line and key (toml's own message).
+    pub fn from_toml_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                format!("cannot read task file: {e}"),
+            )
+        })?;
+        toml::from_str::<TaskSpec>(&text).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                explain_toml_error(e.to_string().trim_end()),
+            )
+        })
+    }
+
     /// Parse a TOML task file's text. Errors name the line and key (toml's own message).
     pub fn from_toml_str(text: &str) -> Result<Self> {
         toml::from_str(text).map_err(|e| {
@@ -123,7 +170,8 @@ pub struct Limits {
     pub torque: Option<Vec<f64>>,
 }
 
-/// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::new`].
+/// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::with_model`]
+/// (which [`Task::new`] and the other constructors call).
 #[derive(Debug, Clone)]
 pub struct Task {
     via_points: Vec<Vec<f64>>,
@@ -134,7 +182,8 @@ pub struct Task {
     start_acceleration: Vec<f64>,
     end_acceleration: Vec<f64>,
     angle_unit: AngleUnit,
-    robot: Option<Robot>,
+    /// The robot's inverse dynamics (shared by the copies of [`Task::with_intervals`]).
+    model: Option<Arc<dyn InverseDynamics>>,
     spec: TaskSpec,
 }
 
@@ -166,22 +215,11 @@ fn check_vector(field: &str, v: &[f64], n_joints: usize, positive: bool) -> Resu
 }
 
 impl Task {
-    /// Validate a [`TaskSpec`] and convert it to SI units. `base_dir` resolves a relative URDF path.
-    pub fn new(spec: TaskSpec) -> Result<Task> {
-        Self::with_base_dir(spec, None)
-    }
-
-    /// As [`Task::new`], resolving a relative `robot.urdf` path against `base_dir`.
-    pub fn with_base_dir(spec: TaskSpec, base_dir: Option<&Path>) -> Result<Task> {
-        let robot = match &spec.robot {
-            Some(r) => Some(Robot::from_spec(r, base_dir)?),
-            None => None,
-        };
-        Self::with_robot(spec, robot)
-    }
-
-    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`).
-    pub fn with_robot(spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+    /// Validate a [`TaskSpec`] and convert it to SI units, with `model` as the robot's inverse
+    /// dynamics (it overrides `spec.robot`, which is kept as given). `Error::Task` naming the
+    /// field, joint and via point of the first invalid value; torque limits without a model, or a
+    /// model with another number of joints, are errors on `torque` and `robot`.
+    pub fn with_model(spec: TaskSpec, model: Option<Arc<dyn InverseDynamics>>) -> Result<Task> {
         let unit = AngleUnit::parse(&spec.angle_unit)?;
         let k = unit.to_rad();
         let n = spec.via_points.len();
@@ -253,14 +291,14 @@ impl Task {
         }
         if let Some(tau) = &l.torque {
             check_vector("torque", tau, n_joints, true)?;
-            if robot.is_none() {
+            if model.is_none() {
                 return Err(Error::task(
                     Location::field("torque"),
                     "torque limits need a robot to compute torques with (give `robot`)",
                 ));
             }
         }
-        if let Some(r) = &robot {
+        if let Some(r) = &model {
             if r.n_joints() != n_joints {
                 return Err(Error::task(
                     Location::field("robot"),
@@ -333,26 +371,9 @@ impl Task {
             start_acceleration: it.next().unwrap_or_default(),
             end_acceleration: it.next().unwrap_or_default(),
             angle_unit: unit,
-            robot,
+            model,
             spec,
         })
-    }
-
-    /// Read and validate a TOML task file; a relative URDF path is taken from the file's folder.
-    pub fn from_toml_file(path: &Path) -> Result<Task> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::task(
-                Location::field(path.display().to_string()),
-                format!("cannot read task file: {e}"),
-            )
-        })?;
-        let spec = toml::from_str::<TaskSpec>(&text).map_err(|e| {
-            Error::task(
-                Location::field(path.display().to_string()),
-                explain_toml_error(e.to_string().trim_end()),
-            )
-        })?;
-        Self::with_base_dir(spec, path.parent())
     }
 
     /// Number of via points n.
@@ -377,6 +398,15 @@ impl Task {
     pub fn limits(&self) -> &Limits {
         &self.limits
     }
+    /// Joint `j`'s velocity, acceleration and jerk limits (radians) as the profiles take them.
+    pub fn kin_limits(&self, j: usize) -> KinLimits {
+        let l = &self.limits;
+        KinLimits {
+            velocity: l.velocity[j],
+            acceleration: l.acceleration[j],
+            jerk: l.jerk[j],
+        }
+    }
     pub fn start_velocity(&self) -> &[f64] {
         &self.start_velocity
     }
@@ -392,8 +422,9 @@ impl Task {
     pub fn angle_unit(&self) -> AngleUnit {
         self.angle_unit
     }
-    pub fn robot(&self) -> Option<&Robot> {
-        self.robot.as_ref()
+    /// The robot's inverse dynamics, when the task has a robot.
+    pub fn inverse_dynamics(&self) -> Option<&dyn InverseDynamics> {
+        self.model.as_deref()
     }
     /// What the user gave, in their unit.
     pub fn spec(&self) -> &TaskSpec {
@@ -403,7 +434,7 @@ impl Task {
     pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
         let mut spec = self.spec.clone();
         spec.intervals = intervals;
-        Task::with_robot(spec, self.robot.clone())
+        Task::with_model(spec, self.model.clone())
     }
 }
 

@@ -22,7 +22,7 @@
 //! inside the block the joint covers `|q_b − q_a|` at a speed at most V. At the global start or end
 //! (a = 0 or b = n − 1) the task's boundary state is used instead of a cut, as in the parent floor.
 
-use super::{jerk_run_floor, joint_floors, joint_limits, BoundarySide, JointRuns};
+use super::{jerk_run_floor, joint_floors, BoundarySide, JointRuns};
 use crate::profile::{KinLimits, FLOOR_MARGIN};
 use crate::task::Task;
 
@@ -77,7 +77,7 @@ struct JointBlocks {
 
 impl JointBlocks {
     fn new(task: &Task, j: usize) -> JointBlocks {
-        let lim = joint_limits(task, j);
+        let lim = task.kin_limits(j);
         let q = task.joint_via(j);
         let runs = JointRuns::new(&q);
         let m = runs.values.len() - 1;

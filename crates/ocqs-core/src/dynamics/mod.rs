@@ -1,16 +1,18 @@
 //! Manipulator dynamics of paper §III.7 and Appendix D: robots (DH tables, URDF), the recursive
 //! Newton–Euler inverse dynamics (the τ = D θ̈ + h + c of eqs. 51–52), the mass matrix D(θ),
 //! kinematics (forward, Jacobian, the PUMA's closed-form inverse), and torques along a trajectory.
-//! (The local torque scaling K* of eqs. 53–63 sits with the planner that uses it.)
+//! (The local torque scaling K* of eqs. 53–63 sits with the planner that uses it,
+//! [`crate::ocqs::torque_scaling`].)
 
 mod dh;
+mod inverse_dynamics;
 mod kinematics;
 mod puma_ik;
 mod revolute;
 mod rnea;
 mod robot;
 mod spatial;
-pub mod torque_scaling;
+mod task_robot;
 mod torques;
 mod urdf;
 

@@ -18,30 +18,10 @@ use super::puma_ik::PumaGeometry;
 use super::revolute::RevoluteChain;
 use super::spatial::{rotation_taking_z_to, Body};
 use crate::error::{Error, Location, Result};
+pub use crate::task::RobotSpec;
 use nalgebra::{Isometry3, Matrix3, Matrix4, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// The `[robot]` table of a task file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
-    /// A built-in model: `"puma600"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<String>,
-    /// For `puma600`: carry the loaded link 6 of Appendix D (default true).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loaded: Option<bool>,
-    /// Path of a URDF file (relative to the task file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub urdf: Option<String>,
-    /// For `urdf`: the link the chain starts from (default: the URDF's unique root).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub base_link: Option<String>,
-    /// For `urdf`: the link whose frame is the end effector (default: the end of the unique chain).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tip_link: Option<String>,
-}
 
 /// The kind of motion a joint makes about / along its axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,4 +1,4 @@
-//! The OCQS procedure of §III.1–III.6 (`method = "paper"`), one file per stage in the paper's
+//! The OCQS procedure of §III.1–III.7 (`method = "paper"`), one file per stage in the paper's
 //! words, and the intermediate [`JointPlan`] the §III.7 torque stage works on.
 //!
 //! | stage | file |
@@ -10,6 +10,7 @@
 //! | §III.4 time compensation, eqs. 29–35 | [`compensation`] |
 //! | §III.5 quadratic approximation, eqs. 36–41 | [`quadratic`] |
 //! | §III.6 search, eqs. 42–50 | [`search`] |
+//! | §III.7 torque scaling, eqs. 53–63 | [`torque_scaling`] |
 
 pub mod compensation;
 pub mod contraction;
@@ -19,6 +20,7 @@ pub mod quadratic;
 pub mod scaling;
 pub mod search;
 pub mod subdivide;
+pub mod torque_scaling;
 
 pub use contraction::{TwoCubicSegment, ViaPlace};
 pub use joint_plan::{JointPlan, Place, Quadratic};
@@ -29,8 +31,7 @@ use crate::options::PlanOptions;
 use crate::report::{JointRow, MethodOutput, SearchRecord};
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
-use crate::units::AngleUnit;
-use crate::units::PathMode;
+use crate::units::{AngleUnit, PathMode};
 
 /// Pieces shorter than this (seconds) are dropped when a trajectory is assembled: a window or
 /// quadratic of zero length has no motion to carry, and the trajectory's breaks must increase.
@@ -307,7 +308,7 @@ pub fn assemble_trajectory_places(
 }
 
 /// Plan with the published procedure: §III.1–III.6, then, when the task has a robot and torque
-/// limits, the §III.7 local torque scaling ([`crate::dynamics::torque_scaling`]), whose outcome
+/// limits, the §III.7 local torque scaling ([`torque_scaling`]), whose outcome
 /// goes in `notes` and as the stage "torque scaled" in `stages`. Without them the output is that of
 /// the kinematic stages alone.
 pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
@@ -321,16 +322,15 @@ pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
             plan.intervals.iter().sum::<f64>()
         ));
     }
-    let trajectory =
-        match crate::dynamics::torque_scaling::torque_scaling(task, options, &mut plan.joints)? {
-            Some((trajectory, report)) => {
-                notes.push(report.describe());
-                plan.stages
-                    .push(("torque scaled".to_string(), report.time_after));
-                trajectory
-            }
-            None => assemble_trajectory(&plan.joints, options.quad_divisions)?,
-        };
+    let trajectory = match torque_scaling::torque_scaling(task, options, &mut plan.joints)? {
+        Some((trajectory, report)) => {
+            notes.push(report.describe());
+            plan.stages
+                .push(("torque scaled".to_string(), report.time_after));
+            trajectory
+        }
+        None => assemble_trajectory(&plan.joints, options.quad_divisions)?,
+    };
     Ok(MethodOutput {
         trajectory,
         table: plan.table,

@@ -49,12 +49,7 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
 }
 
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
-    let l = task.limits();
-    KinLimits {
-        velocity: l.velocity[j],
-        acceleration: l.acceleration[j],
-        jerk: l.jerk[j],
-    }
+    task.kin_limits(j)
 }
 
 /// The time-optimal brake from `(v0, a0)` to rest with zero acceleration, starting at `p0`

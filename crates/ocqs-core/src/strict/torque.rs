@@ -32,11 +32,10 @@
 
 use super::unconstrained::{prepare, JointMotion};
 use super::{check, to_piecewise};
-use crate::dynamics::{RneaWorkspace, Robot};
 use crate::error::{Error, Location, Result};
 use crate::profile::{min_time_run, stretch_run, Profile, Side};
 use crate::report::MethodOutput;
-use crate::task::Task;
+use crate::task::{InverseDynamics, Task, TorqueEvaluator};
 use crate::trajectory::{poly_eval, Piecewise, Trajectory};
 use crate::units::AngleUnit;
 use crate::units::PathMode;
@@ -59,17 +58,17 @@ const GOLDEN_STEPS: usize = 32;
 /// depend on the thread count.
 const SCAN_CHUNK: usize = 512;
 
-/// The robot and its torque limits (N·m), when the task has both.
+/// The robot's inverse dynamics and its torque limits (N·m), when the task has both.
 #[derive(Clone, Copy)]
 pub(crate) struct TorqueLimits<'a> {
-    pub robot: &'a Robot,
+    pub robot: &'a dyn InverseDynamics,
     pub limit: &'a [f64],
 }
 
 impl<'a> TorqueLimits<'a> {
     pub fn of(task: &'a Task) -> Option<TorqueLimits<'a>> {
         Some(TorqueLimits {
-            robot: task.robot()?,
+            robot: task.inverse_dynamics()?,
             limit: task.limits().torque.as_deref()?,
         })
     }
@@ -137,12 +136,12 @@ impl Peak {
     }
 }
 
-/// Torque evaluation along one trajectory (radians), by [`Robot::inverse_dynamics_scan`]: the
-/// joint-frame recursion of `dynamics/revolute.rs` for an all-revolute robot (the verifier
-/// checks the result with the generic one).
+/// Torque evaluation along one trajectory (radians), by [`TorqueEvaluator::scan`]: for a
+/// `Robot`, the joint-frame recursion of `dynamics/revolute.rs` when every joint is revolute
+/// (the verifier checks the result with the generic one).
 struct Probe<'a> {
     lim: TorqueLimits<'a>,
-    ws: RneaWorkspace,
+    ws: Box<dyn TorqueEvaluator + 'a>,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
@@ -189,7 +188,7 @@ impl<'a> Probe<'a> {
         let n = lim.robot.n_joints();
         Probe {
             lim,
-            ws: RneaWorkspace::new(lim.robot),
+            ws: lim.robot.evaluator(),
             q: vec![0.0; n],
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
@@ -210,13 +209,7 @@ impl<'a> Probe<'a> {
     /// instant) the pieces are found by stepping forward from it, and the cursor is updated.
     fn at_from(&mut self, traj: &Trajectory, t: f64, cursor: Option<&mut [usize]>) -> Result<()> {
         state_into(traj, t, cursor, &mut self.q, &mut self.qd, &mut self.qdd);
-        self.lim.robot.inverse_dynamics_scan(
-            &mut self.ws,
-            &self.q,
-            &self.qd,
-            &self.qdd,
-            &mut self.tau,
-        )?;
+        self.ws.scan(&self.q, &self.qd, &self.qdd, &mut self.tau)?;
         finite(&self.tau, t)
     }
 
@@ -246,8 +239,7 @@ impl<'a> Probe<'a> {
             &mut self.qd2,
             &mut self.qdd2,
         );
-        self.lim.robot.inverse_dynamics_scan_pair(
-            &mut self.ws,
+        self.ws.scan_pair(
             [&self.q, &self.q2],
             [&self.qd, &self.qd2],
             [&self.qdd, &self.qdd2],
@@ -268,18 +260,14 @@ impl<'a> Probe<'a> {
         let (qd, qdd) = (self.qd.clone(), self.qdd.clone());
         let z = vec![0.0; n];
         let mut c = vec![0.0; n];
-        self.lim
-            .robot
-            .inverse_dynamics_scan(&mut self.ws, &self.q, &z, &z, &mut c)?;
+        self.ws.scan(&self.q, &z, &z, &mut c)?;
         let mut shares = vec![0.0; n];
         let mut out = vec![0.0; n];
         for (i, share) in shares.iter_mut().enumerate() {
             let (mut ed, mut edd) = (z.clone(), z.clone());
             ed[i] = qd[i];
             edd[i] = qdd[i];
-            self.lim
-                .robot
-                .inverse_dynamics_scan(&mut self.ws, &self.q, &ed, &edd, &mut out)?;
+            self.ws.scan(&self.q, &ed, &edd, &mut out)?;
             *share = out[j] - c[j];
         }
         Ok((c[j], shares))
@@ -436,7 +424,7 @@ impl<'a> Probe<'a> {
 /// c). Named by joint and via point.
 fn check_gravity_at_vias(task: &Task, lim: TorqueLimits, rows: &[usize]) -> Result<()> {
     for &i in rows {
-        let c = lim.robot.try_gravity(&task.via_points()[i])?;
+        let c = lim.robot.gravity(&task.via_points()[i])?;
         for (j, &cj) in c.iter().enumerate() {
             if cj.abs() >= lim.target(j) {
                 return Err(Error::infeasible(

@@ -8,7 +8,6 @@
 //! finds the peak between samples.
 
 use super::{Collector, Context, Quantity, Violation};
-use crate::dynamics::RneaWorkspace;
 use crate::error::{Error, Location, Result};
 use crate::trajectory::poly_eval;
 use rayon::prelude::*;
@@ -24,29 +23,28 @@ pub const REFINE_NEAR: f64 = 0.9;
 /// Golden-section steps: the bracket of two sample intervals shrinks by 0.618^30 ≈ 5e-7.
 const GOLDEN_STEPS: usize = 30;
 
-/// Eq. 8 through the task's robot; `Ok(evaluations)`, 0 when the task has no torque limits.
+/// Eq. 8 through the task's inverse-dynamics model; `Ok(evaluations)`, 0 when the task has no torque limits.
 pub(super) fn check_torque(ctx: &Context, col: &mut Collector) -> Result<usize> {
-    let (Some(robot), Some(limits)) = (ctx.task.robot(), ctx.task.spec().limits.torque.as_ref())
-    else {
+    let (Some(model), Some(limits)) = (
+        ctx.task.inverse_dynamics(),
+        ctx.task.spec().limits.torque.as_ref(),
+    ) else {
         return Ok(0);
     };
-    if robot.n_joints() != ctx.n_joints {
+    if model.n_joints() != ctx.n_joints {
         return Err(Error::task(
             Location::field("robot"),
             format!(
                 "has {} joints, the trajectory {}",
-                robot.n_joints(),
+                model.n_joints(),
                 ctx.n_joints
             ),
         ));
     }
-    let g = robot.gravity_vector();
-    // one RNEA workspace per worker: the same recursion as `Robot::inverse_dynamics`, no allocation
+    // one evaluator (its own scratch space) per worker: the model's reference torques
     check_torque_with(ctx, col, limits, || {
-        let mut ws = RneaWorkspace::new(robot);
-        move |q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]| {
-            robot.rnea_core(&mut ws, q, qd, qdd, &g, out)
-        }
+        let mut ev = model.evaluator();
+        move |q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]| ev.torques(q, qd, qdd, out)
     })
 }
 

@@ -13,11 +13,10 @@
 //! Gravity that alone exceeds a limit is [`Error::Infeasible`]. Every reading of the paper is in
 //! `docs/paper-notes.md`, section "§III.7 torque scaling".
 
-use crate::dynamics::Robot;
+use super::{assemble_trajectory_places, compensation, JointPlan, Place};
 use crate::error::{Error, Location, Result};
-use crate::ocqs::{assemble_trajectory_places, compensation, JointPlan, Place};
 use crate::options::PlanOptions;
-use crate::task::Task;
+use crate::task::{InverseDynamics, Task};
 use crate::trajectory::Trajectory;
 use crate::units::PathMode;
 use crate::verify::{verify, Quantity, Verification, VerifyOptions};
@@ -168,12 +167,17 @@ fn via_point_before(traj: &Trajectory, j: usize, t: f64) -> usize {
 /// "Gravity that alone exceeds a limit anywhere on the path": |c_j(θ(t))| > |τlimit_j| at one of
 /// the torque check's instants (`rate` Hz plus every break) is infeasible — c(θ) depends on the
 /// path only, which time scaling never changes, so no K* can fix it.
-fn check_gravity(traj: &Trajectory, robot: &Robot, limits: &[f64], rate: f64) -> Result<()> {
+fn check_gravity(
+    traj: &Trajectory,
+    robot: &dyn InverseDynamics,
+    limits: &[f64],
+    rate: f64,
+) -> Result<()> {
     let times = traj.check_times(rate)?;
     let n = traj.n_joints();
     let q = traj.eval_many(&times, 0)?;
     for (s, row) in q.chunks_exact(n).enumerate() {
-        let c = robot.try_gravity(row)?;
+        let c = robot.gravity(row)?;
         for (j, (&cj, &lim)) in c.iter().zip(limits).enumerate() {
             if cj.is_nan() || cj.abs() > lim.abs() {
                 let t = times[s];
@@ -212,7 +216,7 @@ fn recompensate(plans: &mut [JointPlan], path: PathMode) -> Result<()> {
 fn requests_of(
     traj: &Trajectory,
     v: &Verification,
-    robot: &Robot,
+    robot: &dyn InverseDynamics,
     limits: &[f64],
 ) -> Result<Vec<Request>> {
     let mut requests = Vec::new();
@@ -222,7 +226,7 @@ fn requests_of(
         .filter(|x| x.quantity == Quantity::Torque)
     {
         let q = traj.eval(x.time, 0)?;
-        let c = robot.try_gravity(&q)?;
+        let c = robot.gravity(&q)?;
         let k = local_scaling_factor(x.value, c[x.joint], limits[x.joint]).ok_or_else(|| {
             let i = via_point_before(traj, x.joint, x.time);
             Error::infeasible(
@@ -294,7 +298,8 @@ pub fn torque_scaling(
     options: &PlanOptions,
     plans: &mut [JointPlan],
 ) -> Result<Option<(Trajectory, TorqueScalingReport)>> {
-    let (Some(robot), Some(limits)) = (task.robot(), task.limits().torque.as_ref()) else {
+    let (Some(robot), Some(limits)) = (task.inverse_dynamics(), task.limits().torque.as_ref())
+    else {
         return Ok(None);
     };
     let total = |plans: &[JointPlan]| plans.iter().map(|p| p.total_time()).fold(0.0, f64::max);
