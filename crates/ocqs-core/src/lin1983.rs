@@ -10,8 +10,8 @@
 //! exactly feasible, and the total time is K·Σh. What remains is to choose the shape: a
 //! deterministic pattern search in log-interval space (single-interval moves and transfers between
 //! neighbours, taken when they gain more than 1e-9, halving the step until 1e-7), which copes with the max() kinks that stall gradient
-//! methods. (Lin et al. used a direct search too; SLSQP on the same formulation reaches 18.81 s on
-//! the paper's case.)
+//! methods (Lin et al. used a direct search too; SLSQP on the same formulation does worse on the
+//! paper's case: `docs/numerics.md`).
 
 use crate::error::{Error, Location, Result};
 use crate::report::{JointRow, MethodOutput};

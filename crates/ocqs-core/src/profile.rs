@@ -968,7 +968,7 @@ mod tests {
             cur = next;
         }
         cur.iter()
-            .filter(|(&(ka, kv), _)| kv == end.0 && end.1.map_or(true, |e| ka == e))
+            .filter(|(&(ka, kv), _)| kv == end.0 && end.1.is_none_or(|e| ka == e))
             .map(|(_, &kp)| kp)
             .max()
     }
@@ -1109,7 +1109,7 @@ mod tests {
                 prop_assert!(rr.is_some());
             } else {
                 let dmin = run_min_distance(&start, &end, &l);
-                prop_assert!(dmin.map_or(true, |m| m > d));
+                prop_assert!(dmin.is_none_or(|m| m > d));
             }
         }
     }

@@ -375,7 +375,7 @@ impl Trajectory {
             .map(|k| k as f64 / rate)
             .filter(|&t| t <= self.duration)
             .collect();
-        if ts.last().map_or(true, |&t| t < self.duration) {
+        if ts.last().is_none_or(|&t| t < self.duration) {
             ts.push(self.duration);
         }
         Ok(ts)

@@ -75,7 +75,7 @@ fn strip_comments_and_strings(src: &str) -> String {
                     continue;
                 }
                 let close: Vec<u8> = std::iter::once(b'"')
-                    .chain(std::iter::repeat(b'#').take(hashes))
+                    .chain(std::iter::repeat_n(b'#', hashes))
                     .collect();
                 j += 1;
                 while j < b.len() && !b[j..].starts_with(&close) {

@@ -173,8 +173,9 @@ impl JointBlocks {
 }
 
 /// The longest block (in via intervals) the cut search considers: exact for tasks of up to
-/// `MAX_BLOCK + 1` via points; beyond, `lower_bound` of 100 / 1000 random via points (6 joints)
-/// costs 1.8 / 29 ms instead of 6 / 124 ms, and gave the same floor to the last digit printed.
+/// `MAX_BLOCK + 1` via points; beyond, any cut is still a floor, so the window trades only
+/// tightness for time (measured in `docs/strict.md` §2b: a few times faster on long tasks, the
+/// same floor to the digits printed).
 pub const MAX_BLOCK: usize = 48;
 
 /// The block floors `F_j(a, b)` of a task, and their best cut.

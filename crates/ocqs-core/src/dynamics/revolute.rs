@@ -11,10 +11,11 @@
 //! drops out, τ_i = S_iᵀ f_i is the z component of the moment, and the fixed transform
 //! `after_i·before_{i+1}` merges into one constant rotation `T` and offset `p` per joint, so that
 //! J_{i−1} → J_i is `R = T·Rz(q)` (12 products from cos q, sin q) with p constant. Each link's
-//! inertia is moved once into its joint frame. Why: the PUMA's 1 kHz torque check evaluates
-//! ~14 000 states per plan and this recursion is most of the torque stage (`docs/numerics.md`).
-//! The scans take their samples two at a time through [`RevoluteChain::inverse_dynamics_pair`],
-//! the same recursion with every scalar a pair of SSE2 lanes (~20 % less per state).
+//! inertia is moved once into its joint frame. Why: a 1 kHz torque check evaluates thousands of
+//! states per plan and this recursion is most of the torque stage (measurements in
+//! `docs/numerics.md`). The scans take their samples two at a time through
+//! [`RevoluteChain::inverse_dynamics_pair`], the same recursion with every scalar a pair of SSE2
+//! lanes.
 
 use super::rnea::RneaWorkspace;
 use super::robot::Robot;
@@ -377,16 +378,21 @@ const FAST_RANGE: f64 = 1e6;
 /// tail (FreeBSD msun `e_rem_pio2.c`, the medium-size branch without its refinement test: the
 /// third part is always applied); sin r and cos r on |r| ≤ π/4 by the minimax polynomials of
 /// msun `k_sin.c` and `k_cos.c` (errors < 1 ulp); the quadrant k mod 4 swaps and negates them.
-/// Why: the six `sin_cos` calls were ~a fifth of the RNEA state (libm's are opaque calls, one
-/// at a time); checked against `f64::sin_cos` in `tests::sin_cos_agrees_with_the_library`.
+/// Why: libm's `sin_cos` are opaque calls, one at a time, and six of them are a large part of a
+/// state (`docs/numerics.md`); checked against `f64::sin_cos` in
+/// `tests::sin_cos_agrees_with_the_library`.
 #[inline]
+// the msun constants are written as msun prints them (more digits than an f64 holds, each parsing
+// to the double msun means), so that they can be checked against the source
+#[allow(clippy::excessive_precision)]
 pub(crate) fn sin_cos_into(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
     // msun e_rem_pio2.c: pio2_1 (first 33 bits of π/2), pio2_2, pio2_3 (next 33 each), pio2_3t
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
     const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
     const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
     const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
-    const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+    // msun's invpio2 = 6.36619772367581382433e-1, the same double as 2/π
+    const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
     const TOINT: f64 = 1.5 / f64::EPSILON; // 1.5·2^52: its unit in the last place is 1
                                            // msun k_sin.c
     const S1: f64 = -1.666_666_666_666_663_243_48e-1;
@@ -466,8 +472,8 @@ mod tests {
                 -1e-15,
                 1e-9,
                 -1e-9,
-                0.7853981633974483,
-                -0.7853981633974483,
+                std::f64::consts::FRAC_PI_4,
+                -std::f64::consts::FRAC_PI_4,
             ] {
                 xs.push(c + d);
             }

@@ -273,7 +273,7 @@ impl Robot {
 
     fn check_batch(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<()> {
         let n = self.n_joints();
-        if q.len() % n != 0 {
+        if !q.len().is_multiple_of(n) {
             return Err(Error::task(
                 Location::field("q"),
                 format!("length {} is not a multiple of {n} joints", q.len()),

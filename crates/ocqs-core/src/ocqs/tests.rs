@@ -308,10 +308,7 @@ fn compensation_equalises() {
         );
         assert!(jp.quads.iter().all(|q| q.h_quad >= q.h_eq29 - 1e-12));
     }
-    assert!(
-        p.t_add.iter().any(|&t| t == 0.0),
-        "the slowest joint gets nothing"
-    );
+    assert!(p.t_add.contains(&0.0), "the slowest joint gets nothing");
     // eq. 35: the shares are proportional to h_diff = h* − h_quad (eqs. 32–33) where positive
     for (jp, &t) in p.joints.iter().zip(&p.t_add) {
         let mut h_diff = Vec::new();

@@ -142,8 +142,8 @@ fn stretched_segments(place: Place) -> std::ops::RangeInclusive<usize> {
 /// Why the floor: eqs. 58–61 keep a neighbour's acceleration, so a lower junction velocity
 /// shortens it. For an exact quadratic that keeps its torque; but the paper's quadratic is the
 /// §III.5 approximation, which must still cover the same position gap, and its accelerations grow
-/// like gap/h², so a shortened neighbour is the next, worse, violation (measured on the PUMA case:
-/// the worst torque ratio went from 1.0e3 to 7.1e3 in one pass, the time from 5.5 s to 86 s).
+/// like gap/h², so a shortened neighbour is the next, worse, violation (on the PUMA case, see
+/// `docs/paper-notes.md`, "§III.7 torque scaling").
 /// Eq. 57 (K* ≥ 1: scaling never speeds anything up) is read as holding for the neighbours too.
 fn scale_place(plan: &mut JointPlan, place: Place, k_star: f64) {
     let before: Vec<f64> = plan.quads.iter().map(|q| q.h_quad).collect();
@@ -521,8 +521,8 @@ mod tests {
         let task = puma_with_torque(0, LIMIT);
         let kinematic = Task::new(puma600_kinematic_spec()).unwrap();
         for path in [PathMode::Unconstrained, PathMode::Constrained] {
-            // the stage's checks at 200 Hz plus every break (debug builds are slow; the
-            // trajectory ends up ~100× longer than the unscaled one, so this is still dense)
+            // the stage's checks at 200 Hz plus every break (debug builds are slow; the scaled
+            // trajectory is far longer than the unscaled one, so this is still dense)
             let o = PlanOptions {
                 torque_rate: 200.0,
                 ..options(path)
@@ -613,8 +613,9 @@ mod tests {
 
     #[test]
     fn generous_torque_limits_leave_the_plan_unchanged() {
-        // Table 2's limits are NOT generous for this plan (its §III.5 quadratics break them up to
-        // ~1000×), so "generous" is 10× the peak |τ_j| of the kinematic plan, sampled densely
+        // Table 2's limits are NOT generous for this plan (its §III.5 quadratics break them by
+        // orders of magnitude, docs/results.md), so "generous" is 10× the peak |τ_j| of the
+        // kinematic plan, sampled densely
         for path in [PathMode::Unconstrained, PathMode::Constrained] {
             let o = options(path);
             let without = plan(&Task::new(puma600_kinematic_spec()).unwrap(), &o).unwrap();

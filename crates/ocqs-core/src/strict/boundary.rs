@@ -88,7 +88,7 @@ fn stop_forced(task: &Task, j: usize, s: f64, at_start: bool) -> bool {
         v: dir * v1,
         a: -dir * a1,
     };
-    run_min_distance(&start, &end, &lim).map_or(true, |m| d < m)
+    run_min_distance(&start, &end, &lim).is_none_or(|m| d < m)
 }
 
 /// One boundary state `(q, v, a)` (for the end: the reversed one) against the limits of joint j.

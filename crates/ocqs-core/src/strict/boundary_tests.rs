@@ -130,7 +130,7 @@ fn an_end_velocity_after_a_near_turn_turns_beyond_it() {
     let peak = (0..=2000)
         .map(|i| p.eval(traj.duration() * i as f64 / 2000.0, 0))
         .fold(f64::MIN, f64::max);
-    assert!(peak >= 0.9 + 0.678 - 1e-3 && peak <= 2.0, "peak {peak}");
+    assert!((0.9 + 0.678 - 1e-3..=2.0).contains(&peak), "peak {peak}");
     // with the range ending at 1.4 the run-up cannot fit
     let task = one_joint(
         &[0.0, 1.0, 0.9],

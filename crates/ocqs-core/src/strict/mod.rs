@@ -16,7 +16,11 @@
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod boundary;
+// Until the constrained solver is replaced (issue #16 item 2 waits for it), these two files take
+// no edits but import paths; the lints their current code trips are allowed here.
+#[allow(clippy::type_complexity)]
 pub mod constrained;
+#[allow(clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
 mod polish;

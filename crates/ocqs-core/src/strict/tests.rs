@@ -248,7 +248,9 @@ fn lp_design_output_is_exactly_continuous() {
 #[test]
 fn brent_finds_the_minimum() {
     use super::unconstrained::brent_min;
-    let cases: Vec<(Box<dyn Fn(f64) -> f64>, f64, f64)> = vec![
+    // (function, lower end, upper end)
+    type Case = (Box<dyn Fn(f64) -> f64>, f64, f64);
+    let cases: Vec<Case> = vec![
         (Box::new(|x: f64| (x - 0.3).powi(2) + 1.0), 0.0, 2.0),
         (Box::new(|x: f64| (x - 1.234).abs() + 0.1 * x), 0.0, 3.0),
         (

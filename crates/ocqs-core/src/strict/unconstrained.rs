@@ -68,20 +68,19 @@ enum Lead {
     Brake(Profile),
 }
 
-/// Classify a boundary state (joint coordinates `p0, v, a`; `run_dir` the direction of the first
+/// Classify a boundary state (joint coordinates `(p, v, a)`; `run_dir` the direction of the first
 /// run, `None` when there is none). `Error::Infeasible` naming the acceleration (or velocity)
 /// field when even the least peak speed `|v| + a²/2J` (acceleration along the velocity) exceeds
 /// the velocity limit: no trajectory meets that state.
 fn lead(
-    p0: f64,
-    v: f64,
-    a: f64,
+    boundary: State,
     run_dir: Option<f64>,
     lim: &KinLimits,
     j: usize,
     fields: (&str, &str),
     force_brake: bool,
 ) -> Result<Lead> {
+    let State { p: p0, v, a } = boundary;
     if v == 0.0 && a == 0.0 {
         return Ok(Lead::Rest);
     }
@@ -232,7 +231,7 @@ impl JointMotion {
             constant: q0,
         };
         let in_range = |lo_p: f64, hi_p: f64| {
-            range.map_or(true, |[lo, hi]| {
+            range.is_none_or(|[lo, hi]| {
                 let tol = 1e-10 * (hi - lo);
                 lo_p >= lo - tol && hi_p <= hi + tol
             })
@@ -259,7 +258,18 @@ impl JointMotion {
         let mut pos = vec![q0];
         let mut placeholders = Vec::new();
         let mut consumed_first = false;
-        match lead(q0, v0, a0, s0, &lim, j, START, force_brake[0])? {
+        match lead(
+            State {
+                p: q0,
+                v: v0,
+                a: a0,
+            },
+            s0,
+            &lim,
+            j,
+            START,
+            force_brake[0],
+        )? {
             Lead::Rest => {}
             Lead::Direct(side) => m.first = side,
             Lead::Away { side, dir } => {
@@ -296,7 +306,18 @@ impl JointMotion {
         let n = pos.len() - 1;
         let last_dir = dir0.map(|d| if n % 2 == 1 { d } else { -d });
         let back = (n > 0).then(|| -last_dir.unwrap_or(0.0));
-        match lead(qe, -v1, a1, back, &lim, j, END, force_brake[1])? {
+        match lead(
+            State {
+                p: qe,
+                v: -v1,
+                a: a1,
+            },
+            back,
+            &lim,
+            j,
+            END,
+            force_brake[1],
+        )? {
             Lead::Rest => {
                 if n == 0 && pos[0] != qe {
                     dir0 = Some((qe - pos[0]).signum());
@@ -387,7 +408,7 @@ impl JointMotion {
 
     /// Direction of run r (±1): the runs alternate, every stop between them being a turn.
     fn dir(&self, r: usize) -> f64 {
-        if r % 2 == 0 {
+        if r.is_multiple_of(2) {
             self.dir0
         } else {
             -self.dir0
@@ -485,7 +506,8 @@ impl JointMotion {
             }
         });
         // (time, x, extension, a neighbouring stop pushed out too: (index, amount))
-        let mut best: Option<(f64, f64, f64, Option<(usize, f64)>)> = None;
+        type Settled = (f64, f64, f64, Option<(usize, f64)>);
+        let mut best: Option<Settled> = None;
         let (mut need_in, mut need_out) = (f64::INFINITY, f64::INFINITY);
         // a neighbouring turn i pushed out by p lengthens the run beyond it (run `beyond`):
         // the extra time of that run, if it stays feasible and inside the range
@@ -564,7 +586,7 @@ impl JointMotion {
                     None => 0.0,
                 };
                 let time = r1.duration() + r2.duration() + more;
-                if best.map_or(true, |b| time < b.0) {
+                if best.is_none_or(|b| time < b.0) {
                     best = Some((time, x, ext, nb));
                 }
             }
@@ -906,7 +928,7 @@ impl JointMotion {
     pub(crate) fn later_duration(&self, t: f64) -> Option<f64> {
         let mut best: Option<f64> = None;
         let mut consider = |d: f64| {
-            if d > t && best.map_or(true, |b| d < b) {
+            if d > t && best.is_none_or(|b| d < b) {
                 best = Some(d);
             }
         };
