@@ -23,6 +23,7 @@ pub mod constrained;
 #[allow(clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
+pub mod nlp;
 mod polish;
 pub mod torque;
 pub mod unconstrained;
