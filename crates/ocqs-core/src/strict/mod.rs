@@ -23,6 +23,9 @@ pub mod constrained;
 #[allow(clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
+// The full-space constrained solver, under construction: not yet wired into the portfolio, and
+// its line search is switched off (`ipm::MAX_BACKTRACK = 0`, an empty loop); allowed until then.
+#[allow(dead_code, clippy::reversed_empty_ranges)]
 pub mod nlp;
 mod polish;
 pub mod torque;

@@ -20,9 +20,10 @@ mod start;
 mod transcription;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput};
-use crate::task::{AngleUnit, Task};
+use crate::report::{JointRow, MethodOutput};
+use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::AngleUnit;
 use ipm::Layout;
 use problem::{Grids, Problem};
 
