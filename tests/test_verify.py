@@ -220,3 +220,16 @@ def test_the_paper_case_floors():
     assert fl.velocity_acceleration == pytest.approx(11.253, abs=5e-4)  # the exact figure
     assert int(np.argmax(fl.per_joint["velocity_acceleration"])) == 3    # joint 4 binds
     assert fl.velocity_acceleration < fl.jerk
+
+
+def test_floor_and_gap_are_the_engines_per_path_mode():
+    task = ocqs.examples.puma600()
+    fl = ocqs.lower_bound(task)
+    joint = max(fl.velocity_acceleration, fl.jerk)
+    assert fl.floor() == fl.floor("unconstrained") == joint
+    assert fl.floor("constrained") == max(joint, fl.constrained) > joint
+    for path in ("unconstrained", "constrained"):
+        assert fl.gap(fl.floor(path), path) == 0.0
+        assert fl.gap(1.25 * fl.floor(path), path) == pytest.approx(25.0, rel=1e-12)
+    with pytest.raises(ocqs.TaskError, match="path"):
+        fl.floor("sideways")

@@ -186,7 +186,6 @@ class Task:
         robot's joint range. The limits and other fields go in ``kwargs`` (in ``angle_unit``).
         An unreachable pose raises :class:`ocqs.InfeasibleError` naming its index.
         """
-        from .errors import InfeasibleError
         from .robots import Robot
 
         if not isinstance(robot, Robot):
@@ -195,25 +194,9 @@ class Task:
         if H.ndim != 3 or H.shape[1:] != (4, 4):
             raise TaskError(f"poses: expected shape (n, 4, 4), got {H.shape}", field="poses")
         n_j = robot.n_joints
-        lo, hi = robot.joint_limits["position"].T
-        prev = np.zeros(n_j) if reference is None else as_array("reference", reference, 1, (n_j,))
-        prev_conf = None if configuration is None else tuple(int(c) for c in configuration)
-        rows = []
-        for i, pose in enumerate(H):
-            try:
-                sols = robot.ik(pose)
-            except InfeasibleError as exc:
-                raise InfeasibleError(f"poses[{i}]: unreachable ({exc})", field="poses", via_point=i) from None
-            if len(sols) == 0:
-                raise InfeasibleError(f"poses[{i}]: unreachable", field="poses", via_point=i)
-            sols = np.array([_unwrap_toward(s, prev, lo, hi) for s in sols])
-            confs = [tuple(robot.configuration_of(s)) for s in sols]
-            keep = [k for k, c in enumerate(confs) if prev_conf is not None and c == prev_conf]
-            pool = keep if keep else range(len(sols))
-            best = min(pool, key=lambda k: float(np.sum((sols[k] - prev) ** 2)))
-            rows.append(sols[best])
-            prev, prev_conf = sols[best], confs[best]
-        via = np.array(rows)
+        ref = None if reference is None else as_array("reference", reference, 1, (n_j,))
+        conf = None if configuration is None else tuple(int(c) for c in configuration)
+        via = _ocqs.ik_sequence(robot._core, np.ascontiguousarray(H), conf, ref)
         if angle_unit == "deg":
             via = np.degrees(via)
         return cls(via, robot=robot, angle_unit=angle_unit, **kwargs)
@@ -296,21 +279,6 @@ class Task:
     def __repr__(self) -> str:
         r = f", robot={self._robot.name}" if self._robot is not None else ""
         return f"ocqs.Task({self.n_via} via points × {self.n_joints} joints, angle_unit={self._angle_unit!r}{r})"
-
-
-def _unwrap_toward(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Each angle shifted by a multiple of 2π to lie nearest ``ref`` while inside [lo, hi] (NaN: no
-    limit)."""
-    out = q.copy()
-    for j in range(q.size):
-        best = out[j]
-        for k in (-2, -1, 1, 2):
-            c = q[j] + 2 * np.pi * k
-            inside = (np.isnan(lo[j]) or c >= lo[j]) and (np.isnan(hi[j]) or c <= hi[j])
-            if inside and abs(c - ref[j]) < abs(best - ref[j]):
-                best = c
-        out[j] = best
-    return out
 
 
 def _rebuild_task(kwargs: dict) -> Task:

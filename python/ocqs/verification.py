@@ -92,14 +92,14 @@ class LowerBound:
         )
 
     def floor(self, path: str = "unconstrained") -> float:
-        """The best proven floor for ``path`` ("unconstrained" or "constrained"), seconds."""
-        best = max(self.velocity_acceleration, self.jerk)
-        return max(best, self.constrained) if path == "constrained" else best
+        """The best proven floor for ``path`` ("unconstrained" or "constrained"), seconds: the larger
+        of the two joint floors, and for "constrained" the constrained floor too."""
+        return _ocqs.lower_bound_floor(self.velocity_acceleration, self.jerk, self.constrained, path)
 
     def gap(self, duration: float, path: str = "unconstrained") -> float:
-        """How far ``duration`` is above the best floor for ``path``, in percent."""
-        floor = self.floor(path)
-        return 100.0 * (duration - floor) / floor if floor > 0 else float("nan")
+        """How far ``duration`` is above the best floor for ``path``, in percent (NaN when the floor
+        is 0)."""
+        return _ocqs.lower_bound_gap(self.velocity_acceleration, self.jerk, self.constrained, float(duration), path)
 
     def __str__(self) -> str:
         return (

@@ -24,6 +24,7 @@
 
 use crate::profile::{least_stop, min_time_lower, KinLimits, Side, FLOOR_MARGIN};
 use crate::task::Task;
+use crate::units::PathMode;
 
 pub mod constrained;
 
@@ -35,15 +36,40 @@ pub struct LowerBound {
     pub velocity_acceleration: f64,
     /// Floor with jerk limits too (accelerations at turns relaxed).
     pub jerk: f64,
+    /// [`LowerBound::velocity_acceleration`] of each joint alone.
     pub per_joint_velocity_acceleration: Vec<f64>,
+    /// [`LowerBound::jerk`] of each joint alone.
     pub per_joint_jerk: Vec<f64>,
     /// 0-based index of the joint that binds the jerk floor.
     pub binding_joint: usize,
     /// Floor for the constrained path mode (common via instants; ≥ `jerk`), from cutting the
-    /// task at via points ([`constrained::constrained_floor`]).
+    /// task at via points (`bounds::constrained::constrained_floor`).
     pub constrained: f64,
     /// The via points (0-based, first and last included) of the cut that gives `constrained`.
     pub constrained_cuts: Vec<usize>,
+}
+
+impl LowerBound {
+    /// The best proven floor for `path` (seconds): the larger of the two joint floors, and in the
+    /// constrained mode the constrained floor too.
+    pub fn floor(&self, path: PathMode) -> f64 {
+        let best = self.velocity_acceleration.max(self.jerk);
+        match path {
+            PathMode::Constrained => best.max(self.constrained),
+            PathMode::Unconstrained => best,
+        }
+    }
+
+    /// How far `duration` is above [`LowerBound::floor`] for `path`, in percent (NaN when the
+    /// floor is 0: a task whose joints need not move).
+    pub fn gap(&self, duration: f64, path: PathMode) -> f64 {
+        let floor = self.floor(path);
+        if floor > 0.0 {
+            100.0 * (duration - floor) / floor
+        } else {
+            f64::NAN
+        }
+    }
 }
 
 /// A joint's via sequence cut at its turns: the runs between consecutive stops.
@@ -298,6 +324,28 @@ mod tests {
         assert!((b.per_joint_velocity_acceleration[3] - hand).abs() < 1e-9);
         // the jerk floor lies between the v/a floor and a feasible 13.67 s
         assert!(b.jerk >= b.velocity_acceleration && b.jerk < 13.67, "{b:?}");
+    }
+
+    #[test]
+    fn floor_and_gap_take_the_mode_s_best_floor() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let b = lower_bound(&task);
+        let joint = b.velocity_acceleration.max(b.jerk);
+        assert_eq!(b.floor(PathMode::Unconstrained), joint);
+        // on the PUMA case the common via instants cost time: the constrained floor is above
+        assert!(b.constrained > joint);
+        assert_eq!(b.floor(PathMode::Constrained), b.constrained);
+        for path in [PathMode::Unconstrained, PathMode::Constrained] {
+            let f = b.floor(path);
+            assert_eq!(b.gap(f, path), 0.0);
+            assert!((b.gap(1.5 * f, path) - 50.0).abs() < 1e-12);
+        }
+        // a task whose joints need not move has floor 0 and no gap
+        let mut still = puma600_kinematic_spec();
+        still.via_points = vec![still.via_points[0].clone(); 2];
+        let s = lower_bound(&Task::new(still).unwrap());
+        assert_eq!(s.floor(PathMode::Constrained), 0.0);
+        assert!(s.gap(1.0, PathMode::Unconstrained).is_nan());
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! engine calls; everything a user reads (docstrings, shapes, units) lives in `python/ocqs`.
 
 mod convert;
+mod engine_calls;
 mod planning;
 mod robot;
 mod spline;
@@ -23,6 +24,9 @@ fn _ocqs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task::example_task, m)?)?;
     m.add_function(wrap_pyfunction!(spline::clamped_cubic, m)?)?;
     m.add_function(wrap_pyfunction!(spline::hermite_equal_interval, m)?)?;
+    m.add_function(wrap_pyfunction!(engine_calls::lower_bound_floor, m)?)?;
+    m.add_function(wrap_pyfunction!(engine_calls::lower_bound_gap, m)?)?;
+    m.add_function(wrap_pyfunction!(engine_calls::ik_sequence, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

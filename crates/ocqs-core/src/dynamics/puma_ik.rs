@@ -39,8 +39,11 @@ pub(crate) struct PumaGeometry {
 /// of sin θ₅. A motion that keeps all three keeps one closed-form branch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Configuration {
+    /// Sign of x₁ (left/right arm).
     pub arm: i8,
+    /// Sign of d₄c₃ − a₃s₃ (elbow up/down).
     pub elbow: i8,
+    /// Sign of sin θ₅ (wrist flip).
     pub wrist: i8,
 }
 
@@ -407,5 +410,98 @@ impl Robot {
             elbow: sign(g.d4 * c3 - g.a3 * s3, scale),
             wrist: sign(q[4].sin(), 1.0),
         })
+    }
+
+    /// The via points θ_i (radians) of a sequence of tip poses H(t_i) (eq. 3), following one
+    /// closed-form branch: (1) the first pose takes the solution of `configuration` if given, else
+    /// the one nearest `reference` (default: zeros); (2) every later pose takes a solution with the
+    /// previous pose's [`Configuration`], the nearest in joint space among several; when the
+    /// configuration cannot be kept (a singular boundary), the nearest solution overall. Each
+    /// angle is first moved by a multiple of 2π toward the previous via point while it stays in
+    /// the joint's range.
+    ///
+    /// Errors: [`Error::infeasible`] on `poses` naming the via point of an unreachable pose;
+    /// `Error::task` on `reference` (length, finiteness), and as [`Robot::ik`] (a robot without
+    /// the closed form, a pose that is not a rigid transform).
+    pub fn ik_sequence(
+        &self,
+        poses: &[Matrix4<f64>],
+        configuration: Option<Configuration>,
+        reference: Option<&[f64]>,
+    ) -> Result<Vec<Vec<f64>>> {
+        let n = self.n_joints();
+        let mut prev = match reference {
+            Some(r) => {
+                self.check_vector("reference", r)?;
+                r.to_vec()
+            }
+            None => vec![0.0; n],
+        };
+        let mut prev_conf = configuration;
+        let mut rows = Vec::with_capacity(poses.len());
+        for (i, pose) in poses.iter().enumerate() {
+            let sols = self.ik(pose).map_err(|e| match e {
+                Error::Infeasible { message, .. } => Error::infeasible(
+                    Location::field("poses").via_point(i),
+                    format!("poses[{i}] is unreachable: {message}"),
+                ),
+                other => other,
+            })?;
+            let sols: Vec<Vec<f64>> = sols.iter().map(|s| self.unwrap_toward(s, &prev)).collect();
+            let confs = sols
+                .iter()
+                .map(|s| self.configuration_of(s))
+                .collect::<Result<Vec<_>>>()?;
+            let keep: Vec<usize> = (0..sols.len())
+                .filter(|&k| prev_conf == Some(confs[k]))
+                .collect();
+            let pool = if keep.is_empty() {
+                (0..sols.len()).collect()
+            } else {
+                keep
+            };
+            let distance =
+                |s: &[f64]| -> f64 { s.iter().zip(&prev).map(|(a, b)| (a - b).powi(2)).sum() };
+            // the first of equally near solutions, in the order of `ik`
+            let best = pool
+                .into_iter()
+                .reduce(|a, b| {
+                    if distance(&sols[b]) < distance(&sols[a]) {
+                        b
+                    } else {
+                        a
+                    }
+                })
+                .ok_or_else(|| {
+                    Error::infeasible(
+                        Location::field("poses").via_point(i),
+                        format!("poses[{i}] is unreachable"),
+                    )
+                })?;
+            prev = sols[best].clone();
+            prev_conf = Some(confs[best]);
+            rows.push(sols[best].clone());
+        }
+        Ok(rows)
+    }
+
+    /// `q` with each angle moved by 2πk, k ∈ {±1, ±2}, to the value nearest `reference` that
+    /// stays inside the joint's position range (no range: any).
+    fn unwrap_toward(&self, q: &[f64], reference: &[f64]) -> Vec<f64> {
+        q.iter()
+            .enumerate()
+            .map(|(j, &x)| {
+                let range = self.joints()[j].limits.position;
+                let mut best = x;
+                for k in [-2.0, -1.0, 1.0, 2.0] {
+                    let c = x + 2.0 * PI * k;
+                    let inside = range.is_none_or(|[lo, hi]| c >= lo && c <= hi);
+                    if inside && (c - reference[j]).abs() < (best - reference[j]).abs() {
+                        best = c;
+                    }
+                }
+                best
+            })
+            .collect()
     }
 }

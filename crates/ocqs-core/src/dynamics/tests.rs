@@ -646,6 +646,54 @@ fn puma_ik_errors() {
     }
 }
 
+/// A smooth joint path inside one configuration, turned into poses and back: `ik_sequence` keeps
+/// the configuration and returns the path; an unreachable pose is `Infeasible` naming its index.
+#[test]
+fn ik_sequence_follows_one_branch() {
+    let r = Robot::puma600(true);
+    let q0 = [0.3, -0.8, 0.9, 0.4, 0.7, 0.2];
+    let step = [1.0, 0.5, -0.4, 0.8, 0.3, -1.0];
+    let path: Vec<Vec<f64>> = (0..6)
+        .map(|k| (0..6).map(|j| q0[j] + 0.15 * k as f64 * step[j]).collect())
+        .collect();
+    let poses: Vec<Matrix4<f64>> = path.iter().map(|q| r.fk(q)).collect();
+    let conf = r.configuration_of(&q0).unwrap();
+    let via = r.ik_sequence(&poses, Some(conf), None).unwrap();
+    for ((q, h), want) in via.iter().zip(&poses).zip(&path) {
+        assert_eq!(r.configuration_of(q).unwrap(), conf);
+        assert!((r.fk(q) - h).abs().max() < 1e-9);
+        assert!(max_abs_diff(q, want) < 1e-7, "{q:?} vs {want:?}");
+    }
+    // from a reference instead of a configuration: the same branch (q0 is its nearest solution)
+    let near = r.ik_sequence(&poses, None, Some(&q0)).unwrap();
+    for (a, b) in near.iter().zip(&via) {
+        assert!(max_abs_diff(a, b) < 1e-9);
+    }
+    // the default reference (zeros) may pick another branch, but keeps whichever it picks
+    let from_zero = r.ik_sequence(&poses, None, None).unwrap();
+    let first = r.configuration_of(&from_zero[0]).unwrap();
+    assert!(from_zero
+        .iter()
+        .all(|q| r.configuration_of(q).unwrap() == first));
+    let mut bad = poses.clone();
+    bad[3][(0, 3)] = 3.0;
+    bad[3][(1, 3)] = 0.0;
+    bad[3][(2, 3)] = 0.0;
+    let e = r.ik_sequence(&bad, None, None).unwrap_err();
+    assert!(matches!(e, Error::Infeasible { .. }), "{e}");
+    assert_eq!(
+        (e.location().field.as_str(), e.location().via_point),
+        ("poses", Some(3))
+    );
+    assert!(e.to_string().contains("poses[3]"), "{e}");
+    let e = r.ik_sequence(&poses, None, Some(&[0.0; 5])).unwrap_err();
+    assert_eq!(e.location().field, "reference");
+    let e = random_robot(5)
+        .ik_sequence(&[Matrix4::identity()], None, None)
+        .unwrap_err();
+    assert_eq!(e.location().field, "robot");
+}
+
 #[test]
 fn puma_ik_at_a_singular_wrist() {
     let r = puma_without_limits();
