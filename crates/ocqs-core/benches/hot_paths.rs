@@ -3,13 +3,13 @@
 //! spline solve (24 knots and a curve up to 10^5), a whole plan per method on the paper's case,
 //! the verifier, RNEA per state and batched, floors; the strict unconstrained planner alone
 //! (PUMA kinematic, PUMA with Table 2 torque limits incl. its 1 kHz torque stage, the 100-via
-//! task of `strict_stats`) and `plan()` with the verifier.
+//! task of `bench_strict_stats`) and `plan()` with the verifier.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ocqs_core::dynamics::RneaWorkspace;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
+use ocqs_core::internals::plan_strict;
 use ocqs_core::spline::{clamped_cubic_spline, ClampedBoundary};
-use ocqs_core::strict::plan_strict;
 use ocqs_core::verify::VerifyOptions;
 use ocqs_core::{lower_bound, plan, verify, Method, PathMode, PlanOptions, Robot, Task};
 use std::hint::black_box;

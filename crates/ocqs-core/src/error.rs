@@ -15,6 +15,7 @@ pub struct Location {
 }
 
 impl Location {
+    /// A location naming only the field.
     pub fn field(field: impl Into<String>) -> Self {
         Location {
             field: field.into(),
@@ -22,10 +23,12 @@ impl Location {
             via_point: None,
         }
     }
+    /// The same location, at joint `j` (0-based).
     pub fn joint(mut self, j: usize) -> Self {
         self.joint = Some(j);
         self
     }
+    /// The same location, at via point (or interval) `i` (0-based).
     pub fn via_point(mut self, i: usize) -> Self {
         self.via_point = Some(i);
         self
@@ -49,19 +52,31 @@ impl fmt::Display for Location {
 pub enum Error {
     /// The input is invalid; `at` names the field, joint and via point (indices are 0-based).
     #[error("{at}: {message}")]
-    Task { at: Location, message: String },
+    Task {
+        /// Where.
+        at: Location,
+        /// What is wrong, in words.
+        message: String,
+    },
     /// No trajectory can meet the limits; `at` says which limit and where.
     #[error("infeasible: {at}: {message}")]
-    Infeasible { at: Location, message: String },
+    Infeasible {
+        /// Which limit, and where.
+        at: Location,
+        /// Why it cannot be met, in words.
+        message: String,
+    },
 }
 
 impl Error {
+    /// An [`Error::Task`] (invalid input) at `at`.
     pub fn task(at: Location, message: impl Into<String>) -> Self {
         Error::Task {
             at,
             message: message.into(),
         }
     }
+    /// An [`Error::Infeasible`] (no trajectory can meet the limits) at `at`.
     pub fn infeasible(at: Location, message: impl Into<String>) -> Self {
         Error::Infeasible {
             at,
@@ -76,4 +91,5 @@ impl Error {
     }
 }
 
+/// The engine's result type.
 pub type Result<T> = std::result::Result<T, Error>;

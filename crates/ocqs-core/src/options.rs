@@ -18,6 +18,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// Parse `"paper"`, `"strict"` or `"lin1983"`; anything else is an [`Error::Task`] on `method`.
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "paper" => Ok(Method::Paper),
@@ -29,6 +30,7 @@ impl Method {
             )),
         }
     }
+    /// The name [`Method::parse`] reads.
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Paper => "paper",
@@ -41,7 +43,9 @@ impl Method {
 /// Options of [`crate::plan()`]. Angles here are in radians (the engine's unit); the Python layer converts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
+    /// Which planner.
     pub method: Method,
+    /// Common via instants for every joint, or each joint its own (§III.4).
     pub path: PathMode,
     /// θ_div of §III.6, the first search step (radians; the paper's 10°).
     pub theta_div: f64,
@@ -74,6 +78,7 @@ impl Default for PlanOptions {
 }
 
 impl PlanOptions {
+    /// Check every option; [`Error::Task`] naming the first invalid one.
     pub fn validate(&self) -> Result<()> {
         if !(self.theta_div.is_finite() && self.theta_div > 0.0) {
             return Err(Error::task(

@@ -10,23 +10,29 @@ use rayon::prelude::*;
 
 // The types a plan is made of live below the planners; re-exported here, their old home.
 pub use crate::options::{Method, PlanOptions};
-pub use crate::report::{JointRow, MethodOutput, SearchRecord};
+pub use crate::report::{JointRow, SearchRecord};
 pub use crate::units::PathMode;
 
 /// What [`plan`] returns.
 #[derive(Debug, Clone)]
 pub struct PlanResult {
+    /// The planner that made it.
     pub method: Method,
+    /// The path mode asked for.
     pub path: PathMode,
+    /// Total time (seconds).
     pub duration: f64,
     /// In the task's angle unit.
     pub trajectory: Trajectory,
+    /// Per-joint rows of the paper's Table 3.
     pub table: Vec<JointRow>,
     /// (stage name, total time after it), in order.
     pub stages: Vec<(String, f64)>,
+    /// Every candidate path of the §III.6 search (empty for the other methods).
     pub search_history: Vec<SearchRecord>,
     /// Always [`verify`] of `trajectory` against the task.
     pub verification: Verification,
+    /// The task's floors ([`crate::lower_bound`]).
     pub bounds: LowerBound,
     /// Human-readable notes a method adds (e.g. how many torque scalings it applied).
     pub notes: Vec<String>,

@@ -85,20 +85,6 @@ impl Profile {
             .fold(self.start, |s, ph| s.advance(ph.jerk, ph.duration))
     }
 
-    /// State at time `t` (clamped to the profile).
-    pub fn state_at(&self, t: f64) -> State {
-        let mut s = self.start;
-        let mut rest = t.max(0.0);
-        for ph in &self.phases {
-            if rest <= ph.duration {
-                return s.advance(ph.jerk, rest);
-            }
-            s = s.advance(ph.jerk, ph.duration);
-            rest -= ph.duration;
-        }
-        s
-    }
-
     /// The same motion expressed as `origin + sign·p` (sign ±1): run coordinates to joint ones.
     pub fn oriented(&self, origin: f64, sign: f64) -> Profile {
         Profile {
@@ -202,40 +188,6 @@ impl Profile {
             t = t_end;
         }
         t
-    }
-
-    /// First time at which the position reaches `target`, for a profile monotone in direction
-    /// `sign` (±1); `None` if it never does. Bisection inside the phase that brackets it.
-    pub fn time_at_position(&self, target: f64, sign: f64) -> Option<f64> {
-        let mut s = self.start;
-        let mut t = 0.0;
-        if sign * (target - s.p) <= 0.0 {
-            return Some(0.0);
-        }
-        for ph in &self.phases {
-            if ph.duration <= 0.0 {
-                continue;
-            }
-            let e = s.advance(ph.jerk, ph.duration);
-            if sign * (e.p - target) >= 0.0 {
-                let (mut lo, mut hi) = (0.0, ph.duration);
-                for _ in 0..200 {
-                    let mid = 0.5 * (lo + hi);
-                    if mid <= lo || mid >= hi {
-                        break;
-                    }
-                    if sign * (s.advance(ph.jerk, mid).p - target) >= 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                return Some(t + hi);
-            }
-            s = e;
-            t += ph.duration;
-        }
-        None
     }
 }
 
@@ -598,6 +550,7 @@ pub const FLOOR_MARGIN: f64 = 1e-12;
 
 /// [`min_time_lower`] less [`FLOOR_MARGIN`]: a certified lower bound on the exact least time of a
 /// monotone run over `d` between the sides.
+#[cfg(test)]
 pub fn min_time_floor(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<f64> {
     min_time_lower(start, end, d, lim).map(|t| t * (1.0 - FLOOR_MARGIN))
 }

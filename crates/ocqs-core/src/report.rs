@@ -14,19 +14,24 @@ pub struct JointRow {
     pub assumed_time: Option<f64>,
     /// After scaling, contraction and eq. 29 quadratics, before the search.
     pub initial_time: Option<f64>,
+    /// Phases of the §III.6 search (eq. 49 stops it).
     pub search_phases: Option<usize>,
+    /// Candidate paths the search evaluated.
     pub searched_paths: Option<usize>,
     /// After the search, before compensation.
     pub minimized_time: Option<f64>,
     /// After time compensation (§III.4): the same for every joint.
     pub compensated_time: Option<f64>,
+    /// Intervals contracted to nothing (§III.3).
     pub vanished_intervals: Option<usize>,
 }
 
 /// One candidate path of the §III.6 search (enough to draw the paper's figure 7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SearchRecord {
+    /// 0-based joint index.
     pub joint: usize,
+    /// Search phase (0-based): θ_add halves from one phase to the next.
     pub phase: usize,
     /// θ_add of eq. 46/48 (radians).
     pub theta_add: f64,
@@ -43,8 +48,12 @@ pub struct SearchRecord {
 pub struct MethodOutput {
     /// In radians.
     pub trajectory: Trajectory,
+    /// Per-joint rows of the paper's Table 3.
     pub table: Vec<JointRow>,
+    /// (stage name, total time after it), in order.
     pub stages: Vec<(String, f64)>,
+    /// Every candidate path of the §III.6 search (empty for the other methods).
     pub search_history: Vec<SearchRecord>,
+    /// Human-readable notes (e.g. how many torque scalings were applied).
     pub notes: Vec<String>,
 }

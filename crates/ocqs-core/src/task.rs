@@ -26,10 +26,14 @@ pub use inverse_dynamics::{InverseDynamics, TorqueEvaluator};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
+    /// |θ̇| limits (angle unit / s), eq. 5.
     pub velocity: Vec<f64>,
+    /// |θ̈| limits (angle unit / s²), eq. 6.
     pub acceleration: Vec<f64>,
+    /// |θ⃛| limits (angle unit / s³), eq. 7.
     pub jerk: Vec<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// `[lower, upper]` per joint (angle unit), eq. 4.
     pub position: Option<Vec<[f64; 2]>>,
     /// N·m (or N for a prismatic joint); needs a robot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -40,12 +44,16 @@ pub struct LimitsSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySpec {
+    /// Joint velocities at t = 0 (angle unit / s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_velocity: Option<Vec<f64>>,
+    /// Joint velocities at the end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_velocity: Option<Vec<f64>>,
+    /// Joint accelerations at t = 0 (angle unit / s²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_acceleration: Option<Vec<f64>>,
+    /// Joint accelerations at the end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_acceleration: Option<Vec<f64>>,
 }
@@ -72,9 +80,11 @@ pub struct RobotSpec {
 }
 
 /// A task as the user writes it: the one schema of task files (TOML) and of the Python constructor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+/// `TaskSpec::default()` is the empty task in radians (as a file without `angle_unit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSpec {
+    /// `"rad"` (default) or `"deg"`: the unit of every angle of the task.
     #[serde(default = "default_unit")]
     pub angle_unit: String,
     /// Rows are via points, columns joints (eq. 1).
@@ -82,15 +92,31 @@ pub struct TaskSpec {
     /// h_i of eq. 2, seconds; `None` lets the planner choose them by global scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub intervals: Option<Vec<f64>>,
+    /// The `[limits]` table.
     pub limits: LimitsSpec,
+    /// The `[boundary]` table (zero velocities and accelerations when absent).
     #[serde(default)]
     pub boundary: BoundarySpec,
+    /// The `[robot]` table: the robot whose torques the `torque` limits bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RobotSpec>,
 }
 
 fn default_unit() -> String {
     "rad".to_string()
+}
+
+impl Default for TaskSpec {
+    fn default() -> Self {
+        TaskSpec {
+            angle_unit: default_unit(),
+            via_points: Vec::new(),
+            intervals: None,
+            limits: LimitsSpec::default(),
+            boundary: BoundarySpec::default(),
+            robot: None,
+        }
+    }
 }
 
 impl TaskSpec {
@@ -162,11 +188,15 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// Validated limits in SI units (radians).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
+    /// |θ̇| limits (rad/s), eq. 5.
     pub velocity: Vec<f64>,
+    /// |θ̈| limits (rad/s²), eq. 6.
     pub acceleration: Vec<f64>,
+    /// |θ⃛| limits (rad/s³), eq. 7.
     pub jerk: Vec<f64>,
     /// `[lower, upper]` per joint, eq. 4.
     pub position: Option<Vec<[f64; 2]>>,
+    /// |τ| limits (N·m, N for a prismatic joint), eq. 8.
     pub torque: Option<Vec<f64>>,
 }
 
@@ -392,9 +422,11 @@ impl Task {
     pub fn joint_via(&self, j: usize) -> Vec<f64> {
         self.via_points.iter().map(|r| r[j]).collect()
     }
+    /// h_i of eq. 2 (seconds), when the task gave them.
     pub fn intervals(&self) -> Option<&[f64]> {
         self.intervals.as_deref()
     }
+    /// The limits, in radians.
     pub fn limits(&self) -> &Limits {
         &self.limits
     }
@@ -407,18 +439,23 @@ impl Task {
             jerk: l.jerk[j],
         }
     }
+    /// Boundary velocities at t = 0 (rad/s).
     pub fn start_velocity(&self) -> &[f64] {
         &self.start_velocity
     }
+    /// Boundary velocities at the end (rad/s).
     pub fn end_velocity(&self) -> &[f64] {
         &self.end_velocity
     }
+    /// Boundary accelerations at t = 0 (rad/s²).
     pub fn start_acceleration(&self) -> &[f64] {
         &self.start_acceleration
     }
+    /// Boundary accelerations at the end (rad/s²).
     pub fn end_acceleration(&self) -> &[f64] {
         &self.end_acceleration
     }
+    /// The unit the user wrote the task in (results come back in it).
     pub fn angle_unit(&self) -> AngleUnit {
         self.angle_unit
     }

@@ -29,9 +29,13 @@ pub struct Extremum {
     pub value: f64,
     /// Absolute time of that point.
     pub time: f64,
+    /// Smallest value on the piece.
     pub min: f64,
+    /// Largest value on the piece.
     pub max: f64,
+    /// Absolute time of the smallest value.
     pub t_min: f64,
+    /// Absolute time of the largest value.
     pub t_max: f64,
 }
 
@@ -83,18 +87,23 @@ impl Piecewise {
         Ok(Piecewise { breaks, coeffs })
     }
 
+    /// Break times, one more than the pieces.
     pub fn breaks(&self) -> &[f64] {
         &self.breaks
     }
+    /// Coefficients `[c0, c1, c2, c3]` of each piece, in the local time `s = t − break`.
     pub fn coeffs(&self) -> &[[f64; 4]] {
         &self.coeffs
     }
+    /// Number of cubic pieces.
     pub fn n_pieces(&self) -> usize {
         self.coeffs.len()
     }
+    /// First break (time).
     pub fn start(&self) -> f64 {
         self.breaks[0]
     }
+    /// Last break (time).
     pub fn end(&self) -> f64 {
         self.breaks[self.breaks.len() - 1]
     }
@@ -286,21 +295,27 @@ impl Trajectory {
         })
     }
 
+    /// Total time T (seconds).
     pub fn duration(&self) -> f64 {
         self.duration
     }
+    /// Number of joints N.
     pub fn n_joints(&self) -> usize {
         self.joints.len()
     }
+    /// The unit of the joint values and their derivatives.
     pub fn angle_unit(&self) -> AngleUnit {
         self.angle_unit
     }
+    /// Every joint's piecewise cubic.
     pub fn joints(&self) -> &[Piecewise] {
         &self.joints
     }
+    /// Joint `j`'s piecewise cubic (panics when `j` ≥ N).
     pub fn joint(&self, j: usize) -> &Piecewise {
         &self.joints[j]
     }
+    /// `via_times()[i][j]`: when joint j passes via point i (seconds).
     pub fn via_times(&self) -> &[Vec<f64>] {
         &self.via_times
     }

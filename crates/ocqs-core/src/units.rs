@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum AngleUnit {
+    /// Radians (the engine's own unit).
     #[default]
     Rad,
+    /// Degrees.
     Deg,
 }
 
@@ -26,6 +28,7 @@ impl AngleUnit {
             )),
         }
     }
+    /// The name [`AngleUnit::parse`] reads.
     pub fn as_str(self) -> &'static str {
         match self {
             AngleUnit::Rad => "rad",
@@ -52,6 +55,7 @@ pub enum PathMode {
 }
 
 impl PathMode {
+    /// Parse `"constrained"` or `"unconstrained"`; anything else is an [`Error::Task`] on `path`.
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "constrained" => Ok(PathMode::Constrained),
@@ -64,6 +68,7 @@ impl PathMode {
             )),
         }
     }
+    /// The name [`PathMode::parse`] reads.
     pub fn as_str(self) -> &'static str {
         match self {
             PathMode::Constrained => "constrained",

@@ -1,4 +1,4 @@
-//! Seeded random tasks shared by `strict_stats` and the criterion benches (`#[path]` module:
+//! Seeded random tasks shared by `bench_strict_stats` and the criterion benches (`#[path]` module:
 //! one definition, so the 100-via task measured in both is the same).
 
 #![allow(dead_code)]
@@ -65,7 +65,7 @@ pub fn random_task(rng: &mut Rng, nj: usize, nv: usize, moving: bool) -> TaskSpe
     }
 }
 
-/// The 100-via, 6-joint task of `strict_stats` and the benches (seed 100, zero boundary values).
+/// The 100-via, 6-joint task of `bench_strict_stats` and the benches (seed 100, zero boundary values).
 pub fn hundred_via_task() -> TaskSpec {
     random_task(&mut Rng(100), 6, 100, false)
 }

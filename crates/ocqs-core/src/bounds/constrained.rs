@@ -194,6 +194,7 @@ impl BlockFloors {
 
     /// `F_j(a, b)`: a floor on the time joint `j` needs from passing via point `a` to passing via
     /// point `b` (`a < b`), whatever its states there; valid in both path modes.
+    #[cfg(test)]
     pub fn joint_block(&self, j: usize, a: usize, b: usize) -> f64 {
         self.joints[j].block(a, b)
     }

@@ -13,10 +13,15 @@ use std::f64::consts::FRAC_PI_2;
 /// `theta` is fixed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhRow {
+    /// Revolute (θ moves) or prismatic (d moves).
     pub joint_type: JointType,
+    /// θ: the joint-angle offset (revolute) or the fixed angle (prismatic), radians.
     pub theta: f64,
+    /// d: the fixed offset along z (revolute) or the joint-travel offset (prismatic), metres.
     pub d: f64,
+    /// a: the link length along x, metres.
     pub a: f64,
+    /// α: the link twist about x, radians.
     pub alpha: f64,
 }
 

@@ -2,7 +2,7 @@
 //! Newton–Euler inverse dynamics (the τ = D θ̈ + h + c of eqs. 51–52), the mass matrix D(θ),
 //! kinematics (forward, Jacobian, the PUMA's closed-form inverse), and torques along a trajectory.
 //! (The local torque scaling K* of eqs. 53–63 sits with the planner that uses it,
-//! [`crate::ocqs::torque_scaling`].)
+//! `ocqs::torque_scaling`.)
 
 mod dh;
 mod inverse_dynamics;

@@ -29,6 +29,7 @@ pub struct RneaWorkspace {
 }
 
 impl RneaWorkspace {
+    /// Scratch space sized for `robot`.
     pub fn new(robot: &Robot) -> RneaWorkspace {
         let k = robot.n_joints();
         RneaWorkspace {
@@ -205,7 +206,7 @@ impl Robot {
     }
 
     /// [`Robot::inverse_dynamics_into`] by the planner's torque-scan path (the joint-frame
-    /// recursion for an all-revolute robot), exposed for the benchmarks (`rnea_speed`,
+    /// recursion for an all-revolute robot), exposed for the benchmarks (`bench_rnea_speed`,
     /// `hot_paths`); not part of the API.
     #[doc(hidden)]
     pub fn inverse_dynamics_scan_into(

@@ -37,8 +37,11 @@ pub enum JointType {
 /// velocity in rad/s (m/s), effort in N·m (N).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct JointLimits {
+    /// `[lower, upper]`.
     pub position: Option<[f64; 2]>,
+    /// |q̇| limit.
     pub velocity: Option<f64>,
+    /// |τ| limit (N·m, N for a prismatic joint).
     pub effort: Option<f64>,
 }
 
@@ -46,7 +49,9 @@ pub struct JointLimits {
 /// frame), then `after`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
+    /// The joint's name (the URDF's; `joint1`, `joint2`, ... for a DH table).
     pub name: String,
+    /// Revolute or prismatic.
     pub joint_type: JointType,
     /// Parent link frame → joint frame (fixed).
     pub before: Isometry3<f64>,
@@ -54,12 +59,14 @@ pub struct Joint {
     pub axis: Vector3<f64>,
     /// Moved joint frame → this joint's link frame (fixed).
     pub after: Isometry3<f64>,
+    /// What the model says of the joint's limits (a URDF `<limit>`).
     pub limits: JointLimits,
 }
 
 /// The inertial data of the link a joint moves, in that link's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkInertia {
+    /// The link's name.
     pub name: String,
     /// kg.
     pub mass: f64,
@@ -368,18 +375,23 @@ impl Robot {
         Ok(r)
     }
 
+    /// The robot's name.
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Number of joints N.
     pub fn n_joints(&self) -> usize {
         self.joints.len()
     }
+    /// The joints, base to tip.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
+    /// The inertial data of the link each joint moves.
     pub fn links(&self) -> &[LinkInertia] {
         &self.links
     }
+    /// The joints' names, base to tip.
     pub fn joint_names(&self) -> Vec<String> {
         self.joints.iter().map(|j| j.name.clone()).collect()
     }

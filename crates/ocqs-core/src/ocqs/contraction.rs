@@ -58,6 +58,7 @@ impl TwoCubicSegment {
     }
 
     /// Position of the via point inside the window.
+    #[cfg(test)]
     pub fn via_position(&self) -> f64 {
         match self.via {
             ViaPlace::Start => self.cubics[0].eval(0.0, 0),

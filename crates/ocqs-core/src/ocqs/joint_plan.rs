@@ -67,20 +67,6 @@ impl JointPlan {
         self.segments.iter().map(|s| s.vanished).sum()
     }
 
-    /// When this joint passes each via point (one per segment: via point k lies in window k).
-    pub fn via_times(&self) -> Vec<f64> {
-        let mut t = 0.0;
-        let mut out = Vec::with_capacity(self.segments.len());
-        for (k, s) in self.segments.iter().enumerate() {
-            out.push(t + s.via_time);
-            t += s.duration();
-            if k < self.quads.len() {
-                t += self.quads[k].h_quad;
-            }
-        }
-        out
-    }
-
     /// Duration of each original interval i (via point i to via point i+1) on this joint.
     pub fn interval_durations(&self) -> Vec<f64> {
         let n = self.segments.len();

@@ -22,8 +22,7 @@ pub mod search;
 pub mod subdivide;
 pub mod torque_scaling;
 
-pub use contraction::{TwoCubicSegment, ViaPlace};
-pub use joint_plan::{JointPlan, Place, Quadratic};
+pub use joint_plan::{JointPlan, Place};
 pub use scaling::CubicPiece;
 
 use crate::error::{Error, Location, Result};
@@ -44,14 +43,13 @@ pub struct PaperPlan {
     pub intervals: Vec<f64>,
     /// Global-scaling passes (0 when the task gave the intervals).
     pub global_passes: usize,
-    /// Knot times of §III.1 (common to all joints).
-    pub knot_times: Vec<f64>,
     /// Per joint, after the search (or the initial plan without it), compensated.
     pub joints: Vec<JointPlan>,
     pub table: Vec<JointRow>,
     pub stages: Vec<(String, f64)>,
     pub search_history: Vec<SearchRecord>,
     /// t_add_j of eq. 30 (constrained: the sum of eq. 31).
+    #[cfg_attr(not(test), allow(dead_code))] // read by the tests
     pub t_add: Vec<f64>,
 }
 
@@ -204,7 +202,6 @@ pub fn plan_stages(task: &Task, options: &PlanOptions) -> Result<PaperPlan> {
     Ok(PaperPlan {
         intervals,
         global_passes,
-        knot_times: times,
         joints,
         table,
         stages,
@@ -215,6 +212,7 @@ pub fn plan_stages(task: &Task, options: &PlanOptions) -> Result<PaperPlan> {
 
 /// §III.5 and assembly: one joint's windows and quadratic approximations (l = `quad_divisions`
 /// sub-intervals each) as a [`Piecewise`], with the instants it passes each via point.
+#[cfg(test)]
 pub fn assemble_joint(plan: &JointPlan, quad_divisions: usize) -> Result<(Piecewise, Vec<f64>)> {
     let (pw, via_times, _) = assemble_joint_places(plan, quad_divisions)?;
     Ok((pw, via_times))

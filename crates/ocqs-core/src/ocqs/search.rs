@@ -84,6 +84,7 @@ pub fn joint_time(segments: &[TwoCubicSegment], acceleration: f64) -> f64 {
 pub struct SearchOutcome {
     pub segments: Vec<TwoCubicSegment>,
     /// The accepted end point positions (same order as `movable`).
+    #[cfg_attr(not(test), allow(dead_code))] // read by the tests
     pub end_points: Vec<f64>,
     pub phases: usize,
     pub searched_paths: usize,

@@ -52,6 +52,7 @@ pub fn knot_positions(via: &[f64]) -> Vec<f64> {
 }
 
 /// The knot (0-based) where via point `i` of `n_via` sits.
+#[cfg(test)]
 pub fn via_knot(i: usize, n_via: usize) -> usize {
     if i == 0 {
         0

@@ -13,9 +13,13 @@ use crate::trajectory::Piecewise;
 /// Preset end conditions of Appendix A: θ̇_1, θ̈_1 (A.9) at the start and θ̇_m, θ̈_m (A.12) at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ClampedBoundary {
+    /// First-derivative value at the first knot.
     pub start_velocity: f64,
+    /// Second-derivative value at the first knot.
     pub start_acceleration: f64,
+    /// First-derivative value at the last knot.
     pub end_velocity: f64,
+    /// Second-derivative value at the last knot.
     pub end_acceleration: f64,
 }
 
@@ -23,8 +27,11 @@ pub struct ClampedBoundary {
 /// and knot accelerations, which together fix every piece (eqs. A.1, A.6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CubicSpline {
+    /// Knot times (strictly increasing).
     pub times: Vec<f64>,
+    /// Values at the knots.
     pub positions: Vec<f64>,
+    /// Second derivatives at the knots (the unknowns of the tridiagonal system).
     pub accelerations: Vec<f64>,
 }
 

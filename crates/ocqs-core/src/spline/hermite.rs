@@ -16,7 +16,9 @@ use crate::spline::tridiagonal::solve_tridiagonal;
 pub struct HermiteSpline {
     /// Sub-interval length h (eq. 36: h_div = h_quad / l).
     pub h: f64,
+    /// Values at the knots.
     pub positions: Vec<f64>,
+    /// First derivatives at the knots (the unknowns of the tridiagonal system).
     pub velocities: Vec<f64>,
 }
 

@@ -23,9 +23,11 @@ use crate::task::Task;
 /// Why one boundary state cannot be met, for one joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstruction {
+    /// The joint (0-based).
     pub joint: usize,
     /// `start_velocity`, `start_acceleration`, `end_velocity` or `end_acceleration`.
     pub field: &'static str,
+    /// Why no trajectory meets it.
     pub reason: String,
 }
 
@@ -165,7 +167,7 @@ pub fn obstructions(task: &Task) -> Vec<Obstruction> {
         .collect()
 }
 
-/// The first of [`obstructions`], if any.
+/// The first of `obstructions`, if any.
 pub fn obstruction(task: &Task) -> Option<Obstruction> {
     obstructions(task).into_iter().next()
 }

@@ -18,9 +18,10 @@
 pub mod boundary;
 // Until the constrained solver is replaced (issue #16 item 2 waits for it), these two files take
 // no edits but import paths; the lints their current code trips are allowed here.
-#[allow(clippy::type_complexity)]
+// (dead code: entry points of the solver under construction and test helpers)
+#[allow(dead_code, clippy::type_complexity)]
 pub mod constrained;
-#[allow(clippy::type_complexity, clippy::wrong_self_convention)]
+#[allow(dead_code, clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
 // The full-space constrained solver, under construction: not yet wired into the portfolio, and

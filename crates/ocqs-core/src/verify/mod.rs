@@ -31,16 +31,24 @@ use std::fmt;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
+    /// Outside the position range (eq. 4).
     Position,
+    /// |θ̇| above its limit (eq. 5), or a jump of the position.
     Velocity,
+    /// |θ̈| above its limit (eq. 6), or a jump of the velocity.
     Acceleration,
+    /// |θ⃛| above its limit (eq. 7), or a jump of the acceleration.
     Jerk,
+    /// |τ| above its limit (eq. 8).
     Torque,
+    /// A via point missed (eq. 1), or passed out of order or not together.
     ViaPoint,
+    /// A boundary velocity or acceleration not met.
     Boundary,
 }
 
 impl Quantity {
+    /// Every quantity, in the order of the reports.
     pub const ALL: [Quantity; 7] = [
         Quantity::Position,
         Quantity::Velocity,
@@ -50,6 +58,7 @@ impl Quantity {
         Quantity::ViaPoint,
         Quantity::Boundary,
     ];
+    /// The name the reports use (`"via_point"`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             Quantity::Position => "position",
@@ -116,10 +125,15 @@ impl Quantity {
 ///   value the task requires.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Violation {
+    /// The joint (0-based).
     pub joint: usize,
+    /// What is violated.
     pub quantity: Quantity,
+    /// When (seconds): the worst instant of the excursion.
     pub time: f64,
+    /// The trajectory's value there (task unit; signed).
     pub value: f64,
+    /// The limit it breaks (or the value the task requires).
     pub limit: f64,
     /// For `ViaPoint`: the via point (0-based).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -151,6 +165,7 @@ impl Violation {
 /// Options of [`verify`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct VerifyOptions {
+    /// Which via-point rule applies (§III.4).
     pub path: PathMode,
     /// Torque is checked at this rate (Hz) plus every break, with local refinement around peaks.
     pub torque_rate: f64,
@@ -172,14 +187,18 @@ impl Default for VerifyOptions {
 /// Where the largest ratio of one quantity is.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Worst {
+    /// max |value| / limit.
     pub ratio: f64,
+    /// The joint where it is.
     pub joint: usize,
+    /// When (seconds).
     pub time: f64,
 }
 
 /// The verdict.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Verification {
+    /// Nothing violated.
     pub ok: bool,
     /// The worst point of each excursion: at most one per (joint, quantity, run of adjacent
     /// pieces over the limit) — per (joint, via point) for `ViaPoint` — sorted by time.

@@ -1,11 +1,11 @@
 //! Measurements of the constrained strict planner (not a test): the PUMA 600 time and speed, the
 //! gap to the floors (jerk floor; constrained floor, `bounds::constrained`) over a deterministic
 //! random suite, and the speed on 100 via points.
-//! `cargo run --release -p ocqs-core --example strict_constrained [suite size] [100-via task: 0|1]`
+//! `cargo run --release -p ocqs-core --example bench_strict_constrained [suite size] [100-via task: 0|1]`
 //! (defaults 40 and 1; `0 0` times PUMA alone).
 
 use ocqs_core::examples::puma600_kinematic_spec;
-use ocqs_core::strict::plan_strict;
+use ocqs_core::internals::plan_strict;
 use ocqs_core::task::{LimitsSpec, TaskSpec};
 use ocqs_core::{lower_bound, verify, PathMode, PlanOptions, Task, VerifyOptions};
 use std::time::Instant;

@@ -1,7 +1,7 @@
 //! Measurements of the strict planner (not a test: the numbers of `docs/strict.md`; the output
 //! is kept in `benches/results/strict_stats.txt`).
 //!
-//! `cargo run --release -p ocqs-core --example strict_stats [n] [n_single] [n_c] [n_c_single]
+//! `cargo run --release -p ocqs-core --example bench_strict_stats [n] [n_single] [n_c] [n_c_single]
 //! [max_via_c]` (`max_via_c`: the constrained suite takes the first `n_c` tasks with at most that
 //! many via points; `STRICT_STATS_SUITES_ONLY=1`: the random suites alone, no timings).
 //! Every `Infeasible` is classified by the independent boundary test
@@ -20,11 +20,9 @@
 //! `OCQS_STATS_PATHS=unconstrained` (or `constrained`) limits every part to that path mode (the
 //! constrained timings take about a minute).
 
-use ocqs_core::bounds::lower_bound;
 use ocqs_core::examples::{puma600_kinematic_spec, puma600_spec};
-use ocqs_core::strict::boundary::obstruction;
-use ocqs_core::strict::plan_strict;
-use ocqs_core::{plan, Method, PathMode, PlanOptions, Task};
+use ocqs_core::internals::{obstruction, plan_strict};
+use ocqs_core::{lower_bound, plan, Method, PathMode, PlanOptions, Task};
 use rayon::prelude::*;
 use std::time::Instant;
 

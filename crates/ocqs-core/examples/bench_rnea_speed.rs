@@ -1,5 +1,5 @@
 //! Speed of the PUMA 600 inverse dynamics (a measurement, not a test):
-//! `cargo run --release -p ocqs-core --example rnea_speed`.
+//! `cargo run --release -p ocqs-core --example bench_rnea_speed`.
 
 use ocqs_core::dynamics::RneaWorkspace;
 use ocqs_core::Robot;
