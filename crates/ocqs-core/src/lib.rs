@@ -109,6 +109,7 @@ pub use error::{Error, Location, Result};
 pub mod internals {
     pub use crate::report::MethodOutput;
     pub use crate::strict::boundary::{obstruction, Obstruction};
+    pub use crate::strict::nlp::{plan_nlp, NlpOptions};
     pub use crate::strict::plan_strict;
 }
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).

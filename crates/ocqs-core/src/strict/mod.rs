@@ -24,9 +24,9 @@ pub mod constrained;
 #[allow(dead_code, clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
-// The full-space constrained solver, under construction: not yet wired into the portfolio, and
-// its line search is switched off (`ipm::MAX_BACKTRACK = 0`, an empty loop); allowed until then.
-#[allow(dead_code, clippy::reversed_empty_ranges)]
+// The full-space constrained solver, under construction (not yet wired into the portfolio): its
+// dead code and style lints are allowed until it is; correctness lints stay on.
+#[allow(dead_code, clippy::style, clippy::complexity)]
 pub mod nlp;
 mod polish;
 pub mod torque;

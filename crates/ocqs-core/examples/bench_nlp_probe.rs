@@ -1,6 +1,6 @@
 //! Scratch timing of the full-space constrained design (not a test).
 use ocqs_core::examples::puma600_kinematic_spec;
-use ocqs_core::strict::nlp::{plan_nlp, NlpOptions};
+use ocqs_core::internals::{plan_nlp, NlpOptions};
 use ocqs_core::Task;
 use std::time::Instant;
 
