@@ -8,11 +8,7 @@ use ocqs_core::{examples, plan, Method, PathMode, PlanOptions, Task};
 fn main() -> ocqs_core::Result<()> {
     let task = Task::new(examples::puma600_spec())?;
     for path in [PathMode::Unconstrained, PathMode::Constrained] {
-        let options = PlanOptions {
-            method: Method::Strict,
-            path,
-            ..PlanOptions::default()
-        };
+        let options = PlanOptions::new(Method::Strict, path);
         let result = plan(&task, &options)?;
         println!(
             "{:>13}: {:.3} s, {:.2} % above the proven floor of {:.3} s, every limit honoured: {}",

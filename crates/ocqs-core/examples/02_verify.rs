@@ -16,11 +16,7 @@ fn main() -> ocqs_core::Result<()> {
     let task = Task::new(examples::puma600_kinematic_spec())?;
     let paper = plan(
         &task,
-        &PlanOptions {
-            method: Method::Paper,
-            path: PathMode::Unconstrained,
-            ..PlanOptions::default()
-        },
+        &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
     )?;
     println!(
         "paper method: {:.3} s, verified: {}",

@@ -25,12 +25,7 @@ fn main() -> ocqs_core::Result<()> {
         (Method::Strict, PathMode::Constrained),
         (Method::Lin1983, PathMode::Constrained),
     ] {
-        let options = PlanOptions {
-            method,
-            path,
-            ..PlanOptions::default()
-        };
-        let r = plan(&task, &options)?;
+        let r = plan(&task, &PlanOptions::new(method, path))?;
         println!(
             "{:>8} {:>13}: {:.3} s, +{:.2} % over the floor {:.3} s (verified: {})",
             method.as_str(),

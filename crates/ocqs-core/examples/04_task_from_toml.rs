@@ -23,11 +23,7 @@ start_velocity = [10, 0, 0]
 
 fn main() -> ocqs_core::Result<()> {
     let task = Task::new(TaskSpec::from_toml_str(MY_TASK)?)?;
-    let options = PlanOptions {
-        method: ocqs_core::Method::Strict,
-        path: PathMode::Constrained,
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::new(ocqs_core::Method::Strict, PathMode::Constrained);
     let r = plan(&task, &options)?;
     println!(
         "my task: {:.3} s, verified: {}",

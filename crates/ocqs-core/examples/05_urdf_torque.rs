@@ -58,11 +58,7 @@ fn main() -> ocqs_core::Result<()> {
         ..spec.clone()
     })?;
     let with_torque = Task::with_robot(spec, Some(robot.clone()))?;
-    let options = PlanOptions {
-        method: Method::Strict,
-        path: PathMode::Unconstrained,
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
     let fast = plan(&kinematic, &options)?;
     let r = plan(&with_torque, &options)?;
     println!(

@@ -29,11 +29,7 @@ fn main() -> ocqs_core::Result<()> {
             })
         })
         .collect::<ocqs_core::Result<_>>()?;
-    let options = PlanOptions {
-        method: Method::Strict,
-        path: PathMode::Unconstrained,
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
     let results = plan_many(&tasks, &options);
     let ok: Vec<_> = results.iter().filter_map(|r| r.as_ref().ok()).collect();
     let verified = ok.iter().filter(|r| r.verification.ok).count();

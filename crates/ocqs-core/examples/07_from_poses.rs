@@ -31,11 +31,7 @@ fn main() -> ocqs_core::Result<()> {
         ..TaskSpec::default()
     };
     let task = Task::with_robot(spec, Some(robot))?;
-    let options = PlanOptions {
-        method: Method::Strict,
-        path: PathMode::Constrained,
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::new(Method::Strict, PathMode::Constrained);
     let r = plan(&task, &options)?;
     println!(
         "{:.3} s through {} poses, verified: {}",

@@ -63,11 +63,7 @@ fn main() -> ocqs_core::Result<()> {
         ..TaskSpec::default()
     };
     let task = Task::with_model(spec, Some(Arc::new(pendulum)))?;
-    let options = PlanOptions {
-        method: Method::Strict,
-        path: PathMode::Unconstrained,
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
     let r = plan(&task, &options)?;
     println!(
         "{:.3} s, verified: {}, largest |τ|/limit {:.4}",

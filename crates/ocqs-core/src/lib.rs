@@ -11,18 +11,15 @@
 //!
 //! // The paper's PUMA 600 case: eight via points, six joints, Table 2's limits incl. torque.
 //! let task = Task::new(examples::puma600_spec())?;
-//! let options = PlanOptions {
-//!     method: Method::Strict,
-//!     path: PathMode::Unconstrained,
-//!     ..PlanOptions::default()
-//! };
+//! let options = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
 //! let result = plan(&task, &options)?;
 //! assert!(result.verification.ok); // every limit honoured, torque included
 //!
 //! // A proven floor: no trajectory through these via points is faster.
-//! let floor = lower_bound(&task).jerk;
-//! assert!(result.duration >= floor);
-//! println!("{:.3} s, {:.3} % above the floor", result.duration, 100.0 * (result.duration / floor - 1.0));
+//! let bounds = lower_bound(&task);
+//! assert!(result.duration >= bounds.floor(PathMode::Unconstrained));
+//! let gap = bounds.gap(result.duration, PathMode::Unconstrained);
+//! println!("{:.3} s, {gap:.3} % above the floor", result.duration);
 //!
 //! // The verifier reads nothing but a trajectory and a task: it checks any trajectory.
 //! let check = verify(&result.trajectory, &task, &Default::default())?;

@@ -107,3 +107,106 @@ impl PlanOptions {
         Ok(())
     }
 }
+
+/// A builder: `PlanOptions::new(Method::Strict, PathMode::Constrained).torque_rate(2000.0)`. Each
+/// setter replaces one field and keeps the others; [`crate::plan()`] validates the whole. Code
+/// that builds options this way keeps compiling when options are added.
+impl PlanOptions {
+    /// The defaults, with `method` and `path`.
+    pub fn new(method: Method, path: PathMode) -> Self {
+        PlanOptions {
+            method,
+            path,
+            ..PlanOptions::default()
+        }
+    }
+    /// Sets [`PlanOptions::method`].
+    pub fn method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+    /// Sets [`PlanOptions::path`].
+    pub fn path(mut self, path: PathMode) -> Self {
+        self.path = path;
+        self
+    }
+    /// Sets [`PlanOptions::theta_div`] (radians).
+    pub fn theta_div(mut self, theta_div: f64) -> Self {
+        self.theta_div = theta_div;
+        self
+    }
+    /// Sets [`PlanOptions::tol`] (seconds).
+    pub fn tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+    /// Sets [`PlanOptions::quad_divisions`].
+    pub fn quad_divisions(mut self, quad_divisions: usize) -> Self {
+        self.quad_divisions = quad_divisions;
+        self
+    }
+    /// Sets [`PlanOptions::search`].
+    pub fn search(mut self, search: bool) -> Self {
+        self.search = search;
+        self
+    }
+    /// Sets [`PlanOptions::corridor`] (radians).
+    pub fn corridor(mut self, corridor: Option<Vec<Vec<[f64; 2]>>>) -> Self {
+        self.corridor = corridor;
+        self
+    }
+    /// Sets [`PlanOptions::torque_rate`] (Hz).
+    pub fn torque_rate(mut self, torque_rate: f64) -> Self {
+        self.torque_rate = torque_rate;
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_builder_sets_one_field_each_and_keeps_the_defaults() {
+        let d = PlanOptions::default();
+        let o = PlanOptions::new(Method::Strict, PathMode::Constrained);
+        assert_eq!(
+            o,
+            PlanOptions {
+                method: Method::Strict,
+                path: PathMode::Constrained,
+                ..d.clone()
+            }
+        );
+        let corridor = Some(vec![vec![[-1.0, 1.0]]]);
+        let o = d
+            .clone()
+            .method(Method::Lin1983)
+            .path(PathMode::Constrained)
+            .theta_div(0.1)
+            .tol(0.5)
+            .quad_divisions(3)
+            .search(false)
+            .corridor(corridor.clone())
+            .torque_rate(250.0);
+        assert_eq!(
+            o,
+            PlanOptions {
+                method: Method::Lin1983,
+                path: PathMode::Constrained,
+                theta_div: 0.1,
+                tol: 0.5,
+                quad_divisions: 3,
+                search: false,
+                corridor,
+                torque_rate: 250.0,
+            }
+        );
+        // the builder does not validate; plan() does, naming the field
+        let bad = d.quad_divisions(1);
+        assert_eq!(
+            bad.validate().unwrap_err().location().field,
+            "quad_divisions"
+        );
+    }
+}

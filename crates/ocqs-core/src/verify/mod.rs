@@ -184,6 +184,33 @@ impl Default for VerifyOptions {
     }
 }
 
+/// A builder: `VerifyOptions::new(PathMode::Constrained).torque_rate(2000.0)`; each setter
+/// replaces one field and keeps the others.
+impl VerifyOptions {
+    /// The defaults, with `path`.
+    pub fn new(path: PathMode) -> Self {
+        VerifyOptions {
+            path,
+            ..VerifyOptions::default()
+        }
+    }
+    /// Sets [`VerifyOptions::path`].
+    pub fn path(mut self, path: PathMode) -> Self {
+        self.path = path;
+        self
+    }
+    /// Sets [`VerifyOptions::torque_rate`] (Hz).
+    pub fn torque_rate(mut self, torque_rate: f64) -> Self {
+        self.torque_rate = torque_rate;
+        self
+    }
+    /// Sets [`VerifyOptions::rtol`].
+    pub fn rtol(mut self, rtol: f64) -> Self {
+        self.rtol = rtol;
+        self
+    }
+}
+
 /// Where the largest ratio of one quantity is.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Worst {
