@@ -6,32 +6,12 @@
 
 use ocqs_core::task::LimitsSpec;
 use ocqs_core::{plan, Method, PathMode, PlanOptions, Quantity, Robot, Task, TaskSpec};
-
-/// Two links in a vertical plane: joint 1 at the base, joint 2 at the end of a 0.5 m link, both
-/// about y; gravity acts along −z.
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="two_link">
-  <link name="base"/>
-  <link name="upper">
-    <inertial><origin xyz="0.25 0 0"/><mass value="4.0"/>
-      <inertia ixx="0.01" iyy="0.09" izz="0.09" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <link name="fore">
-    <inertial><origin xyz="0.2 0 0"/><mass value="2.0"/>
-      <inertia ixx="0.005" iyy="0.03" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="shoulder" type="revolute">
-    <parent link="base"/><child link="upper"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="45" velocity="3"/>
-  </joint>
-  <joint name="elbow" type="revolute">
-    <origin xyz="0.5 0 0"/><parent link="upper"/><child link="fore"/><axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="15" velocity="4"/>
-  </joint>
-</robot>"#;
+use std::path::Path;
 
 fn main() -> ocqs_core::Result<()> {
-    let robot = Robot::from_urdf_str(ARM, None, None)?;
+    // examples/two_link.urdf: two links in a vertical plane, both joints about y, gravity −z
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/two_link.urdf");
+    let robot = Robot::from_urdf(&urdf, None, None)?;
     // the URDF's <limit effort> values, N·m
     let efforts: Vec<f64> = robot.limits().iter().filter_map(|l| l.effort).collect();
     let spec = TaskSpec {

@@ -10,6 +10,7 @@ use super::revolute::PairWorkspace;
 use super::robot::Robot;
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
+use crate::task::inverse_dynamics::check_lengths;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -229,19 +230,7 @@ impl Robot {
         tau: &[f64],
     ) -> Result<()> {
         let n = self.n_joints();
-        for (field, len) in [
-            ("q", q.len()),
-            ("qd", qd.len()),
-            ("qdd", qdd.len()),
-            ("tau", tau.len()),
-        ] {
-            if len != n {
-                return Err(Error::task(
-                    Location::field(field),
-                    format!("needs {n} values (one per joint), got {len}"),
-                ));
-            }
-        }
+        check_lengths(n, [q, qd, qdd, tau])?;
         if !ws.fits(n) {
             return Err(Error::task(
                 Location::field("workspace"),

@@ -79,8 +79,9 @@ pub trait TorqueEvaluator {
     }
 }
 
-/// The four state slices of one evaluation all hold `n` values.
-fn check_lengths(n: usize, slices: [&[f64]; 4]) -> Result<()> {
+/// The four state slices of one evaluation (`q`, `qd`, `qdd`, `tau`) all hold `n` values;
+/// `Error::task` naming the first that does not.
+pub(crate) fn check_lengths(n: usize, slices: [&[f64]; 4]) -> Result<()> {
     for (field, v) in ["q", "qd", "qdd", "tau"].into_iter().zip(slices) {
         if v.len() != n {
             return Err(Error::task(
@@ -96,27 +97,24 @@ fn check_lengths(n: usize, slices: [&[f64]; 4]) -> Result<()> {
 mod tests {
     use super::*;
 
-    /// A point mass m on a massless rod of length r, pivoting in a vertical plane (one revolute
-    /// joint, θ from the downward vertical): τ = m r² θ̈ + m g r sin θ, by hand.
+    /// A mass m on a vertical slide (one prismatic joint, q up): τ = m (q̈ + g), by hand.
     #[derive(Debug)]
-    struct Pendulum {
+    struct Slide {
         mass: f64,
-        length: f64,
     }
     const G: f64 = 9.81;
-    struct PendulumEvaluator<'a>(&'a Pendulum);
-    impl TorqueEvaluator for PendulumEvaluator<'_> {
-        fn torques(&mut self, q: &[f64], _qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
-            let (m, r) = (self.0.mass, self.0.length);
-            tau[0] = m * r * r * qdd[0] + m * G * r * q[0].sin();
+    struct SlideEvaluator<'a>(&'a Slide);
+    impl TorqueEvaluator for SlideEvaluator<'_> {
+        fn torques(&mut self, _q: &[f64], _qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+            tau[0] = self.0.mass * (qdd[0] + G);
         }
     }
-    impl InverseDynamics for Pendulum {
+    impl InverseDynamics for Slide {
         fn n_joints(&self) -> usize {
             1
         }
         fn evaluator(&self) -> Box<dyn TorqueEvaluator + '_> {
-            Box::new(PendulumEvaluator(self))
+            Box::new(SlideEvaluator(self))
         }
         fn as_any(&self) -> &dyn Any {
             self
@@ -125,13 +123,9 @@ mod tests {
 
     #[test]
     fn the_provided_methods_follow_the_model() {
-        let p = Pendulum {
-            mass: 2.0,
-            length: 0.5,
-        };
-        let g = p.gravity(&[std::f64::consts::FRAC_PI_2]).unwrap();
-        assert!((g[0] - 2.0 * G * 0.5).abs() < 1e-12, "{g:?}");
-        let mut ev = p.evaluator();
+        let s = Slide { mass: 2.0 };
+        assert_eq!(s.gravity(&[0.7]).unwrap(), vec![2.0 * G]);
+        let mut ev = s.evaluator();
         let (mut a, mut b) = ([0.0], [0.0]);
         ev.scan_pair(
             [&[0.3], &[-1.2]],
@@ -143,21 +137,18 @@ mod tests {
         let mut c = [0.0];
         ev.torques(&[-1.2], &[0.0], &[0.5], &mut c);
         assert_eq!(b, c);
-        assert!((a[0] - (0.5 * 4.0 + 2.0 * G * 0.5 * 0.3f64.sin())).abs() < 1e-12);
-        assert!(p.as_any().downcast_ref::<Pendulum>().is_some());
+        assert_eq!(a, [2.0 * (4.0 + G)]);
+        assert!(s.as_any().downcast_ref::<Slide>().is_some());
     }
 
     #[test]
     fn bad_states_are_errors_naming_them() {
-        let p = Pendulum {
-            mass: 1.0,
-            length: 1.0,
-        };
-        let at = p.gravity(&[f64::NAN]).unwrap_err().location().clone();
+        let s = Slide { mass: 1.0 };
+        let at = s.gravity(&[f64::NAN]).unwrap_err().location().clone();
         assert_eq!((at.field.as_str(), at.joint), ("q", Some(0)));
-        assert_eq!(p.gravity(&[0.0, 1.0]).unwrap_err().location().field, "q");
+        assert_eq!(s.gravity(&[0.0, 1.0]).unwrap_err().location().field, "q");
         let mut tau = [0.0; 2];
-        let e = p
+        let e = s
             .evaluator()
             .scan(&[0.0], &[0.0], &[0.0], &mut tau)
             .unwrap_err();
