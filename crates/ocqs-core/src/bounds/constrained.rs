@@ -22,7 +22,7 @@
 //! inside the block the joint covers `|q_b − q_a|` at a speed at most V. At the global start or end
 //! (a = 0 or b = n − 1) the task's boundary state is used instead of a cut, as in the parent floor.
 
-use super::{jerk_run_floor, joint_floors, joint_limits, BoundarySide, JointRuns};
+use super::{jerk_run_floor, joint_floors, BoundarySide, JointRuns};
 use crate::profile::{KinLimits, FLOOR_MARGIN};
 use crate::task::Task;
 
@@ -77,7 +77,7 @@ struct JointBlocks {
 
 impl JointBlocks {
     fn new(task: &Task, j: usize) -> JointBlocks {
-        let lim = joint_limits(task, j);
+        let lim = task.kin_limits(j);
         let q = task.joint_via(j);
         let runs = JointRuns::new(&q);
         let m = runs.values.len() - 1;
@@ -173,8 +173,9 @@ impl JointBlocks {
 }
 
 /// The longest block (in via intervals) the cut search considers: exact for tasks of up to
-/// `MAX_BLOCK + 1` via points; beyond, `lower_bound` of 100 / 1000 random via points (6 joints)
-/// costs 1.8 / 29 ms instead of 6 / 124 ms, and gave the same floor to the last digit printed.
+/// `MAX_BLOCK + 1` via points; beyond, any cut is still a floor, so the window trades only
+/// tightness for time (measured in `docs/strict.md` §2b: a few times faster on long tasks, the
+/// same floor to the digits printed).
 pub const MAX_BLOCK: usize = 48;
 
 /// The block floors `F_j(a, b)` of a task, and their best cut.
@@ -193,6 +194,7 @@ impl BlockFloors {
 
     /// `F_j(a, b)`: a floor on the time joint `j` needs from passing via point `a` to passing via
     /// point `b` (`a < b`), whatever its states there; valid in both path modes.
+    #[cfg(test)]
     pub fn joint_block(&self, j: usize, a: usize, b: usize) -> f64 {
         self.joints[j].block(a, b)
     }

@@ -2,7 +2,8 @@
 
 use super::*;
 use crate::examples::puma600_kinematic_spec;
-use crate::plan::{plan, Method};
+use crate::options::Method;
+use crate::plan::plan;
 use crate::task::{LimitsSpec, Task, TaskSpec};
 use crate::trajectory::poly_eval;
 use proptest::prelude::*;
@@ -307,10 +308,7 @@ fn compensation_equalises() {
         );
         assert!(jp.quads.iter().all(|q| q.h_quad >= q.h_eq29 - 1e-12));
     }
-    assert!(
-        p.t_add.iter().any(|&t| t == 0.0),
-        "the slowest joint gets nothing"
-    );
+    assert!(p.t_add.contains(&0.0), "the slowest joint gets nothing");
     // eq. 35: the shares are proportional to h_diff = h* − h_quad (eqs. 32–33) where positive
     for (jp, &t) in p.joints.iter().zip(&p.t_add) {
         let mut h_diff = Vec::new();
@@ -588,7 +586,7 @@ fn plan_dispatches_to_the_paper_method() {
         },
     )
     .unwrap();
-    assert_eq!(r.trajectory.angle_unit(), crate::task::AngleUnit::Deg);
+    assert_eq!(r.trajectory.angle_unit(), crate::units::AngleUnit::Deg);
     assert_eq!(r.table.len(), 6);
     assert_eq!(r.stages.len(), 4);
 }
