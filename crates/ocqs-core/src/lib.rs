@@ -106,6 +106,7 @@ pub use error::{Error, Location, Result};
 pub mod internals {
     pub use crate::report::MethodOutput;
     pub use crate::strict::boundary::{obstruction, Obstruction};
+    pub use crate::strict::constrained::plan as plan_constrained_portfolio;
     pub use crate::strict::nlp::{plan_nlp, NlpOptions};
     pub use crate::strict::plan_strict;
 }

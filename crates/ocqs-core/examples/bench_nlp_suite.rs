@@ -2,14 +2,14 @@
 //! profile design, Lin 1983) on the first tasks of the `strict_stats` suite with at most 20 via
 //! points (measurement, not a test).
 //!
-//! `cargo run --release -p ocqs-core --example nlp_suite -- [tasks] [baseline file]`
+//! `cargo run --release -p ocqs-core --example bench_nlp_suite -- [tasks] [baseline file]`
 //! The baseline's durations are computed once and cached in the file (default
 //! `target/nlp_suite_baseline.txt`): the portfolio takes minutes.
 
 #[path = "support/tasks.rs"]
 mod tasks;
 
-use ocqs_core::strict::nlp::{plan_nlp, NlpOptions};
+use ocqs_core::internals::{plan_constrained_portfolio, plan_nlp, NlpOptions};
 use ocqs_core::{lower_bound, verify, PathMode, Task, VerifyOptions};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -46,7 +46,7 @@ fn main() {
             let b: Vec<f64> = cases
                 .par_iter()
                 .map(|(t, _)| {
-                    ocqs_core::strict::constrained::plan(t)
+                    plan_constrained_portfolio(t)
                         .map_or(f64::NAN, |o| o.trajectory.duration())
                 })
                 .collect();
