@@ -46,8 +46,7 @@ fn main() {
             let b: Vec<f64> = cases
                 .par_iter()
                 .map(|(t, _)| {
-                    plan_constrained_portfolio(t)
-                        .map_or(f64::NAN, |o| o.trajectory.duration())
+                    plan_constrained_portfolio(t).map_or(f64::NAN, |o| o.trajectory.duration())
                 })
                 .collect();
             eprintln!("baseline: {:.1} s", t0.elapsed().as_secs_f64());

@@ -49,9 +49,12 @@ impl Default for Settings {
             max_iter: 200,
             tol: 1e-9,
             dual_tol: 1e-6,
-            mu0: 0.1,
+            mu0: std::env::var("MU0")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0.1),
             push: 1e-2,
-            monotone_start: true,
+            monotone_start: std::env::var_os("FREE_START").is_none(),
         }
     }
 }
@@ -403,14 +406,35 @@ impl<'a> Solver<'a> {
     fn evaluate(&mut self, x: &[f64]) -> f64 {
         let (p, lay) = (self.p, self.lay);
         let mut inf: f64 = 0.0;
-        for (b, wk) in p.blocks.iter().zip(&mut self.works) {
+        let mut worst = (0.0, 0, 0, false);
+        for (bi, (b, wk)) in p.blocks.iter().zip(&mut self.works).enumerate() {
             wk.evaluate(p, &lay, b, x);
-            for c in wk.c {
+            for (e, c) in wk.c.iter().enumerate() {
                 inf = inf.max(c.abs());
+                if c.abs() > worst.0 {
+                    worst = (c.abs(), bi, e, true);
+                }
             }
             for (r, d) in wk.d.iter().enumerate() {
-                inf = inf.max((d - x[lay.s + b.row_off + r]).abs());
+                let v = (d - x[lay.s + b.row_off + r]).abs();
+                inf = inf.max(v);
+                if v > worst.0 {
+                    worst = (v, bi, r, false);
+                }
             }
+        }
+        if std::env::var_os("OCQS_NLP_TRACE_PRIMAL").is_some() {
+            let b = &p.blocks[worst.1];
+            eprintln!(
+                "   primal worst {:.2e} block {} (seg {} joint {} k {}) {} {}",
+                worst.0,
+                worst.1,
+                b.seg,
+                b.joint,
+                b.k(),
+                if worst.3 { "end" } else { "row" },
+                worst.2
+            );
         }
         inf
     }
@@ -931,7 +955,14 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 sv.direction(&it, &zero, &zero, &mut aff);
                 let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
                 let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
-                let sigma = (caff / csum.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0).powi(3);
+                let smin: f64 = std::env::var("SIGMA_MIN")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0.0);
+                let sigma = (caff / csum.max(f64::MIN_POSITIVE))
+                    .clamp(0.0, 1.0)
+                    .powi(3)
+                    .max(smin);
                 let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
                 // corrector: target μ less the affine step's second-order term
                 for i in 0..lay.n {
@@ -1099,9 +1130,8 @@ mod tests {
             position: vec![false, true, true],
         };
         let hulls = vec![vec![hl; 3]; 2];
-        let h = [2.0, 1.5, 2.5];
         let p = Problem::new(&task, &grids, &hulls, 2.0);
-        let x0 = super::super::start::start(&p, task.via_points(), &h);
+        let x0 = super::super::start::start(&p);
         (p, x0)
     }
 

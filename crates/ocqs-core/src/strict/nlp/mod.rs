@@ -22,6 +22,7 @@ mod start;
 mod transcription;
 
 use crate::error::{Error, Location, Result};
+use crate::profile::Side;
 use crate::report::{JointRow, MethodOutput};
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
@@ -73,24 +74,88 @@ pub(crate) struct NlpDesign {
     pub converged: bool,
 }
 
-/// A first guess of the segment durations: per segment the slowest joint's
-/// `d/V + V/A + A/J` (a rest-to-rest estimate, long for short moves).
+/// A first guess of the segment durations, between two bounds known per segment: the proven
+/// floor `max_j F_j(s, s+1)` (`bounds::constrained`) and the stop-and-go time (every joint at
+/// rest at every via point, each segment the slowest joint's time-optimal rest-to-rest run: a
+/// feasible timing). The optimum passes the via points moving, so it lies between them; the
+/// geometric mean is the start. A segment where no joint moves gets a small share of the others.
 fn guess_durations(task: &Task) -> Vec<f64> {
-    let l = task.limits();
     let q = task.via_points();
-    (0..task.n_via() - 1)
+    let floors = crate::bounds::constrained::BlockFloors::new(task);
+    let h: Vec<f64> = (0..task.n_via() - 1)
         .map(|s| {
-            (0..task.n_joints())
+            let stop_go = (0..task.n_joints())
                 .map(|j| {
                     let d = (q[s + 1][j] - q[s][j]).abs();
-                    d / l.velocity[j]
-                        + l.velocity[j] / l.acceleration[j]
-                        + l.acceleration[j] / l.jerk[j]
+                    let lim = task.kin_limits(j);
+                    crate::profile::min_time_run(Side::rest(), Side::rest(), d, &lim)
+                        .map_or(0.0, |r| r.duration())
                 })
-                .fold(1e-3, f64::max)
+                .fold(0.0, f64::max);
+            (floors.block(s, s + 1) * stop_go)
+                .sqrt()
+                .max(floors.block(s, s + 1))
         })
+        .collect();
+    let mean = h.iter().sum::<f64>() / h.len() as f64;
+    let small = if mean > 0.0 {
+        REPEATED_SHARE * mean
+    } else {
+        1.0
+    };
+    h.into_iter()
+        .map(|x| if x > 0.0 { x } else { small })
         .collect()
 }
+
+/// The first grid of a block: the phases of the joint's time-optimal rest-to-rest run over the
+/// segment (`profile::min_time_run`: jerk ramps, acceleration holds, a cruise), as fractions of
+/// its duration — the pieces on which the constant jerks of a bang-bang motion sit — with the
+/// longest pieces halved until there are at least `min_pieces`; `min_pieces` equal pieces when
+/// the joint does not move. Also whether the run comes near the velocity limit.
+fn phase_grid(task: &Task, j: usize, s: usize, min_pieces: usize) -> (Vec<f64>, bool) {
+    let q = task.via_points();
+    let d = (q[s + 1][j] - q[s][j]).abs();
+    let lim = task.kin_limits(j);
+    let run = (d > 0.0)
+        .then(|| crate::profile::min_time_run(Side::rest(), Side::rest(), d, &lim))
+        .flatten();
+    let Some(run) = run else {
+        return (vec![1.0 / min_pieces as f64; min_pieces], false);
+    };
+    let fast = run.v_m >= FAST_RUN * lim.velocity;
+    let total = run.duration();
+    let mut frac: Vec<f64> = run
+        .profile()
+        .phases
+        .iter()
+        .map(|ph| ph.duration / total)
+        .filter(|f| *f > PHASE_MIN)
+        .collect();
+    while frac.len() < min_pieces {
+        let (i, f) = frac
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, 0.0), |b, (i, f)| if f > b.1 { (i, f) } else { b });
+        frac[i] = f / 2.0;
+        frac.insert(i, f / 2.0);
+    }
+    let sum: f64 = frac.iter().sum();
+    (frac.iter().map(|f| f / sum).collect(), fast)
+}
+
+/// A block whose rest-to-rest run peaks above this fraction of the velocity limit carries the
+/// velocity hull rows on every piece from the first solve (its velocity is likely to bind
+/// between knots, and adding the rows later costs a solve each time).
+const FAST_RUN: f64 = 0.8;
+
+/// Phases shorter than this fraction of their run are dropped from a first grid.
+const PHASE_MIN: f64 = 1e-6;
+
+/// The start duration of a segment whose via points are the same for every joint, as a share of
+/// the mean of the others.
+const REPEATED_SHARE: f64 = 0.05;
 
 /// Run the full-space design from durations `h0` (seconds; `None`: [`guess_durations`]).
 pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<NlpDesign> {
@@ -101,18 +166,24 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         None => guess_durations(task),
     };
     let k = opts.pieces.max(3);
-    let grids: Grids = vec![vec![vec![1.0 / k as f64; k]; nseg]; nj];
-    let all = std::env::var_os("OCQS_NLP_ALL_HULLS").is_some();
-    let hulls: HullSets = vec![
-        vec![
-            Hulls {
-                velocity: vec![all; k],
-                position: vec![all; k]
-            };
-            nseg
-        ];
-        nj
-    ];
+    let first: Vec<Vec<(Vec<f64>, bool)>> = (0..nj)
+        .map(|j| (0..nseg).map(|s| phase_grid(task, j, s, k)).collect())
+        .collect();
+    let grids: Grids = first
+        .iter()
+        .map(|g| g.iter().map(|(f, _)| f.clone()).collect())
+        .collect();
+    let hulls: HullSets = first
+        .iter()
+        .map(|g| {
+            g.iter()
+                .map(|(f, fast)| Hulls {
+                    velocity: vec![*fast; f.len()],
+                    position: vec![false; f.len()],
+                })
+                .collect()
+        })
+        .collect();
     let time = h0.iter().sum::<f64>() / nseg as f64;
     let cold = ipm::Settings {
         max_iter: opts.max_iter,
@@ -130,10 +201,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
     let mut p = Problem::new(task, &grids, &hulls, time);
     for round in 0..=opts.rounds + HULL_ROUNDS {
         let (start, set) = match next.take() {
-            None => (
-                ipm::Start::Cold(start::start(&p, task.via_points(), &h0)),
-                cold,
-            ),
+            None => (ipm::Start::Cold(start::start(&p)), cold),
             Some(it) => (ipm::Start::Warm(it), warm),
         };
         let out = ipm::solve(&p, start, &set);
@@ -224,6 +292,22 @@ fn joint_pieces(p: &Problem, lay: &Layout, x: &[f64], task: &Task, j: usize) -> 
             pp += v * tau + a * tau * tau / 2.0 + u * tau.powi(3) / 6.0;
             v += a * tau + u * tau * tau / 2.0;
             a += u * tau;
+        }
+        if std::env::var_os("OCQS_POLISH_TRACE").is_some() {
+            let z1 = lay.z + p.z_index(s + 1, j);
+            let w: Vec<f64> = [x[z], x[z + 1]]
+                .into_iter()
+                .chain((0..b.k()).map(|m| x[lay.u + b.u_off + m]))
+                .chain([x[z1], x[z1 + 1]])
+                .collect();
+            let hh = x[lay.h + s];
+            let hp = [1.0, hh, hh * hh, hh * hh * hh];
+            eprintln!(
+                "block s{s} j{j}: integrated end p err {:.3e}, model c0 {:.3e} (x P = {:.3e})",
+                pp - q[s + 1][j],
+                b.rows.ends[0].value(&hp, &w),
+                b.rows.ends[0].value(&hp, &w) * sc.p
+            );
         }
     }
     out

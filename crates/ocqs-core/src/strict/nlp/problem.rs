@@ -95,13 +95,21 @@ pub(super) type Grids = Vec<Vec<Vec<f64>>>;
 /// Per joint, per segment: the optional hull rows.
 pub(super) type HullSets = Vec<Vec<Hulls>>;
 
-/// Position unit of a joint, in seconds of its velocity limit: `P = V·T`.
+/// A joint's units and normalised limits.
 fn joint_scale(task: &Task, j: usize, time: f64) -> JointScale {
     let l = task.limits();
     let (v, a, jk) = (l.velocity[j], l.acceleration[j], l.jerk[j]);
     let inner = 1.0 - TIGHTEN;
-    let p = v * time;
-    let p_ref = task.via_points()[0][j];
+    // position unit: the joint's largest move between via points (so that the tolerance on the
+    // end conditions is relative to what the joint does), or what it covers in the time unit
+    // at its velocity limit when it never moves
+    let q = task.joint_via(j);
+    let largest = q
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    let p = if largest > 0.0 { largest } else { v * time };
+    let p_ref = q[0];
     JointScale {
         v,
         a,
@@ -119,7 +127,7 @@ fn joint_scale(task: &Task, j: usize, time: f64) -> JointScale {
 }
 
 /// Smallest normalised duration of a segment whatever its floor (a repeated via point).
-const H_FLOOR_MIN: f64 = 1e-9;
+pub(super) const H_FLOOR_MIN: f64 = 1e-9;
 
 /// Every segment's proven floor in normalised time, rounded down a little more.
 fn segment_floors(task: &Task, time: f64) -> Vec<f64> {
