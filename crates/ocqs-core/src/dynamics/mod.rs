@@ -13,6 +13,7 @@ mod spatial;
 pub mod torque_scaling;
 mod torques;
 mod urdf;
+mod xml_shape;
 
 #[cfg(test)]
 mod tests;
@@ -23,6 +24,7 @@ pub use dh::{
 };
 pub use puma_ik::Configuration;
 pub use rnea::RneaWorkspace;
+pub use xml_shape::MAX_XML_DEPTH;
 pub use robot::{
     resolve_urdf, Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
     URDF_PATH_VAR,

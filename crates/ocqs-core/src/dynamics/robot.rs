@@ -350,9 +350,13 @@ impl Robot {
                 let full = resolve_urdf(Path::new(path), base_dir);
                 Robot::from_urdf(&full, spec.base_link.as_deref(), spec.tip_link.as_deref())
             }
-            (other, None) => Err(Error::task(
+            (Some(other), None) => Err(Error::task(
                 Location::field("robot.model"),
-                format!("unknown robot {other:?}; expected \"puma600\" or a `urdf` path"),
+                format!("unknown robot model \"{other}\"; expected \"puma600\" (or give a `urdf` path)"),
+            )),
+            (None, None) => Err(Error::task(
+                Location::field("robot"),
+                "needs `model = \"puma600\"` or `urdf = \"path/to/robot.urdf\"`",
             )),
         }
     }

@@ -1221,3 +1221,72 @@ fn urdf_bad_inputs_are_task_errors_naming_the_element() {
     let neg = chain("revolute", "").replacen("<mass value=\"1\"/>", "<mass value=\"-1\"/>", 2);
     assert!(urdf_error(&neg, None, None).contains("mass"));
 }
+
+/// Issue 17: 10⁵ nested elements overflowed the XML parser's stack (a segfault, no message).
+/// The nesting is refused before parsing, on a thread with the default 2 MiB stack.
+#[test]
+fn deeply_nested_urdf_is_a_task_error_not_a_stack_overflow() {
+    let deep = |d: usize| {
+        format!(
+            "<robot name=\"x\">{}{}</robot>",
+            "<a>".repeat(d),
+            "</a>".repeat(d)
+        )
+    };
+    let worker = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            let msg = urdf_error(&deep(100_000), None, None);
+            assert!(msg.contains("deeper than") && msg.contains("<a>"), "{msg}");
+            // just inside the limit the parser runs (and finds no link) without overflowing
+            let msg = urdf_error(&deep(crate::dynamics::MAX_XML_DEPTH - 1), None, None);
+            assert!(msg.contains("no <link>"), "{msg}");
+        })
+        .unwrap();
+    worker.join().unwrap();
+}
+
+/// Issue 17: a truncated file said "No elements found", a linkless one "the joints form a cycle".
+#[test]
+fn truncated_empty_and_linkless_urdfs_say_what_is_wrong() {
+    let msg = urdf_error("<robot name=\"x\"><link name=\"a\"/>", None, None);
+    assert!(msg.contains("<robot> is closed") && msg.contains("truncated"), "{msg}");
+    let msg = urdf_error("<robot name=\"x\"><link name=\"a", None, None);
+    assert!(msg.contains("ends inside the tag <link"), "{msg}");
+    let msg = urdf_error("<robot name=\"x\"><!-- cut", None, None);
+    assert!(msg.contains("comment"), "{msg}");
+    let msg = urdf_error("", None, None);
+    assert!(msg.contains("no XML element"), "{msg}");
+    let msg = urdf_error("<robot name=\"x\"></robot>", None, None);
+    assert!(msg.contains("no <link>"), "{msg}");
+    let msg = urdf_error("<robot name=\"x\"/>", None, None);
+    assert!(msg.contains("no <link>"), "{msg}");
+    let msg = urdf_error("<robot name=\"x\"></robot></robot>", None, None);
+    assert!(msg.contains("never opened"), "{msg}");
+    // quoted '>' and '/>' inside attributes, comments, CDATA and declarations do not confuse it
+    let ok = urdf_of(
+        &["a", "b"],
+        &joint("ja", "revolute", "a", "b", "<!-- <x> -->"),
+    )
+    .replacen(
+        "<robot name=\"t\">",
+        "<?xml version=\"1.0\"?><!DOCTYPE robot><robot name=\"t\" note=\"a > b /> c\">",
+        1,
+    );
+    assert!(Robot::from_urdf_str(&ok, None, None).is_ok());
+}
+
+/// Issue 17: `unknown robot Some("puma6000")` printed Rust's debug form of an Option.
+#[test]
+fn robot_spec_errors_print_no_rust_debug_form() {
+    let spec = RobotSpec {
+        model: Some("puma6000".into()),
+        ..RobotSpec::default()
+    };
+    let msg = Robot::from_spec(&spec, None).unwrap_err().to_string();
+    assert!(msg.contains("\"puma6000\"") && !msg.contains("Some("), "{msg}");
+    let msg = Robot::from_spec(&RobotSpec::default(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(!msg.contains("None") && msg.contains("model"), "{msg}");
+}

@@ -237,6 +237,11 @@ fn build(
     tip: Option<&str>,
 ) -> Result<Robot> {
     let tree = Tree::new(urdf, source)?;
+    if urdf.links.is_empty() {
+        return Err(tree.err(
+            "<robot> has no <link>: a robot is links joined by <joint>s (see the URDF spec)",
+        ));
+    }
     let base = match base {
         Some(b) => {
             if !tree.link.contains_key(b) {
@@ -274,8 +279,9 @@ fn build(
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => Some(JointType::Revolute),
             urdf_rs::JointType::Prismatic => Some(JointType::Prismatic),
             ref other => {
+                let kind = format!("{other:?}").to_lowercase();
                 return Err(tree.err(format!(
-                    "<joint name=\"{}\">: type {other:?} is not supported on the chain (only revolute, continuous, prismatic, fixed)",
+                    "<joint name=\"{}\">: type \"{kind}\" is not supported on the chain (only revolute, continuous, prismatic, fixed)",
                     jt.name
                 )))
             }
@@ -395,6 +401,8 @@ impl Robot {
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Robot> {
+        // before the parser, which recurses per nesting level (a stack overflow is an abort)
+        super::xml_shape::check_shape(xml, source)?;
         let urdf = urdf_rs::read_from_string(xml).map_err(|e| {
             Error::task(
                 Location::field("urdf"),
