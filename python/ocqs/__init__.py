@@ -12,7 +12,7 @@ lower bounds on the time, and a strict planner whose every trajectory honours ev
 
 from . import _ocqs
 from . import examples, robots, spline
-from .errors import InfeasibleError, OcqsError, TaskError
+from .errors import InfeasibleError, MemoryBudgetError, OcqsError, TaskError
 from .planning import PlanResult, SearchStep, plan, plan_many
 from .robots import Robot
 from .task import Limits, Task, load_task
@@ -42,4 +42,5 @@ __all__ = [
     "OcqsError",
     "TaskError",
     "InfeasibleError",
+    "MemoryBudgetError",
 ]

@@ -1,6 +1,9 @@
 """The ``ocqs`` command line.
 
-Exit codes: 0 success; 1 a verification that failed; 2 bad input (one line on stderr, no traceback).
+Exit codes: 0 success; 1 a verification that failed; 2 bad input (one line on stderr, no traceback);
+130 stopped by Ctrl-C and 143 by SIGTERM (one line on stderr; files being written are left as they
+were); 141 when the reader of standard output went away (``ocqs plan t.toml | head -1``: quiet, as
+a program killed by SIGPIPE).
 """
 
 from __future__ import annotations
@@ -13,10 +16,15 @@ from typing import List, Optional
 from .errors import InfeasibleError, OcqsError, TaskError
 
 
+#: Exit statuses besides 0/1/2 (128 + the signal's number, as a shell reports a signal).
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors are bad input too: exit 2
-        self.print_usage(sys.stderr)
-        print(f"ocqs: error: {message}", file=sys.stderr)
+    def error(self, message: str) -> None:  # argparse's own errors are bad input too: exit 2, one line
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(2)
 
 
@@ -55,6 +63,8 @@ def _demo(args) -> int:
     from .report import PAPER_TIME_AFTER_SEARCH, PAPER_TIME_BEFORE_SEARCH
     from ._progress import progress
 
+    if not args.no_plots:
+        _check_out_folder(args.out)
     task = examples.puma600()
     bound = lower_bound(task)
     print("ocqs demo — the paper's PUMA 600 case (Tables 1–2, Appendix D, loaded link 6)\n")
@@ -103,6 +113,18 @@ def _demo(args) -> int:
     return 0
 
 
+def _check_out_folder(out: str) -> None:
+    """--out of ``demo`` must be a folder (made if missing): refuse a file before planning."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise TaskError(f"--out: {out} is not a folder", field="--out")
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as exc:
+        raise TaskError(f"--out: cannot make the folder {out}: {exc.strerror}", field="--out") from None
+    if not os.access(out, os.W_OK):
+        raise TaskError(f"--out: the folder {out} is not writable", field="--out")
+
+
 def exc_line(exc: Exception) -> str:
     return " ".join(str(exc).split())
 
@@ -118,7 +140,6 @@ def _demo_figures(task, results, out: str) -> None:
     except ImportError as exc:
         print(f"(no figures: {exc})")
         return
-    os.makedirs(out, exist_ok=True)
     written = []
     paper = results.get(("paper", "unconstrained"))
     if paper is not None and not isinstance(paper, Exception):
@@ -195,19 +216,65 @@ def _bound(args) -> int:
     return 0
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    args = _parser().parse_args(argv)
+def _terminated(signum, frame):
+    raise SystemExit(EXIT_TERMINATED)
+
+
+def _say(message: str) -> None:
+    """One line on stderr (a message that spans lines is joined)."""
     try:
-        return {"demo": _demo, "plan": _plan, "verify": _verify, "bound": _bound}[args.command](args)
+        print("ocqs: " + " ".join(str(message).split()), file=sys.stderr)
+        sys.stderr.flush()
+    except (OSError, ValueError):  # stderr gone too: nothing left to tell
+        pass
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so Python's exit flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    try:
+        # SIGTERM ends a run like Ctrl-C does (the engine stops, temp files are removed), with 143
+        import signal
+
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _terminated)
+    except (ValueError, OSError):  # not the main thread: leave signals alone
+        pass
+    try:
+        args = _parser().parse_args(argv)
+        code = {"demo": _demo, "plan": _plan, "verify": _verify, "bound": _bound}[args.command](args)
+        sys.stdout.flush()  # here, so that a reader gone away is a BrokenPipeError we handle
+        return code
     except (TaskError, InfeasibleError, OcqsError) as exc:
-        msg = " ".join(str(exc).split())
-        print(f"ocqs: error: {msg}", file=sys.stderr)
+        _say(f"error: {exc}")
         return 2
     except ImportError as exc:
-        print(f"ocqs: error: {exc}", file=sys.stderr)
+        _say(f"error: {exc}")
+        return 2
+    except MemoryError as exc:  # an allocation outside the engine's budget checks (numpy, plots)
+        _say(f"error: out of memory{': ' + str(exc) if str(exc) else ''}")
         return 2
     except KeyboardInterrupt:
-        return 130
+        _say("interrupted")
+        return EXIT_INTERRUPTED
+    except SystemExit as exc:
+        if exc.code == EXIT_TERMINATED:
+            _say("terminated")
+        raise
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:  # a file the CLI itself opened (the engine and writers raise TaskError)
+        where = f"{exc.filename}: " if exc.filename else ""
+        _say(f"error: {where}{exc.strerror or exc}")
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

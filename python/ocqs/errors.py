@@ -42,4 +42,11 @@ class InfeasibleError(OcqsError):
     """No trajectory can meet the limits; the message says which limit and where."""
 
 
-__all__ = ["OcqsError", "TaskError", "InfeasibleError"]
+class MemoryBudgetError(TaskError, MemoryError):
+    """A size the caller chose (a sample rate, an evaluation array, ``quad_divisions``) would take
+    more memory than the budget allows (4 GiB, or the ``OCQS_MEMORY_BUDGET`` environment variable
+    in bytes); raised before anything is allocated, saying how much it would take. It is both a
+    :class:`TaskError` (bad input) and a :class:`MemoryError`."""
+
+
+__all__ = ["OcqsError", "TaskError", "InfeasibleError", "MemoryBudgetError"]

@@ -132,16 +132,22 @@ def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions,
     k = math.pi / 180.0 if task.angle_unit == "deg" else 1.0
     out: Dict[str, Any] = dict(method=method, path=path)
     if theta_div is not None:
-        out["theta_div"] = float(theta_div) * k
+        out["theta_div"] = _number("theta_div", theta_div) * k
     if tol is not None:
-        out["tol"] = float(tol)
+        out["tol"] = _number("tol", tol)
     if quad_divisions is not None:
-        if isinstance(quad_divisions, bool) or int(quad_divisions) != quad_divisions:
+        if isinstance(quad_divisions, (bool, np.bool_)) or not isinstance(quad_divisions, (int, np.integer, float)) \
+                or int(quad_divisions) != quad_divisions:
             raise TaskError(f"quad_divisions: must be an integer >= 2, got {quad_divisions!r}", field="quad_divisions")
         if quad_divisions < 2:
             raise TaskError(f"quad_divisions: l must be at least 2, got {quad_divisions}", field="quad_divisions")
+        if quad_divisions > _MAX_USIZE:
+            raise TaskError(f"quad_divisions: {quad_divisions} is too large", field="quad_divisions")
         out["quad_divisions"] = int(quad_divisions)
     if search is not None:
+        # a bool, not anything truthy: search="no" must not mean yes
+        if not isinstance(search, (bool, np.bool_)):
+            raise TaskError(f"search: must be True or False, got {search!r}", field="search")
         out["search"] = bool(search)
     if corridor is not None:
         c = np.asarray(corridor, dtype=float) * k
@@ -149,8 +155,19 @@ def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions,
             raise TaskError(f"corridor: expected shape (joints, end points, 2), got {c.shape}", field="corridor")
         out["corridor"] = c.tolist()
     if torque_rate is not None:
-        out["torque_rate"] = float(torque_rate)
+        out["torque_rate"] = _number("torque_rate", torque_rate)
     return out
+
+
+#: Largest ``quad_divisions`` the engine's integer type holds.
+_MAX_USIZE = 2**64 - 1
+
+
+def _number(name: str, value: Any) -> float:
+    """A real number option (the engine checks its range), else a TaskError naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TaskError(f"{name}: must be a number, got {value!r}", field=name)
+    return float(value)
 
 
 def plan(
@@ -226,8 +243,15 @@ def plan_many(
         chunks = _chunks(len(tasks), 4 * _workers(executor))
         futures = [executor.submit(plan_many, tasks[a:b], method, path, errors="return", **options) for a, b in chunks]
         results: List[Any] = []
-        for f in futures:
-            results.extend(f.result())
+        for (a, b), f in zip(chunks, futures):
+            try:
+                results.extend(f.result())
+            except Exception as exc:  # the executor lost the chunk (a dead worker, a pickling error)
+                err = OcqsError(
+                    f"tasks[{a}:{b}]: the executor failed on these tasks: {type(exc).__name__}: {exc}",
+                    field="tasks", via_point=None)
+                err.__cause__ = exc
+                results.extend([err] * (b - a))
     else:
         opts = _options(tasks[0], method, path, **_opt_args(options))
         units = {t.angle_unit for t in tasks}
@@ -237,6 +261,8 @@ def plan_many(
         results = [r if isinstance(r, BaseException) else PlanResult._from_dict(r, t.angle_unit) for r, t in zip(raw, tasks)]
     if errors == "raise":
         for i, r in enumerate(results):
+            if isinstance(r, OcqsError) and str(r).startswith("tasks["):
+                raise r  # already names its tasks (a chunk the executor lost)
             if isinstance(r, OcqsError):
                 raise type(r)(f"tasks[{i}]: {r}", field=r.field, joint=r.joint, via_point=r.via_point) from r
             if isinstance(r, BaseException):

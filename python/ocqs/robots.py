@@ -191,7 +191,9 @@ def from_urdf(path: "str | os.PathLike[str]", base_link: Optional[str] = None, t
     A missing, malformed or branching file (without ``tip_link``) raises :class:`ocqs.TaskError`
     naming the file and element."""
     p = os.fspath(path)
-    return Robot._wrap(_ocqs.Robot.from_urdf(p, base_link, tip_link), ("urdf", p, base_link, tip_link))
+    core = _ocqs.Robot.from_urdf(p, base_link, tip_link)
+    # rebuilt by its absolute path, so that a pickle loads from any working directory
+    return Robot._wrap(core, ("urdf", os.path.abspath(p), base_link, tip_link))
 
 
 def from_urdf_string(xml: str, base_link: Optional[str] = None, tip_link: Optional[str] = None) -> Robot:

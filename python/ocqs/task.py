@@ -219,7 +219,9 @@ class Task:
         return cls(via, robot=robot, angle_unit=angle_unit, **kwargs)
 
     def to_toml(self) -> str:
-        """The task as a TOML task file (robots given as objects are not written)."""
+        """The task as a TOML task file that :func:`load_task` reads back from any folder (a URDF
+        robot is named by its absolute path). A robot with no task-file form (built from a DH table
+        or URDF text) raises :class:`ocqs.TaskError` on ``robot``."""
         return self._core.to_toml()
 
     # -- what was given ---------------------------------------------------------------------------

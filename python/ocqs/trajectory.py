@@ -135,11 +135,23 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: "str | os.PathLike[str]") -> "Trajectory":
+        """Read a file written by :meth:`save`. An unreadable file, or one that is not UTF-8 JSON
+        of a trajectory, raises :class:`ocqs.TaskError` naming the path."""
+        name = os.fspath(path)
         try:
             with open(path, encoding="utf-8") as f:
-                return cls.from_json(f.read())
+                text = f.read()
         except OSError as exc:
-            raise TaskError(f"{os.fspath(path)}: cannot read trajectory file: {exc.strerror}", field=str(path)) from None
+            raise TaskError(f"{name}: cannot read trajectory file: {exc.strerror}", field=name) from None
+        except UnicodeDecodeError as exc:
+            raise TaskError(
+                f"{name}: not a trajectory file (not UTF-8 text: byte {exc.start} is {exc.object[exc.start]:#04x})",
+                field=name,
+            ) from None
+        try:
+            return cls.from_json(text)
+        except TaskError as exc:
+            raise TaskError(f"{name}: not a trajectory file: {exc}", field=name) from None
 
     # -- exports (see ocqs.export) -----------------------------------------------------------------
     def to_csv(self, path: "str | os.PathLike[str]", rate: float) -> None:

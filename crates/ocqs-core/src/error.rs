@@ -1,5 +1,6 @@
 //! Errors of the engine. Every failure is a value: invalid input is [`Error::Task`], a task no
-//! trajectory can meet is [`Error::Infeasible`]. Nothing in `ocqs-core` panics on user input.
+//! trajectory can meet is [`Error::Infeasible`], a stopped computation [`Error::Interrupted`], a
+//! request for more memory than the budget allows [`Error::Memory`]. Nothing in `ocqs-core` panics on user input.
 
 use std::fmt;
 
@@ -53,7 +54,21 @@ pub enum Error {
     /// No trajectory can meet the limits; `at` says which limit and where.
     #[error("infeasible: {at}: {message}")]
     Infeasible { at: Location, message: String },
+    /// The computation was stopped by [`crate::interrupt::request`] (Ctrl-C in the Python layer).
+    #[error("interrupted")]
+    Interrupted,
+    /// The computation would need more memory than [`crate::budget`] allows; `at` names the
+    /// option or size that asks for it.
+    #[error("{at}: {message}")]
+    Memory { at: Location, message: String },
 }
+
+/// The location of an error that has none (an interruption).
+static NOWHERE: Location = Location {
+    field: String::new(),
+    joint: None,
+    via_point: None,
+};
 
 impl Error {
     pub fn task(at: Location, message: impl Into<String>) -> Self {
@@ -71,7 +86,8 @@ impl Error {
     /// The location the error names.
     pub fn location(&self) -> &Location {
         match self {
-            Error::Task { at, .. } | Error::Infeasible { at, .. } => at,
+            Error::Task { at, .. } | Error::Infeasible { at, .. } | Error::Memory { at, .. } => at,
+            Error::Interrupted => &NOWHERE,
         }
     }
 }

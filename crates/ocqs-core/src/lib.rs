@@ -16,9 +16,11 @@
 //! | verification, floors | [`mod@verify`], [`bounds`] |
 
 pub mod bounds;
+pub mod budget;
 pub mod dynamics;
 pub mod error;
 pub mod examples;
+pub mod interrupt;
 pub mod lin1983;
 pub mod ocqs;
 pub mod plan;

@@ -176,6 +176,7 @@ pub fn plan_lin1983(task: &Task) -> Result<MethodOutput> {
     let dim = x.len();
     let mut evals = 0usize;
     while step > MIN_STEP && evals < MAX_EVALS {
+        crate::interrupt::check()?;
         let mut improved = false;
         // single-interval moves, then transfers between neighbours
         let mut moves: Vec<(usize, Option<usize>)> = (0..dim).map(|i| (i, None)).collect();
@@ -248,12 +249,24 @@ pub fn plan_lin1983(task: &Task) -> Result<MethodOutput> {
             ("interval optimisation".into(), total),
         ],
         search_history: vec![],
-        notes: vec![format!(
-            "Lin et al. 1983: clamped cubic splines through the via points and two extra knots, \
-             {} intervals optimised from {t0:.3} s to {total:.3} s",
-            h.len()
-        )],
+        notes: lin_notes(task, h.len(), t0, total),
     })
+}
+
+fn lin_notes(task: &Task, intervals: usize, t0: f64, total: f64) -> Vec<String> {
+    let mut notes = vec![format!(
+        "Lin et al. 1983: clamped cubic splines through the via points and two extra knots, \
+         {intervals} intervals optimised from {t0:.3} s to {total:.3} s"
+    )];
+    if task.limits().torque.is_some() {
+        // the scheme schedules intervals against kinematic limits only (as published)
+        notes.push(
+            "Lin et al. 1983: torque limits are not part of the scheme and are not honoured here \
+             (the verification checks them; method \"strict\" honours them)"
+                .to_string(),
+        );
+    }
+    notes
 }
 
 #[cfg(test)]

@@ -202,14 +202,24 @@ pub struct MethodOutput {
 }
 
 /// Plan `task` with `options`. The trajectory comes back in the task's angle unit, verified.
+///
+/// A stop requested through [`crate::interrupt::request`] ends it with [`Error::Interrupted`]
+/// (whatever error an interrupted stage reported on its way out).
 pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     options.validate()?;
+    if options.method == Method::Paper {
+        check_quad_budget(task, options.quad_divisions)?;
+    }
+    crate::interrupt::check()?;
     let out = match options.method {
-        Method::Paper => crate::ocqs::plan_paper(task, options)?,
-        Method::Strict => crate::strict::plan_strict(task, options)?,
+        Method::Paper => crate::ocqs::plan_paper(task, options),
+        Method::Strict => crate::strict::plan_strict(task, options),
         // Lin et al. plan one knot time per via point for all joints: always a constrained path
-        Method::Lin1983 => crate::lin1983::plan_lin1983(task)?,
+        Method::Lin1983 => crate::lin1983::plan_lin1983(task),
     };
+    // an interrupted stage may have failed in its own words (a search cut short finds nothing)
+    crate::interrupt::check()?;
+    let out = out?;
     let trajectory = out.trajectory.to_unit(task.angle_unit());
     let verification = verify(
         &trajectory,
@@ -234,7 +244,24 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     })
 }
 
-/// Plan many tasks in parallel (rayon); result i is exactly `plan(&tasks[i], options)`.
+/// Plan many tasks in parallel (rayon); result i is exactly `plan(&tasks[i], options)`. After a
+/// stop request every task not yet finished is [`Error::Interrupted`] (checked per task).
 pub fn plan_many(tasks: &[Task], options: &PlanOptions) -> Vec<Result<PlanResult>> {
     tasks.par_iter().map(|t| plan(t, options)).collect()
+}
+
+/// Bytes per piece of the paper planner's output: 4 coefficients and a break, in the radian
+/// trajectory, its copy in the task's unit and the verifier's working copies.
+const PIECE_BYTES: f64 = 4.0 * 5.0 * crate::budget::F64_BYTES;
+
+/// The paper planner splits every quadratic of eq. 29 into `l` pieces (eq. 36): refuse an `l`
+/// whose pieces would not fit the memory budget, before planning.
+fn check_quad_budget(task: &Task, l: usize) -> Result<()> {
+    // per joint at most one quadratic before, between and after the two-cubic segments
+    let quadratics = task.n_joints() as f64 * (2.0 * task.n_via() as f64 + 1.0);
+    crate::budget::check(
+        Location::field("quad_divisions"),
+        || format!("l = {l} pieces for each of up to {quadratics} quadratics"),
+        quadratics * l as f64 * PIECE_BYTES,
+    )
 }

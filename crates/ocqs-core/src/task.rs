@@ -215,8 +215,10 @@ impl Task {
         Self::with_robot(spec, robot)
     }
 
-    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`).
-    pub fn with_robot(spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`: the spec
+    /// then names the robot's [`Robot::origin`], a URDF by its absolute path, or none).
+    pub fn with_robot(mut spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+        spec.robot = robot.as_ref().and_then(|r| r.origin().cloned());
         let unit = AngleUnit::parse(&spec.angle_unit)?;
         let k = unit.to_rad();
         let n = spec.via_points.len();
@@ -434,6 +436,25 @@ impl Task {
     pub fn spec(&self) -> &TaskSpec {
         &self.spec
     }
+    /// The task as a task file (TOML, in the user's unit) that [`Task::from_toml_file`] reads
+    /// back from any folder: a URDF robot is named by its absolute path. A robot without a
+    /// task-file form (a DH table, URDF text, changed gravity or limits) is an [`Error::Task`] on
+    /// `robot`, rather than a file that drops it and cannot be loaded.
+    pub fn to_toml(&self) -> Result<String> {
+        if self.robot.is_some() && self.spec.robot.is_none() {
+            return Err(Error::task(
+                Location::field("robot"),
+                "this robot was built from a DH table or URDF text (or its gravity or limits                  were changed), which a task file cannot name: save its URDF to a file and                  build the robot with from_urdf, or write the task without the robot",
+            ));
+        }
+        toml::to_string(&self.spec).map_err(|e| {
+            Error::task(
+                Location::field("task"),
+                format!("cannot write as TOML: {e}"),
+            )
+        })
+    }
+
     /// A copy with other intervals (validated like the original).
     pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
         let mut spec = self.spec.clone();

@@ -5,6 +5,7 @@
 //! Joints may have different knots (the paper's unconstrained path gives each joint its own
 //! intervals), but all start at 0 and end at the same duration.
 
+use crate::budget;
 use crate::error::{Error, Location, Result};
 use crate::task::AngleUnit;
 use serde::{Deserialize, Serialize};
@@ -327,10 +328,15 @@ impl Trajectory {
     /// piece by piece; unsorted ones fall back to a binary search each.
     pub fn eval_many(&self, ts: &[f64], order: usize) -> Result<Vec<f64>> {
         check_order(order)?;
+        let n = self.joints.len();
+        budget::check(
+            Location::field("t"),
+            || format!("evaluating {} times × {n} joints", ts.len()),
+            ts.len() as f64 * n as f64 * budget::F64_BYTES,
+        )?;
         if let Some(&t) = ts.iter().find(|&&t| !(t >= 0.0 && t <= self.duration)) {
             self.check_time(t)?;
         }
-        let n = self.joints.len();
         let mut out = vec![0.0; ts.len() * n];
         let sorted = ts.windows(2).all(|w| w[0] <= w[1]);
         if sorted {
@@ -355,22 +361,36 @@ impl Trajectory {
         Ok(out)
     }
 
-    /// Sample times at `rate` Hz from 0, with the end time always included.
-    pub fn sample_times(&self, rate: f64) -> Result<Vec<f64>> {
+    /// The number of steps of a sample at `rate` Hz (`field` names the rate), each time bringing
+    /// `values_per_time` floats, checked against the memory budget before anything is allocated.
+    fn sample_count(&self, rate: f64, field: &str, values_per_time: usize) -> Result<usize> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(Error::task(
-                Location::field("rate"),
+                Location::field(field),
                 format!("must be a finite rate > 0 Hz, got {rate}"),
             ));
         }
         let steps = (self.duration * rate).floor();
-        if steps > 5e8 {
-            return Err(Error::task(
-                Location::field("rate"),
-                format!("{rate} Hz over {} s is too many samples", self.duration),
-            ));
-        }
-        let steps = steps as usize;
+        budget::check(
+            Location::field(field),
+            || {
+                format!(
+                    "{rate} Hz over {} s ({:.3e} samples of {} joints)",
+                    self.duration,
+                    steps + 1.0,
+                    self.joints.len()
+                )
+            },
+            (steps + 1.0) * values_per_time as f64 * budget::F64_BYTES,
+        )?;
+        Ok(steps as usize)
+    }
+
+    /// Sample times at `rate` Hz from 0, with the end time always included.
+    pub fn sample_times(&self, rate: f64) -> Result<Vec<f64>> {
+        // the times serve a sample of position, velocity, acceleration and jerk of every joint
+        let values_per_time = 1 + 4 * self.joints.len();
+        let steps = self.sample_count(rate, "rate", values_per_time)?;
         let mut ts: Vec<f64> = (0..=steps)
             .map(|k| k as f64 / rate)
             .filter(|&t| t <= self.duration)
@@ -385,6 +405,8 @@ impl Trajectory {
     /// repeats, within [0, duration]: the instants a torque check evaluates (a peak of τ often
     /// sits at a break, where θ̈ may jump).
     pub fn check_times(&self, rate: f64) -> Result<Vec<f64>> {
+        // each check time carries a state (3 values per joint) and a torque (1 per joint)
+        self.sample_count(rate, "torque_rate", 1 + 4 * self.joints.len())?;
         let mut times = self.sample_times(rate)?;
         for p in &self.joints {
             times.extend_from_slice(p.breaks());

@@ -3,7 +3,7 @@
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2};
 use ocqs_core::Error;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,11 +21,14 @@ pub fn matrix<'py>(
         .map_err(|_| PyValueError::new_err(format!("{len} values for a {rows} × {cols} array")))
 }
 
-/// Raise `ocqs.errors.TaskError` / `InfeasibleError` with the location as attributes.
+/// Raise `ocqs.errors.TaskError` / `InfeasibleError` / `MemoryBudgetError` with the location as
+/// attributes; an interruption is Python's own `KeyboardInterrupt`.
 pub fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
     let class = match &e {
         Error::Task { .. } => "TaskError",
         Error::Infeasible { .. } => "InfeasibleError",
+        Error::Memory { .. } => "MemoryBudgetError",
+        Error::Interrupted => return PyKeyboardInterrupt::new_err("interrupted"),
     };
     let at = e.location().clone();
     let build = || -> PyResult<PyErr> {

@@ -1,7 +1,9 @@
 //! `ocqs._ocqs`: the PyO3 glue. It only converts types and errors and releases the GIL around
-//! engine calls; everything a user reads (docstrings, shapes, units) lives in `python/ocqs`.
+//! engine calls (long ones on a worker thread that Ctrl-C can stop, see `interruptible`);
+//! everything a user reads (docstrings, shapes, units) lives in `python/ocqs`.
 
 mod convert;
+mod interruptible;
 mod planning;
 mod robot;
 mod spline;

@@ -149,7 +149,7 @@ pub fn plan<'py>(
         torque_rate,
     )?;
     let t: &Task = &task.inner;
-    let r = py.detach(|| ocqs_core::plan(t, &opts)).py_err(py)?;
+    let r = crate::interruptible::run(py, || ocqs_core::plan(t, &opts))?;
     result_dict(py, r)
 }
 
@@ -182,7 +182,14 @@ pub fn plan_many<'py>(
         torque_rate,
     )?;
     let owned: Vec<Task> = tasks.iter().map(|t| t.inner.clone()).collect();
-    let results = py.detach(|| ocqs_core::plan_many(&owned, &opts));
+    let results = crate::interruptible::run(py, || Ok(ocqs_core::plan_many(&owned, &opts)))?;
+    // a stop request mid-batch: the batch is interrupted, not a list of interrupted tasks
+    if results
+        .iter()
+        .any(|r| matches!(r, Err(ocqs_core::Error::Interrupted)))
+    {
+        return Err(to_pyerr(py, ocqs_core::Error::Interrupted));
+    }
     results
         .into_iter()
         .map(|r| match r {
@@ -210,7 +217,7 @@ pub fn verify<'py>(
         rtol: rtol.unwrap_or(VerifyOptions::default().rtol),
     };
     let (tr, t) = (&trajectory.inner, &task.inner);
-    let v = py.detach(|| ocqs_core::verify(tr, t, &opts)).py_err(py)?;
+    let v = crate::interruptible::run(py, || ocqs_core::verify(tr, t, &opts))?;
     verification_dict(py, &v)
 }
 
@@ -218,6 +225,6 @@ pub fn verify<'py>(
 #[pyfunction]
 pub fn lower_bound<'py>(py: Python<'py>, task: PyRef<'py, PyTask>) -> PyResult<Bound<'py, PyDict>> {
     let t = &task.inner;
-    let b = py.detach(|| ocqs_core::lower_bound(t));
+    let b = crate::interruptible::run(py, || Ok(ocqs_core::lower_bound(t)))?;
     bounds_dict(py, &b)
 }

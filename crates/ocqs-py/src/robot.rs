@@ -137,9 +137,8 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (k, n) = (q.as_array().nrows(), self.inner.n_joints());
         let (q, qd, qdd) = (flat(&q), flat(&qd), flat(&qdd));
-        let tau = py
-            .detach(|| self.inner.inverse_dynamics_many(&q, &qd, &qdd))
-            .py_err(py)?;
+        // (the engine's rayon pool, which survives a fork, and Ctrl-C)
+        let tau = crate::interruptible::run(py, || self.inner.inverse_dynamics_many(&q, &qd, &qdd))?;
         matrix(py, k, n, tau)
     }
 
@@ -250,9 +249,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let t: Vec<f64> = times.as_array().to_vec();
         let traj = &trajectory.inner;
-        let tau = py
-            .detach(|| self.inner.torques_along(traj, &t))
-            .py_err(py)?;
+        let tau = crate::interruptible::run(py, || self.inner.torques_along(traj, &t))?;
         matrix(py, t.len(), self.inner.n_joints(), tau)
     }
 }

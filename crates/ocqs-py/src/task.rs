@@ -61,8 +61,8 @@ impl PyTask {
     }
 
     /// The validated task as the user gave it (their unit), as a TOML string.
-    fn to_toml(&self) -> String {
-        toml::to_string(self.inner.spec()).unwrap_or_default()
+    fn to_toml(&self, py: Python<'_>) -> PyResult<String> {
+        self.inner.to_toml().py_err(py)
     }
 
     /// What the user gave (their unit), as JSON of the task-file schema.

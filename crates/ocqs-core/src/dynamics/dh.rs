@@ -2,7 +2,9 @@
 //! PUMA 600 of the paper's Appendix D.
 
 use super::puma_ik::PumaGeometry;
-use super::robot::{Joint, JointLimits, JointType, LinkInertia, Robot, STANDARD_GRAVITY};
+use super::robot::{
+    Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
+};
 use super::spatial::parallel_axis;
 use crate::error::{Error, Location, Result};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -143,6 +145,13 @@ impl Robot {
         Robot::from_dh(&rows, &masses, &coms, &inertias)
             .and_then(|r| r.with_limits(limits))
             .map(|r| r.with_name(if loaded { "puma600_loaded" } else { "puma600" }))
+            .map(|r| {
+                r.with_origin(RobotSpec {
+                    model: Some("puma600".into()),
+                    loaded: Some(loaded),
+                    ..RobotSpec::default()
+                })
+            })
             .expect("the Appendix D data form a valid robot")
     }
 }

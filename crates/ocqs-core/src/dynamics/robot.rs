@@ -142,6 +142,10 @@ pub struct Robot {
     /// `kin` in joint frames when every joint is revolute (the planner's torque scans).
     pub(crate) revolute: Option<RevoluteChain>,
     pub(crate) puma: Option<PumaGeometry>,
+    /// The `[robot]` table that rebuilds this robot (a built-in model, or a URDF file by its
+    /// absolute path), when it has one: a robot from a DH table or URDF text, or one whose
+    /// gravity or limits were changed, has none.
+    origin: Option<RobotSpec>,
 }
 
 /// Standard gravity of the paper's case (m/s²).
@@ -318,6 +322,7 @@ impl Robot {
             kin,
             revolute: None,
             puma: None,
+            origin: None,
         };
         robot.revolute = RevoluteChain::of(&robot);
         Ok(robot)
@@ -366,10 +371,22 @@ impl Robot {
         self.name = name.into();
         self
     }
+    /// The `[robot]` table that rebuilds this robot, if it has one (see the field's notes).
+    pub fn origin(&self) -> Option<&RobotSpec> {
+        self.origin.as_ref()
+    }
+    /// The same robot, recorded as built from `origin` (which must rebuild it).
+    pub(crate) fn with_origin(mut self, origin: RobotSpec) -> Robot {
+        self.origin = Some(origin);
+        self
+    }
     /// The same robot under another gravity vector (base frame, m/s²).
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Robot> {
         if !gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::task(Location::field("gravity"), "must be finite"));
+        }
+        if gravity != self.gravity {
+            self.origin = None; // a task file cannot say this gravity
         }
         self.gravity = gravity;
         Ok(self)

@@ -333,6 +333,7 @@ pub fn torque_scaling(
     let mut global_time = f64::INFINITY;
     let mut k_first = 1.0;
     loop {
+        crate::interrupt::check()?;
         let mut compensated = base.clone();
         recompensate(&mut compensated, options.path)?;
         let t = total(&compensated);
@@ -384,6 +385,7 @@ pub fn torque_scaling(
     let mut k = k_first;
     let mut round = 0;
     loop {
+        crate::interrupt::check()?;
         let factor = k * (1.0 + GLOBAL_MARGIN);
         let scaled = globally_scaled(&input, factor);
         let (traj, _, requests) = check(&scaled)?;

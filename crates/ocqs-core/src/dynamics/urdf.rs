@@ -7,7 +7,9 @@
 //! tip) are merged rigidly at their zero joint position, except below a floating joint. A mimic,
 //! floating, planar or spherical joint ON the chain is an error.
 
-use super::robot::{Joint, JointLimits, JointType, LinkInertia, Robot, STANDARD_GRAVITY};
+use super::robot::{
+    Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
+};
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -383,7 +385,18 @@ impl Robot {
                 format!("{source}: cannot read: {e}"),
             )
         })?;
-        Robot::from_urdf_source(&text, &source, base_link, tip_link)
+        let robot = Robot::from_urdf_source(&text, &source, base_link, tip_link)?;
+        // the absolute path, so that the task rebuilds from any working directory (a pickled
+        // task in another process, a task file written elsewhere)
+        let absolute = std::fs::canonicalize(path)
+            .or_else(|_| std::path::absolute(path))
+            .unwrap_or_else(|_| path.to_path_buf());
+        Ok(robot.with_origin(RobotSpec {
+            urdf: Some(absolute.display().to_string()),
+            base_link: base_link.map(str::to_string),
+            tip_link: tip_link.map(str::to_string),
+            ..RobotSpec::default()
+        }))
     }
 
     /// As [`Robot::from_urdf`], from the URDF text itself (errors name the source `<string>`).

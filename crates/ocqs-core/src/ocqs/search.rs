@@ -129,6 +129,7 @@ pub fn search_joint(
         let before_phase = total;
         let base = end_points.clone();
         for u in 1..=MAX_STEPS {
+            crate::interrupt::check()?;
             let mut exchanged_at_u = 0;
             for sign in [1.0, -1.0] {
                 let theta_add = sign * u as f64 * step;

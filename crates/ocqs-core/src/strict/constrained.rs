@@ -406,7 +406,9 @@ pub fn plan_with_post(
     let checked =
         |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
     let spline = checked(crate::lin1983::plan_lin1983(task));
+    crate::interrupt::check()?;
     let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
+    crate::interrupt::check()?;
     // the LP design starts from the via intervals of the faster of the other two members
     let start = match (&spline, &prof) {
         (Ok(s), Ok(p)) if p.trajectory.duration() < s.trajectory.duration() => Some(p),
@@ -421,6 +423,7 @@ pub fn plan_with_post(
         Ok(o)
     });
     let lpd = checked(lpd).and_then(post);
+    crate::interrupt::check()?;
     let spline = spline.and_then(post);
     let prof = prof.and_then(post);
     // one joint: every timing is common, so the unconstrained planner's output (its runs are

@@ -618,7 +618,7 @@ impl Outer {
         ev
     }
     fn out(&self) -> bool {
-        self.work >= self.max_work
+        self.work >= self.max_work || crate::interrupt::requested()
     }
     fn margin(ev: &[JointEval]) -> f64 {
         ev.iter().map(|e| e.mu).fold(f64::INFINITY, f64::min)
@@ -720,7 +720,7 @@ impl Outer {
         trace: bool,
     ) -> (Vec<f64>, Vec<JointEval>) {
         let mut delta = delta0;
-        while delta > tol && self.work < cap {
+        while delta > tol && self.work < cap && !self.out() {
             let total = h.iter().sum::<f64>();
             let Some(h1) = Outer::step(&h, &ev, delta) else {
                 break;
@@ -1082,6 +1082,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
         ));
         li += 1;
     }
+    crate::interrupt::check()?;
     if trace {
         eprintln!(
             "banded interior point (process totals): LPs, iterations, fallbacks to clarabel {:?}",

@@ -267,6 +267,9 @@ impl<'a> Planner<'a> {
                 (1..n - 1).rev().collect()
             };
             for i in order {
+                if crate::interrupt::requested() {
+                    return; // `plan` reports the interruption
+                }
                 self.block_move(i);
             }
             let after = self.total();

@@ -497,6 +497,7 @@ pub(crate) fn global_scaling(
     let mut k = 1.0;
     let mut cur = traj.clone();
     for _ in 0..MAX_ROUNDS {
+        crate::interrupt::check()?;
         let peaks = probe.violations(&cur, rate)?;
         if peaks.is_empty() {
             return Ok((cur, k));
@@ -817,6 +818,7 @@ pub(crate) fn local_unconstrained(
     };
     let mut probe = Probe::new(lim);
     for round in 0..MAX_ROUNDS {
+        crate::interrupt::check()?;
         let (traj, placed) = local.assemble()?;
         let peaks = probe.violations(&traj, rate)?;
         if peaks.is_empty() {

@@ -650,6 +650,9 @@ impl JointMotion {
         // nothing else, so with the same neighbours it would return the same value again
         let mut seen: Vec<Option<(u64, u64)>> = vec![None; n];
         for _sweep in 0..4 {
+            if crate::interrupt::requested() {
+                return; // `prepare` reports the interruption
+            }
             let before = total;
             for k in 1..n {
                 let key = (x[k - 1].to_bits(), x[k + 1].to_bits());
@@ -1124,6 +1127,7 @@ pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
     // the joints are independent until they are synchronised: one per rayon task (the result
     // does not depend on the thread count)
     joints.par_iter_mut().for_each(JointMotion::optimise_turns);
+    crate::interrupt::check()?;
     Ok((joints, stop_all))
 }
 
