@@ -95,11 +95,21 @@ def test_write_into_a_fifo_reaches_its_reader(tmp_path):
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
 
 
-def test_devices_are_written_not_replaced():
-    before = os.stat("/dev/null")
-    atomic_write_text("/dev/null", "nothing")
-    after = os.stat("/dev/null")
+def test_devices_are_written_not_replaced(tmp_path):
+    # a null device of our own: were the write to replace it, only this copy would be lost (never
+    # point such a test at /dev/null itself: the defect it guards against replaces it)
+    dev = tmp_path / "null"
+    try:
+        os.mknod(dev, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+        with open(dev, "w") as f:
+            f.write("probe")
+    except (PermissionError, OSError) as exc:
+        pytest.skip(f"cannot make a device node here: {exc}")
+    before = os.stat(dev)
+    atomic_write_text(dev, "nothing")
+    after = os.stat(dev)
     assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev
+    assert not list(tmp_path.glob(".ocqs-*"))
 
 
 def test_dash_writes_to_stdout(capsys):
@@ -177,7 +187,13 @@ def test_every_writer_goes_through_the_helper(tmp_path):
         target.write_text("old")
 
 
+TINY = ('via_points = [[0.0, 1.0], [1.0, -1.0], [2.0, 0.5]]\n[limits]\nvelocity = [1, 2]\n'
+        'acceleration = [2, 3]\njerk = [5, 6]\n')
+
+
 def test_cli_bad_output_paths_exit_2_with_one_line(tmp_path):
+    tiny = tmp_path / "tiny.toml"
+    tiny.write_text(TINY)
     ro = tmp_path / "ro.json"
     ro.write_text("keep")
     ro.chmod(0o444)
@@ -189,7 +205,7 @@ def test_cli_bad_output_paths_exit_2_with_one_line(tmp_path):
         ("--plot", tmp_path / "missing" / "f.png", "does not exist"),
     ]
     for flag, path, why in cases:
-        r = run_cli("plan", PUMA, "--method", "paper", flag, path)
+        r = run_cli("plan", tiny, flag, path)
         assert r.returncode == 2, (flag, path, r.stderr)
         line = one_line(r.stderr)
         assert why in line and str(path) in line and ".tmp" not in line, line
@@ -239,8 +255,13 @@ def test_huge_sample_counts_raise_before_allocating():
         traj.sample(7e7 * 100)
     assert isinstance(info.value, MemoryError) and isinstance(info.value, ocqs.TaskError)
     assert info.value.field == "rate"
+
+
+def test_huge_export_rates_raise_and_write_nothing(tmp_path):
+    _, traj = small_traj()
     with pytest.raises(MemoryError):
-        ocqs.export.write_csv(traj, os.devnull, 1e12)
+        ocqs.export.write_csv(traj, tmp_path / "s.csv", 1e12)
+    assert not list(tmp_path.iterdir())
 
 
 def test_huge_evaluation_arrays_raise(monkeypatch):

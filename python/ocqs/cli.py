@@ -39,7 +39,11 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--out", default="ocqs-demo", help="folder for the figures and files (default: ./ocqs-demo)")
     d.add_argument("--no-plots", action="store_true", help="skip the figures")
 
-    pl = sub.add_parser("plan", help="plan a task file", description="Plan the task in TASK.toml.")
+    pl = sub.add_parser("plan", help="plan a task file", description="Plan the task in TASK.toml.", epilog=(
+        "Files: a regular file is written atomically (temp file, fsync, rename; its mode kept), a "
+        "symlink through to its target, a FIFO or device (or '-', standard output) directly; a "
+        "read-only file, a directory or a missing folder is an error. Ctrl-C stops the plan within a "
+        "fraction of a second (exit 130). Exit 0 success, 1 a verification failed, 2 bad input."))
     pl.add_argument("task", metavar="TASK.toml")
     pl.add_argument("--method", default="strict", choices=["paper", "strict", "lin1983"])
     pl.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])

@@ -150,7 +150,11 @@ def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions,
             raise TaskError(f"search: must be True or False, got {search!r}", field="search")
         out["search"] = bool(search)
     if corridor is not None:
-        c = np.asarray(corridor, dtype=float) * k
+        try:
+            c = np.asarray(corridor, dtype=float) * k
+        except (TypeError, ValueError):
+            raise TaskError(f"corridor: must be an (N, points, 2) array of numbers, got {type(corridor).__name__}",
+                            field="corridor") from None
         if c.ndim != 3 or c.shape[2] != 2:
             raise TaskError(f"corridor: expected shape (joints, end points, 2), got {c.shape}", field="corridor")
         out["corridor"] = c.tolist()

@@ -60,7 +60,10 @@ class Trajectory:
     def __call__(self, t: Any, order: int = 0) -> np.ndarray:
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
             raise TaskError(f"order: must be 0, 1, 2 or 3, got {order!r}", field="order")
-        arr = np.asarray(t, dtype=np.float64)
+        try:
+            arr = np.asarray(t, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TaskError(f"t: must be a number or a 1-D array of numbers, got {type(t).__name__}", field="t") from None
         if arr.ndim == 0:
             return self._core.eval(arr.reshape(1), int(order))[0]
         if arr.ndim != 1:
@@ -69,6 +72,8 @@ class Trajectory:
 
     def sample(self, rate: float) -> Sample:
         """Samples at ``rate`` Hz from 0 to the duration (the end time always included)."""
+        if isinstance(rate, (bool, np.bool_)) or not isinstance(rate, (int, float, np.integer, np.floating)):
+            raise TaskError(f"rate: must be a number of Hz, got {rate!r}", field="rate")
         t = self._core.sample_times(float(rate))
         return Sample(t, *(self._core.eval(t, k) for k in range(4)))
 

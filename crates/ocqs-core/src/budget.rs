@@ -31,10 +31,10 @@ pub fn budget_bytes() -> f64 {
 /// A byte count for people: `14.4 GB` style (decimal units), or bytes below a kilobyte.
 pub fn human_bytes(b: f64) -> String {
     let units = [(1e12, "TB"), (1e9, "GB"), (1e6, "MB"), (1e3, "kB")];
-    units
-        .iter()
-        .find(|(u, _)| b >= *u)
-        .map_or_else(|| format!("{b:.0} bytes"), |(u, name)| format!("{:.3} {name}", b / u))
+    units.iter().find(|(u, _)| b >= *u).map_or_else(
+        || format!("{b:.0} bytes"),
+        |(u, name)| format!("{:.3} {name}", b / u),
+    )
 }
 
 /// `Ok` when `bytes` (what `what` would take, computed in floating point so that it cannot
@@ -66,7 +66,10 @@ mod tests {
         let e = check(Location::field("rate"), || "1e9 samples".into(), 3e10).unwrap_err();
         let msg = e.to_string();
         assert!(matches!(e, Error::Memory { .. }));
-        assert!(msg.starts_with("rate: 1e9 samples would take 30.000 GB"), "{msg}");
+        assert!(
+            msg.starts_with("rate: 1e9 samples would take 30.000 GB"),
+            "{msg}"
+        );
         assert!(check(Location::field("x"), || "a".into(), f64::INFINITY).is_err());
         assert!(check(Location::field("x"), || "a".into(), f64::NAN).is_err());
         assert_eq!(human_bytes(512.0), "512 bytes");

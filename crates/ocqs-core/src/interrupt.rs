@@ -36,7 +36,3 @@ pub fn check() -> Result<()> {
         Ok(())
     }
 }
-
-/// Serialises the tests that touch the process-wide flag (they run on parallel threads).
-#[cfg(test)]
-pub(crate) static TEST_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());

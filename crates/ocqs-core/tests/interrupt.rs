@@ -59,7 +59,10 @@ fn a_pending_request_stops_every_method_and_clearing_it_lets_them_run() {
             assert!(matches!(r, Err(Error::Interrupted)), "{method:?} {path:?}");
         }
     }
-    let many = plan_many(&[task.clone(), task.clone()], &options(Method::Strict, PathMode::Constrained));
+    let many = plan_many(
+        &[task.clone(), task.clone()],
+        &options(Method::Strict, PathMode::Constrained),
+    );
     assert!(many.iter().all(|r| matches!(r, Err(Error::Interrupted))));
     interrupt::clear();
     assert!(plan(&task, &options(Method::Strict, PathMode::Constrained)).is_ok());
@@ -85,7 +88,9 @@ fn a_request_mid_plan_ends_it_with_interrupted() {
         let (r, ran) = worker.join().unwrap();
         let stop = asked.elapsed();
         interrupt::clear();
-        eprintln!("stop requested after {delay_ms} ms: ran {ran:?}, stopped {stop:?} after the request");
+        eprintln!(
+            "stop requested after {delay_ms} ms: ran {ran:?}, stopped {stop:?} after the request"
+        );
         assert!(
             matches!(r, Err(Error::Interrupted)),
             "after {delay_ms} ms: {r:?} (ran {ran:?}: is the task long enough?)"

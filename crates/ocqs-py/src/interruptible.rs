@@ -45,7 +45,9 @@ fn pool() -> PyResult<Arc<rayon::ThreadPool>> {
         .stack_size(WORKER_STACK)
         .build()
         .map(Arc::new)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start threads: {e}")))?;
+        .map_err(|e| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start threads: {e}"))
+        })?;
     *slot = Some((pid, p.clone()));
     Ok(p)
 }

@@ -138,7 +138,8 @@ impl PyRobot {
         let (k, n) = (q.as_array().nrows(), self.inner.n_joints());
         let (q, qd, qdd) = (flat(&q), flat(&qd), flat(&qdd));
         // (the engine's rayon pool, which survives a fork, and Ctrl-C)
-        let tau = crate::interruptible::run(py, || self.inner.inverse_dynamics_many(&q, &qd, &qdd))?;
+        let tau =
+            crate::interruptible::run(py, || self.inner.inverse_dynamics_many(&q, &qd, &qdd))?;
         matrix(py, k, n, tau)
     }
 

@@ -24,8 +24,8 @@ pub use dh::{
 };
 pub use puma_ik::Configuration;
 pub use rnea::RneaWorkspace;
-pub use xml_shape::MAX_XML_DEPTH;
 pub use robot::{
     resolve_urdf, Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
     URDF_PATH_VAR,
 };
+pub use xml_shape::MAX_XML_DEPTH;

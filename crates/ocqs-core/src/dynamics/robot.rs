@@ -357,7 +357,9 @@ impl Robot {
             }
             (Some(other), None) => Err(Error::task(
                 Location::field("robot.model"),
-                format!("unknown robot model \"{other}\"; expected \"puma600\" (or give a `urdf` path)"),
+                format!(
+                    "unknown robot model \"{other}\"; expected \"puma600\" (or give a `urdf` path)"
+                ),
             )),
             (None, None) => Err(Error::task(
                 Location::field("robot"),

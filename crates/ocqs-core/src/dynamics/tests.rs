@@ -1250,7 +1250,10 @@ fn deeply_nested_urdf_is_a_task_error_not_a_stack_overflow() {
 #[test]
 fn truncated_empty_and_linkless_urdfs_say_what_is_wrong() {
     let msg = urdf_error("<robot name=\"x\"><link name=\"a\"/>", None, None);
-    assert!(msg.contains("<robot> is closed") && msg.contains("truncated"), "{msg}");
+    assert!(
+        msg.contains("<robot> is closed") && msg.contains("truncated"),
+        "{msg}"
+    );
     let msg = urdf_error("<robot name=\"x\"><link name=\"a", None, None);
     assert!(msg.contains("ends inside the tag <link"), "{msg}");
     let msg = urdf_error("<robot name=\"x\"><!-- cut", None, None);
@@ -1276,6 +1279,22 @@ fn truncated_empty_and_linkless_urdfs_say_what_is_wrong() {
     assert!(Robot::from_urdf_str(&ok, None, None).is_ok());
 }
 
+/// Found by the `urdf` fuzz target: the robot's own checks named the field `links`, not the file.
+#[test]
+fn urdf_inertia_errors_name_the_file() {
+    let chain = urdf_of(&["a", "b"], &joint("ja", "revolute", "a", "b", ""));
+    let bad = chain.replacen(
+        r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>"#,
+        r#"<inertia ixx="0.0" ixy="5.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>"#,
+        2,
+    );
+    let msg = urdf_error(&bad, None, None);
+    assert!(
+        msg.contains("<string>") && msg.contains("positive semi-definite"),
+        "{msg}"
+    );
+}
+
 /// Issue 17: `unknown robot Some("puma6000")` printed Rust's debug form of an Option.
 #[test]
 fn robot_spec_errors_print_no_rust_debug_form() {
@@ -1284,7 +1303,10 @@ fn robot_spec_errors_print_no_rust_debug_form() {
         ..RobotSpec::default()
     };
     let msg = Robot::from_spec(&spec, None).unwrap_err().to_string();
-    assert!(msg.contains("\"puma6000\"") && !msg.contains("Some("), "{msg}");
+    assert!(
+        msg.contains("\"puma6000\"") && !msg.contains("Some("),
+        "{msg}"
+    );
     let msg = Robot::from_spec(&RobotSpec::default(), None)
         .unwrap_err()
         .to_string();

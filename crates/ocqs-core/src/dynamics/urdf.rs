@@ -278,14 +278,16 @@ fn build(
         let child = jt.child.link.as_str();
         let joint_type = match jt.joint_type {
             urdf_rs::JointType::Fixed => None,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => Some(JointType::Revolute),
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                Some(JointType::Revolute)
+            }
             urdf_rs::JointType::Prismatic => Some(JointType::Prismatic),
             ref other => {
                 let kind = format!("{other:?}").to_lowercase();
                 return Err(tree.err(format!(
                     "<joint name=\"{}\">: type \"{kind}\" is not supported on the chain (only revolute, continuous, prismatic, fixed)",
                     jt.name
-                )))
+                )));
             }
         };
         let origin = pose(&jt.origin);
@@ -355,6 +357,8 @@ fn build(
     } else {
         urdf.name.as_str()
     };
+    // the robot's own checks (an inertia that is not positive semi-definite, ...) name the
+    // file and the field `urdf`, like every other URDF error
     Robot::new(
         name,
         joints,
@@ -362,6 +366,10 @@ fn build(
         Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
         acc,
     )
+    .map_err(|e| match e {
+        Error::Task { .. } => tree.err(e),
+        other => other,
+    })
 }
 
 impl Robot {

@@ -70,7 +70,10 @@ pub fn check_shape(xml: &str, source: &str) -> Result<()> {
         let (next, closes_as) = if rest.starts_with(b"!--") {
             (skip_past(text, start + 3, b"-->"), "a comment <!-- … -->")
         } else if rest.starts_with(b"![CDATA[") {
-            (skip_past(text, start + 8, b"]]>"), "a <![CDATA[ … ]]> section")
+            (
+                skip_past(text, start + 8, b"]]>"),
+                "a <![CDATA[ … ]]> section",
+            )
         } else if rest.starts_with(b"?") {
             (skip_past(text, start + 1, b"?>"), "a <? … ?> declaration")
         } else if rest.starts_with(b"!") {
@@ -88,7 +91,10 @@ pub fn check_shape(xml: &str, source: &str) -> Result<()> {
                 if open.pop().is_none() {
                     return Err(err(
                         source,
-                        format!("</{}> closes an element that was never opened", tag_name(closing)),
+                        format!(
+                            "</{}> closes an element that was never opened",
+                            tag_name(closing)
+                        ),
                     ));
                 }
             } else if body.last() != Some(&b'/') {

@@ -140,7 +140,7 @@ pub fn small_task(u: &mut impl FnMut() -> f64) -> TaskSpec {
     let via: Vec<Vec<f64>> = (0..nv)
         .map(|_| (0..nj).map(|_| reach * (2.0 * u() - 1.0)).collect())
         .collect();
-    let mut lim = |u: &mut dyn FnMut() -> f64| -> Vec<f64> {
+    let lim = |u: &mut dyn FnMut() -> f64| -> Vec<f64> {
         (0..nj).map(|_| base * decade(u, -6.0, 6.0)).collect()
     };
     let (v, a, j) = (lim(u), lim(u), lim(u));
@@ -216,8 +216,22 @@ pub const SEED_URDF: &str = r#"<?xml version="1.0"?>
 /// `seed` changed by edits drawn from `u`: cut, repeat or delete a span, insert hostile text.
 pub fn mutate(seed: &str, u: &mut impl FnMut() -> f64, edits: usize) -> String {
     const INSERTS: [&str; 16] = [
-        "<", ">", "/>", "\"", "'", "=", "[", "]", "nan", "inf", "-1e308", "1e999", "\u{0}",
-        "<a>", "\n[limits]\n", "é",
+        "<",
+        ">",
+        "/>",
+        "\"",
+        "'",
+        "=",
+        "[",
+        "]",
+        "nan",
+        "inf",
+        "-1e308",
+        "1e999",
+        "\u{0}",
+        "<a>",
+        "\n[limits]\n",
+        "é",
     ];
     let mut s: Vec<char> = seed.chars().collect();
     for _ in 0..edits {
