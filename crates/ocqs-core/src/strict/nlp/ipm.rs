@@ -1,0 +1,1247 @@
+//! A primal–dual interior point for the full-space problem of `problem.rs` (beyond the paper):
+//! Newton steps on the barrier KKT conditions with the exact Lagrangian curvature, and the
+//! adaptive barrier parameter of Mehrotra's predictor–corrector: an affine probe (μ = 0) with
+//! the same factorisation decides how far μ falls (`σ = (μ_aff/μ)³`), and its second-order term
+//! corrects the step; separate primal and dual fraction-to-the-boundary step lengths. The
+//! structured linear algebra is `kkt.rs`.
+//!
+//! Unknowns in one vector `x = (ĥ, z, u, s)`: durations, via states (those at the first and
+//! last via point fixed), jerks, and one slack per limit row (`d(x) − s = 0`,
+//! `lo ≤ s ≤ hi`); bounds on `ĥ` (below), `z`, `u` and `s` carry multipliers `zl, zu ≥ 0`; the
+//! end conditions `c(x) = 0` multipliers `y_c`, the rows `y_d`.
+//!
+//! Eliminating the bound multipliers and the slacks from the Newton system leaves (`Σ` the
+//! barrier weights `zl/(x − lo) + zu/(hi − x)`, `μ_l`, `μ_u` the per-bound targets)
+//!
+//! ```text
+//! [ W + Σ_x + J_dᵀ Σ_s J_d   J_cᵀ ] [Δx ]   [ −(∇f + J_cᵀ y_c + J_dᵀ ỹ + b_x) ]
+//! [ J_c                      0    ] [Δy_c] = [ −c                              ]
+//! ỹ = Σ_s (d − s) + b_s,   b = −μ_l/(x − lo) + μ_u/(hi − x),
+//! Δs = J_d Δx + d − s,   Δy_d = Σ_s Δs − y_d + b_s,   Δzl = μ_l/(x − lo) − zl − Σ_l Δx, …
+//! ```
+//!
+//! (tested against a dense Newton solve of the whole primal–dual system).
+
+use super::dense::Band;
+use super::kkt::{border, BlockFactor};
+use super::problem::{Block, Problem};
+use super::transcription::{Poly, U0};
+
+/// Settings of [`solve`].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Settings {
+    pub max_iter: usize,
+    /// stop when the primal error (normalised units) and the mean complementarity are below
+    /// this and the scaled dual error below `dual_tol`
+    pub tol: f64,
+    pub dual_tol: f64,
+    /// barrier parameter of the start (its complementarity)
+    pub mu0: f64,
+    /// how far the start is pushed inside its bounds (fraction of the bound interval)
+    pub push: f64,
+    /// start in the monotone mode (a cold start far from the solution) rather than the free one
+    pub monotone_start: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            max_iter: 200,
+            tol: 1e-9,
+            dual_tol: 1e-6,
+            mu0: 0.1,
+            push: 1e-2,
+            monotone_start: true,
+        }
+    }
+}
+
+/// Fraction-to-the-boundary factor (at least; `1 − μ` when that is closer to one).
+const TAU_MIN: f64 = 0.99;
+/// Smallest barrier parameter, relative to the tolerance: below it the barrier weights reach
+/// `1/μ` and the reduced system's duration rows lose their accuracy.
+const MU_FLOOR: f64 = 0.1;
+/// First regularisation of the durations' diagonal when the inertia is wrong.
+const DELTA_W0: f64 = 1e-6;
+/// Largest regularisation tried before the linearisation is given up.
+const DELTA_W_MAX: f64 = 1e12;
+/// Scale of the dual error: multipliers larger on average than this scale it down (IPOPT's
+/// `s_max`), since the stationarity residual grows with them.
+const DUAL_SCALE: f64 = 100.0;
+
+/// The iterate.
+#[derive(Clone, Debug)]
+pub(super) struct Iterate {
+    /// primal `(ĥ, z, u, s)`
+    pub x: Vec<f64>,
+    pub zl: Vec<f64>,
+    pub zu: Vec<f64>,
+    /// end-condition multipliers, 3 per block
+    pub yc: Vec<f64>,
+    /// row multipliers
+    pub yd: Vec<f64>,
+}
+
+/// How a solve ended.
+#[derive(Clone, Debug)]
+pub(super) struct Outcome {
+    pub iterate: Iterate,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// Offsets of the parts of `x`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Layout {
+    pub h: usize,
+    pub z: usize,
+    pub u: usize,
+    pub s: usize,
+    pub n: usize,
+}
+
+impl Layout {
+    pub fn of(p: &Problem) -> Layout {
+        let h = 0;
+        let z = p.nseg;
+        let u = z + p.n_z();
+        let s = u + p.n_u;
+        Layout {
+            h,
+            z,
+            u,
+            s,
+            n: s + p.n_rows,
+        }
+    }
+}
+
+/// Bounds of every entry of `x` (±∞ where none; the fixed via states have none and never move).
+pub(super) fn bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
+    let mut lo = vec![f64::NEG_INFINITY; lay.n];
+    let mut hi = vec![f64::INFINITY; lay.n];
+    lo[lay.h..lay.h + p.nseg].fill(p.h_min);
+    for i in 1..p.nseg {
+        for j in 0..p.nj {
+            let zb = p.z_box(j);
+            for c in 0..2 {
+                let q = lay.z + p.z_index(i, j) + c;
+                lo[q] = zb[c][0];
+                hi[q] = zb[c][1];
+            }
+        }
+    }
+    for b in &p.blocks {
+        let jb = p.scales[b.joint].j_box;
+        for m in 0..b.k() {
+            lo[lay.u + b.u_off + m] = jb[0];
+            hi[lay.u + b.u_off + m] = jb[1];
+        }
+        for (r, row) in b.rows.rows.iter().enumerate() {
+            lo[lay.s + b.row_off + r] = row.lo;
+            hi[lay.s + b.row_off + r] = row.hi;
+        }
+    }
+    (lo, hi)
+}
+
+/// The positions in `x` of a block's local variables `(v0, a0, u, v1, a1)` and `ĥ`, in order.
+fn local_map(p: &Problem, lay: &Layout, b: &Block) -> impl Iterator<Item = usize> {
+    let z0 = lay.z + p.z_index(b.seg, b.joint);
+    let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
+    let u0 = lay.u + b.u_off;
+    [z0, z0 + 1]
+        .into_iter()
+        .chain(u0..u0 + b.k())
+        .chain([z1, z1 + 1, lay.h + b.seg])
+}
+
+fn powers(h: f64) -> [f64; 4] {
+    [1.0, h, h * h, h * h * h]
+}
+
+/// One block's workspace, kept across iterations.
+#[derive(Clone, Debug, Default)]
+struct BlockWork {
+    /// local variables `(v0, a0, u, v1, a1, ĥ)`
+    w: Vec<f64>,
+    /// row values
+    d: Vec<f64>,
+    /// row gradients on their supports (`Block::row_ptr`), and in `ĥ`
+    g: Vec<f64>,
+    gh: Vec<f64>,
+    /// end conditions and their gradients (3 × n, dense)
+    c: [f64; 3],
+    cg: Vec<f64>,
+    /// local Hessian (n × n)
+    hm: Vec<f64>,
+    factor: BlockFactor,
+    /// interior right-hand side, then solution (k + 3)
+    ri: Vec<f64>,
+    /// local gradient (n)
+    gl: Vec<f64>,
+}
+
+/// Value of `poly` and its gradient: on the support (terms sorted by variable) into `g`, and
+/// in `ĥ` (returned second).
+fn value_grad(poly: &Poly, hp: &[f64; 4], w: &[f64], g: &mut [f64]) -> (f64, f64) {
+    let mut val = poly.konst;
+    let mut gh = 0.0;
+    let mut slot = usize::MAX;
+    let mut last = usize::MAX;
+    for t in &poly.terms {
+        if t.var != last {
+            slot = slot.wrapping_add(1);
+            last = t.var;
+            g[slot] = 0.0;
+        }
+        let pw = t.pow as usize;
+        let ch = t.coef * hp[pw];
+        val += ch * w[t.var];
+        g[slot] += ch;
+        if pw > 0 {
+            gh += t.coef * pw as f64 * hp[pw - 1] * w[t.var];
+        }
+    }
+    (val, gh)
+}
+
+/// Add the curvature `y ∇²(poly)` to the local Hessian `hm` (`n × n`; only the `ĥ` row and
+/// column are nonzero: the rows are linear in the variables for a fixed duration).
+fn add_curvature(poly: &Poly, y: f64, hp: &[f64; 4], w: &[f64], hm: &mut [f64], n: usize) {
+    if y == 0.0 {
+        return;
+    }
+    let hl = n - 1;
+    for t in &poly.terms {
+        let pw = t.pow as usize;
+        if pw == 0 {
+            continue;
+        }
+        let d1 = y * t.coef * pw as f64 * hp[pw - 1];
+        hm[hl * n + t.var] += d1;
+        hm[t.var * n + hl] += d1;
+        if pw > 1 {
+            hm[hl * n + hl] += y * t.coef * (pw * (pw - 1)) as f64 * hp[pw - 2] * w[t.var];
+        }
+    }
+}
+
+impl BlockWork {
+    /// Gather the local variables of `b` from `x` and evaluate its rows and end conditions.
+    fn evaluate(&mut self, p: &Problem, lay: &Layout, b: &Block, x: &[f64]) {
+        let n = b.k() + 5;
+        self.w.clear();
+        self.w.extend(local_map(p, lay, b).map(|q| x[q]));
+        let hp = powers(self.w[n - 1]);
+        let nr = b.rows.rows.len();
+        self.d.resize(nr, 0.0);
+        self.gh.resize(nr, 0.0);
+        self.g.resize(b.sup.len(), 0.0);
+        for (r, row) in b.rows.rows.iter().enumerate() {
+            let g = &mut self.g[b.row_ptr[r]..b.row_ptr[r + 1]];
+            (self.d[r], self.gh[r]) = value_grad(&row.poly, &hp, &self.w, g);
+        }
+        self.cg.clear();
+        self.cg.resize(3 * n, 0.0);
+        for e in 0..3 {
+            let cg = &mut self.cg[e * n..(e + 1) * n];
+            let mut val = b.rows.ends[e].konst;
+            for t in &b.rows.ends[e].terms {
+                let pw = t.pow as usize;
+                let ch = t.coef * hp[pw];
+                val += ch * self.w[t.var];
+                cg[t.var] += ch;
+                if pw > 0 {
+                    cg[n - 1] += t.coef * pw as f64 * hp[pw - 1] * self.w[t.var];
+                }
+            }
+            self.c[e] = val;
+        }
+    }
+
+    /// Form the local Hessian `Σ_s g gᵀ + W + Σ_u` (rows' slack weights `sig_s`, the jerks'
+    /// bound weights `sig_u`, multipliers `yd`, `yc`), factor the interior and return the
+    /// border's Schur complement; `None` on a numerical failure.
+    fn factor(
+        &mut self,
+        b: &Block,
+        sig_s: &[f64],
+        sig_u: &[f64],
+        yd: &[f64],
+        yc: &[f64],
+    ) -> Option<[f64; 25]> {
+        let k = b.k();
+        let n = k + 5;
+        let hl = n - 1;
+        let hp = powers(self.w[hl]);
+        self.hm.clear();
+        self.hm.resize(n * n, 0.0);
+        for (r, row) in b.rows.rows.iter().enumerate() {
+            let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+            let sr = sig_s[r];
+            let sup = &b.sup[lo..hi];
+            let g = &self.g[lo..hi];
+            let gh = self.gh[r];
+            for (ia, &a) in sup.iter().enumerate() {
+                let ga = sr * g[ia];
+                let rowa = &mut self.hm[a * n..(a + 1) * n];
+                for (ic, &c) in sup.iter().enumerate() {
+                    rowa[c] += ga * g[ic];
+                }
+                rowa[hl] += ga * gh;
+                self.hm[hl * n + a] += ga * gh;
+            }
+            self.hm[hl * n + hl] += sr * gh * gh;
+            add_curvature(&row.poly, yd[r], &hp, &self.w, &mut self.hm, n);
+        }
+        for e in 0..3 {
+            add_curvature(&b.rows.ends[e], yc[e], &hp, &self.w, &mut self.hm, n);
+        }
+        for m in 0..k {
+            self.hm[(U0 + m) * n + U0 + m] += sig_u[m];
+        }
+        let mut schur = [0.0; 25];
+        self.factor
+            .factor(k, &self.hm, &self.cg, &mut schur)
+            .then_some(schur)
+    }
+}
+
+/// Row values of one block at a point (a small reusable workspace).
+#[derive(Clone, Debug, Default)]
+pub(super) struct RowValues(BlockWork);
+
+impl RowValues {
+    /// The values of block `b`'s limit rows at `x`.
+    pub fn rows(&mut self, p: &Problem, lay: &Layout, b: &Block, x: &[f64]) -> &[f64] {
+        self.0.evaluate(p, lay, b, x);
+        &self.0.d
+    }
+}
+
+/// A search direction.
+#[derive(Clone, Debug, Default)]
+struct Direction {
+    dx: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    dyc: Vec<f64>,
+    dyd: Vec<f64>,
+}
+
+/// The solver's state over the iterations.
+struct Solver<'a> {
+    p: &'a Problem,
+    lay: Layout,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    works: Vec<BlockWork>,
+    /// the reduced matrix before regularisation, and its factor
+    band0: Band,
+    band: Band,
+    sig: Vec<f64>,
+    bterm: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+impl<'a> Solver<'a> {
+    fn new(p: &'a Problem) -> Solver<'a> {
+        let lay = Layout::of(p);
+        let (lo, hi) = bounds(p, &lay);
+        let m = p.reduced_size();
+        let bw = p.reduced_bandwidth();
+        Solver {
+            p,
+            lay,
+            lo,
+            hi,
+            works: vec![BlockWork::default(); p.blocks.len()],
+            band0: Band::new(m, bw),
+            band: Band::new(m, bw),
+            sig: vec![0.0; lay.n],
+            bterm: vec![0.0; lay.n],
+            rhs: vec![0.0; m],
+        }
+    }
+
+    /// Evaluate every block at `x`; the primal infeasibility `max(|c|, |d − s|)`.
+    fn evaluate(&mut self, x: &[f64]) -> f64 {
+        let (p, lay) = (self.p, self.lay);
+        let mut inf: f64 = 0.0;
+        for (b, wk) in p.blocks.iter().zip(&mut self.works) {
+            wk.evaluate(p, &lay, b, x);
+            for c in wk.c {
+                inf = inf.max(c.abs());
+            }
+            for (r, d) in wk.d.iter().enumerate() {
+                inf = inf.max((d - x[lay.s + b.row_off + r]).abs());
+            }
+        }
+        inf
+    }
+
+    /// Factor the linearisation at `it` (after [`Self::evaluate`]): every block's interior,
+    /// then the reduced system, regularising the durations until it is definite. Returns the
+    /// regularisation used, `None` on failure.
+    fn factorise(&mut self, it: &Iterate, delta_prev: f64) -> Option<f64> {
+        let (p, lay) = (self.p, self.lay);
+        for i in 0..lay.n {
+            let mut s = 0.0;
+            if self.lo[i].is_finite() {
+                s += it.zl[i] / (it.x[i] - self.lo[i]);
+            }
+            if self.hi[i].is_finite() {
+                s += it.zu[i] / (self.hi[i] - it.x[i]);
+            }
+            self.sig[i] = s;
+        }
+        self.band0.clear();
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let nr = b.rows.rows.len();
+            let sig_s = &self.sig[lay.s + b.row_off..lay.s + b.row_off + nr];
+            let sig_u = &self.sig[lay.u + b.u_off..lay.u + b.u_off + b.k()];
+            let yd = &it.yd[b.row_off..b.row_off + nr];
+            let schur = self.works[bi].factor(b, sig_s, sig_u, yd, &it.yc[3 * bi..3 * bi + 3])?;
+            let pos = border_pos(p, b);
+            for a in 0..5 {
+                let Some(pa) = pos[a] else { continue };
+                for c in 0..=a {
+                    if let Some(pc) = pos[c] {
+                        self.band0.add(pa, pc, schur[a * 5 + c]);
+                    }
+                }
+            }
+        }
+        for s in 0..p.nseg {
+            self.band0.add(p.h_pos(s), p.h_pos(s), self.sig[lay.h + s]);
+        }
+        for i in 1..p.nseg {
+            for j in 0..p.nj {
+                for c in 0..2 {
+                    let q = lay.z + p.z_index(i, j) + c;
+                    self.band0
+                        .add(p.z_pos(i, j, c), p.z_pos(i, j, c), self.sig[q]);
+                }
+            }
+        }
+        let mut delta = 0.0;
+        loop {
+            self.band.clone_from(&self.band0);
+            if delta > 0.0 {
+                for s in 0..p.nseg {
+                    self.band.add(p.h_pos(s), p.h_pos(s), delta);
+                }
+            }
+            if self.band.cholesky() {
+                return Some(delta);
+            }
+            delta = match (delta == 0.0, delta_prev > 0.0) {
+                (true, true) => (delta_prev / 3.0).max(DELTA_W0 * 1e-6),
+                (true, false) => DELTA_W0,
+                (false, _) => delta * 10.0,
+            };
+            if delta > DELTA_W_MAX {
+                return None;
+            }
+        }
+    }
+
+    /// The Newton direction for the per-bound barrier targets `ml`, `mu` (module doc).
+    fn direction(&mut self, it: &Iterate, ml: &[f64], mu: &[f64], out: &mut Direction) {
+        let (p, lay) = (self.p, self.lay);
+        let nx = lay.n;
+        for i in 0..nx {
+            let mut t = 0.0;
+            if self.lo[i].is_finite() {
+                t -= ml[i] / (it.x[i] - self.lo[i]);
+            }
+            if self.hi[i].is_finite() {
+                t += mu[i] / (self.hi[i] - it.x[i]);
+            }
+            self.bterm[i] = t;
+        }
+        self.rhs.iter_mut().for_each(|r| *r = 0.0);
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
+            let k = b.k();
+            let n = k + 5;
+            let hl = n - 1;
+            wk.gl.clear();
+            wk.gl.resize(n, 0.0);
+            for r in 0..b.rows.rows.len() {
+                let q = lay.s + b.row_off + r;
+                let yt = self.sig[q] * (wk.d[r] - it.x[q]) + self.bterm[q];
+                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    wk.gl[a] += yt * wk.g[lo + ia];
+                }
+                wk.gl[hl] += yt * wk.gh[r];
+            }
+            for e in 0..3 {
+                let y = it.yc[3 * bi + e];
+                for a in 0..n {
+                    wk.gl[a] += y * wk.cg[e * n + a];
+                }
+            }
+            for m in 0..k {
+                wk.gl[U0 + m] += self.bterm[lay.u + b.u_off + m];
+            }
+            wk.ri.clear();
+            wk.ri.extend((0..k).map(|m| -wk.gl[U0 + m]));
+            wk.ri.extend(wk.c.iter().map(|c| -c));
+            let xt = wk.factor.xt(&wk.ri);
+            wk.factor.solve_interior(&mut wk.ri);
+            let bd = border(k);
+            for (a, pa) in border_pos(p, b).into_iter().enumerate() {
+                if let Some(pa) = pa {
+                    self.rhs[pa] += -wk.gl[bd[a]] - xt[a];
+                }
+            }
+        }
+        for s in 0..p.nseg {
+            self.rhs[p.h_pos(s)] += -1.0 - self.bterm[lay.h + s];
+        }
+        for i in 1..p.nseg {
+            for j in 0..p.nj {
+                for c in 0..2 {
+                    self.rhs[p.z_pos(i, j, c)] -= self.bterm[lay.z + p.z_index(i, j) + c];
+                }
+            }
+        }
+        self.band.solve(&mut self.rhs);
+        // recover the full step
+        let d = out;
+        d.dx.clear();
+        d.dx.resize(nx, 0.0);
+        d.dyc.resize(3 * p.blocks.len(), 0.0);
+        d.dyd.resize(p.n_rows, 0.0);
+        for s in 0..p.nseg {
+            d.dx[lay.h + s] = self.rhs[p.h_pos(s)];
+        }
+        for i in 1..p.nseg {
+            for j in 0..p.nj {
+                for c in 0..2 {
+                    d.dx[lay.z + p.z_index(i, j) + c] = self.rhs[p.z_pos(i, j, c)];
+                }
+            }
+        }
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
+            let k = b.k();
+            let n = k + 5;
+            let pos = border_pos(p, b);
+            let db: [f64; 5] = std::array::from_fn(|a| pos[a].map_or(0.0, |q| self.rhs[q]));
+            wk.factor.back(&mut wk.ri, &db);
+            d.dx[lay.u + b.u_off..lay.u + b.u_off + k].copy_from_slice(&wk.ri[..k]);
+            d.dyc[3 * bi..3 * bi + 3].copy_from_slice(&wk.ri[k..]);
+            // the local step (v0, a0, u, v1, a1, ĥ), reusing the gradient buffer
+            let bd = border(k);
+            let dl = &mut wk.gl;
+            for a in 0..5 {
+                dl[bd[a]] = db[a];
+            }
+            dl[U0..U0 + k].copy_from_slice(&wk.ri[..k]);
+            for r in 0..b.rows.rows.len() {
+                let q = lay.s + b.row_off + r;
+                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+                let mut dd = wk.gh[r] * dl[n - 1];
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    dd += wk.g[lo + ia] * dl[a];
+                }
+                let ds = dd + wk.d[r] - it.x[q];
+                d.dx[q] = ds;
+                d.dyd[b.row_off + r] = self.sig[q] * ds - it.yd[b.row_off + r] + self.bterm[q];
+            }
+        }
+        d.dzl.clear();
+        d.dzl.resize(nx, 0.0);
+        d.dzu.clear();
+        d.dzu.resize(nx, 0.0);
+        for i in 0..nx {
+            if self.lo[i].is_finite() {
+                let g = it.x[i] - self.lo[i];
+                d.dzl[i] = ml[i] / g - it.zl[i] - it.zl[i] / g * d.dx[i];
+            }
+            if self.hi[i].is_finite() {
+                let g = self.hi[i] - it.x[i];
+                d.dzu[i] = mu[i] / g - it.zu[i] + it.zu[i] / g * d.dx[i];
+            }
+        }
+    }
+
+    /// Largest steps in (0, 1] keeping primal gaps and multipliers above `(1 − τ)` of theirs.
+    fn step_lengths(&self, it: &Iterate, d: &Direction, tau: f64) -> (f64, f64) {
+        let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        for i in 0..it.x.len() {
+            if self.lo[i].is_finite() {
+                if d.dx[i] < 0.0 {
+                    ap = ap.min(-tau * (it.x[i] - self.lo[i]) / d.dx[i]);
+                }
+                if d.dzl[i] < 0.0 {
+                    ad = ad.min(-tau * it.zl[i] / d.dzl[i]);
+                }
+            }
+            if self.hi[i].is_finite() {
+                if d.dx[i] > 0.0 {
+                    ap = ap.min(tau * (self.hi[i] - it.x[i]) / d.dx[i]);
+                }
+                if d.dzu[i] < 0.0 {
+                    ad = ad.min(-tau * it.zu[i] / d.dzu[i]);
+                }
+            }
+        }
+        (ap, ad)
+    }
+
+    /// `(Σ gap·z, number of bounds)`, after steps `(ap, ad)` along `d` if given.
+    fn complementarity(&self, it: &Iterate, d: Option<(&Direction, f64, f64)>) -> (f64, usize) {
+        let (mut sum, mut cnt) = (0.0, 0);
+        for i in 0..it.x.len() {
+            let (dx, dl, du, ap, ad) = match d {
+                Some((d, ap, ad)) => (d.dx[i], d.dzl[i], d.dzu[i], ap, ad),
+                None => (0.0, 0.0, 0.0, 0.0, 0.0),
+            };
+            if self.lo[i].is_finite() {
+                sum += (it.x[i] + ap * dx - self.lo[i]) * (it.zl[i] + ad * dl);
+                cnt += 1;
+            }
+            if self.hi[i].is_finite() {
+                sum += (self.hi[i] - it.x[i] - ap * dx) * (it.zu[i] + ad * du);
+                cnt += 1;
+            }
+        }
+        (sum, cnt)
+    }
+
+    /// Scaled dual infeasibility of the iterate (after [`Self::evaluate`]).
+    fn dual_error(&mut self, it: &Iterate) -> f64 {
+        let (p, lay) = (self.p, self.lay);
+        // the stationarity residual of every unknown, gathered in `bterm`'s buffer
+        let r = &mut self.bterm;
+        r.iter_mut().for_each(|v| *v = 0.0);
+        for s in 0..p.nseg {
+            r[lay.h + s] = 1.0;
+        }
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
+            let n = b.k() + 5;
+            wk.gl.clear();
+            wk.gl.resize(n, 0.0);
+            for rr in 0..b.rows.rows.len() {
+                let y = it.yd[b.row_off + rr];
+                let (lo, hi) = (b.row_ptr[rr], b.row_ptr[rr + 1]);
+                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
+                    wk.gl[a] += y * wk.g[lo + ia];
+                }
+                wk.gl[n - 1] += y * wk.gh[rr];
+                // slack stationarity: −y − zl + zu
+                r[lay.s + b.row_off + rr] -= y;
+            }
+            for e in 0..3 {
+                for a in 0..n {
+                    wk.gl[a] += it.yc[3 * bi + e] * wk.cg[e * n + a];
+                }
+            }
+            for (a, q) in local_map(p, &lay, b).enumerate() {
+                r[q] += wk.gl[a];
+            }
+        }
+        let mut err: f64 = 0.0;
+        let mut ysum = 0.0;
+        for i in 0..lay.n {
+            let fixed_z = i >= lay.z && i < lay.u && !self.lo[i].is_finite();
+            if !fixed_z {
+                err = err.max((r[i] - it.zl[i] + it.zu[i]).abs());
+                ysum += it.zl[i] + it.zu[i];
+            }
+        }
+        let ynorm = ysum + it.yd.iter().chain(&it.yc).map(|y| y.abs()).sum::<f64>();
+        let ymean = ynorm / (2 * lay.n + it.yc.len()) as f64;
+        err / (ymean / DUAL_SCALE).max(1.0)
+    }
+}
+
+/// Positions in the reduced system of a block's border `(v0, a0, v1, a1, ĥ)` (`None`: fixed).
+fn border_pos(p: &Problem, b: &Block) -> [Option<usize>; 5] {
+    let (s, j) = (b.seg, b.joint);
+    let z = |i: usize, c: usize| p.z_free(i).then(|| p.z_pos(i, j, c));
+    [z(s, 0), z(s, 1), z(s + 1, 0), z(s + 1, 1), Some(p.h_pos(s))]
+}
+
+/// Growth of the KKT error a free-mode step may not exceed against the largest of the last
+/// [`KKT_MEMORY`] accepted ones (IPOPT's non-monotone `kkt-error` globalisation of the adaptive
+/// barrier); a step that does is taken back and the solver continues in monotone mode.
+const KKT_DECREASE: f64 = 0.9999;
+const KKT_MEMORY: usize = 4;
+/// Monotone mode: the barrier problem counts as solved when its error is below this many μ;
+/// μ then falls to `min(MU_LINEAR·μ, μ^MU_SUPERLINEAR)` (IPOPT's Fiacco–McCormick update).
+const BARRIER_SOLVED: f64 = 10.0;
+const MU_LINEAR: f64 = 0.2;
+const MU_SUPERLINEAR: f64 = 1.5;
+/// μ of the monotone mode when it is entered, relative to the mean complementarity there.
+const MONOTONE_ENTRY: f64 = 0.8;
+/// Backtracking steps of the filter line search before the shortest step is taken anyway.
+const MAX_BACKTRACK: usize = 30;
+
+/// How the barrier parameter is chosen.
+enum Mode {
+    /// Mehrotra's adaptive μ, full fraction-to-the-boundary steps judged by the KKT error
+    Free,
+    /// fixed μ and a filter line search until its barrier problem is solved
+    Monotone {
+        mu: f64,
+        filter: super::filter::Filter,
+        /// the KKT error when the mode was entered: back to the free mode once it has fallen
+        /// below [`MONOTONE_EXIT`] of it
+        entry: f64,
+    },
+}
+
+/// Fraction of the entry KKT error below which the monotone mode hands back to the free mode.
+const MONOTONE_EXIT: f64 = 0.5;
+
+impl<'a> Solver<'a> {
+    /// The constraint violation `θ = Σ|c| + Σ|d − s|` and the barrier objective
+    /// `φ = Σĥ − μ Σ log(gaps)` at `x` (values only); `None` outside the bounds.
+    fn theta_phi(&mut self, x: &[f64], mu: f64, scratch: &mut BlockWork) -> Option<(f64, f64)> {
+        let (p, lay) = (self.p, self.lay);
+        let mut theta = 0.0;
+        for b in &p.blocks {
+            scratch.evaluate(p, &lay, b, x);
+            theta += scratch.c.iter().map(|c| c.abs()).sum::<f64>();
+            for (r, d) in scratch.d.iter().enumerate() {
+                theta += (d - x[lay.s + b.row_off + r]).abs();
+            }
+        }
+        let mut phi = x[lay.h..lay.h + p.nseg].iter().sum::<f64>();
+        for i in 0..lay.n {
+            for gap in [x[i] - self.lo[i], self.hi[i] - x[i]] {
+                if gap.is_finite() {
+                    if !(gap > 0.0) {
+                        return None;
+                    }
+                    phi -= mu * gap.ln();
+                }
+            }
+        }
+        Some((theta, phi))
+    }
+
+    /// Directional derivative of the barrier objective along `d`.
+    fn barrier_slope(&self, it: &Iterate, d: &Direction, mu: f64) -> f64 {
+        let lay = self.lay;
+        let mut g = d.dx[lay.h..lay.h + self.p.nseg].iter().sum::<f64>();
+        for i in 0..lay.n {
+            if self.lo[i].is_finite() {
+                g -= mu * d.dx[i] / (it.x[i] - self.lo[i]);
+            }
+            if self.hi[i].is_finite() {
+                g += mu * d.dx[i] / (self.hi[i] - it.x[i]);
+            }
+        }
+        g
+    }
+
+    /// `max |gap·z − μ|` over every bound.
+    fn centrality(&self, it: &Iterate, mu: f64) -> f64 {
+        let mut e: f64 = 0.0;
+        for i in 0..self.lay.n {
+            if self.lo[i].is_finite() {
+                e = e.max(((it.x[i] - self.lo[i]) * it.zl[i] - mu).abs());
+            }
+            if self.hi[i].is_finite() {
+                e = e.max(((self.hi[i] - it.x[i]) * it.zu[i] - mu).abs());
+            }
+        }
+        e
+    }
+}
+
+/// Take the step `(ap, ad)` along `d`: primal and equality multipliers by `ap`, bound
+/// multipliers by `ad`.
+fn take_step(it: &mut Iterate, d: &Direction, ap: f64, ad: f64) {
+    for i in 0..it.x.len() {
+        it.x[i] += ap * d.dx[i];
+        it.zl[i] += ad * d.dzl[i];
+        it.zu[i] += ad * d.dzu[i];
+    }
+    for (y, dy) in it.yc.iter_mut().zip(&d.dyc) {
+        *y += ap * dy;
+    }
+    for (y, dy) in it.yd.iter_mut().zip(&d.dyd) {
+        *y += ap * dy;
+    }
+}
+
+/// Where a solve starts.
+pub(super) enum Start {
+    /// a primal `(ĥ, z, u)`; slacks and multipliers are initialised here
+    Cold(Vec<f64>),
+    /// a whole iterate (e.g. a previous solution carried to a refined grid)
+    Warm(Iterate),
+}
+
+/// Solve from `start`. Returns the last iterate and whether it converged.
+///
+/// Two modes (Nocedal, Wächter & Waltz 2009, as in IPOPT's adaptive barrier): *free* — μ by
+/// Mehrotra's probe, the full step to the boundary, kept if the KKT error does not grow against
+/// the last few; otherwise the step is taken back and the *monotone* mode solves barrier
+/// problems of fixed, decreasing μ with the filter line search, returning to the free mode once
+/// one is solved.
+pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
+    let mut sv = Solver::new(p);
+    let lay = sv.lay;
+    let mut it = match start {
+        Start::Cold(x) => initial_iterate(&mut sv, &x, set),
+        Start::Warm(it) => it,
+    };
+    let trace = std::env::var_os("OCQS_NLP_TRACE").is_some();
+    let mut delta_w = 0.0;
+    let (mut aff, mut dir) = (Direction::default(), Direction::default());
+    let (mut ml, mut mu_t) = (vec![0.0; lay.n], vec![0.0; lay.n]);
+    let zero = vec![0.0; lay.n];
+    let mut scratch = BlockWork::default();
+    let mut mode = if set.monotone_start {
+        let theta0 = {
+            sv.evaluate(&it.x);
+            sv.theta_phi(&it.x, set.mu0, &mut scratch)
+                .map_or(1.0, |t| t.0)
+        };
+        Mode::Monotone {
+            mu: set.mu0,
+            filter: super::filter::Filter::new(theta0),
+            entry: f64::INFINITY,
+        }
+    } else {
+        Mode::Free
+    };
+    let mut history: Vec<f64> = Vec::with_capacity(KKT_MEMORY);
+    let mut saved: Option<Iterate> = None;
+    let mut trial = it.x.clone();
+    let failed = |it: Iterate, iter| Outcome {
+        iterate: it,
+        iterations: iter,
+        converged: false,
+    };
+    for iter in 0..set.max_iter {
+        let pinf = sv.evaluate(&it.x);
+        let (csum, ccnt) = sv.complementarity(&it, None);
+        let mu_avg = csum / ccnt.max(1) as f64;
+        let dinf = sv.dual_error(&it);
+        let kkt = pinf + dinf + mu_avg;
+        // free mode: judge the last step by the KKT error; take it back if it grew
+        if let (Mode::Free, Some(prev)) = (&mode, saved.take()) {
+            let worst = history.iter().copied().fold(0.0, f64::max);
+            if !(kkt <= KKT_DECREASE * worst) {
+                it = prev;
+                sv.evaluate(&it.x);
+                let (c, n) = sv.complementarity(&it, None);
+                let mu = MONOTONE_ENTRY * c / n.max(1) as f64;
+                let theta0 = sv.theta_phi(&it.x, mu, &mut scratch).map_or(1.0, |t| t.0);
+                mode = Mode::Monotone {
+                    mu: mu.max(set.tol * MU_FLOOR),
+                    filter: super::filter::Filter::new(theta0),
+                    entry: worst,
+                };
+                history.clear();
+                if trace {
+                    eprintln!("nlp {iter:3}: KKT error {kkt:.2e} > {worst:.2e}: back, monotone mode at mu {mu:.2e}");
+                }
+                continue;
+            }
+        }
+        let Some(dw) = sv.factorise(&it, delta_w) else {
+            if trace {
+                eprintln!("nlp: the linearisation could not be factored");
+            }
+            return failed(it, iter);
+        };
+        delta_w = dw;
+        if trace {
+            eprintln!(
+                "nlp {iter:3}: total {:.9} primal {pinf:.2e} dual {dinf:.2e} mu {mu_avg:.2e} delta_w {delta_w:.1e} {}",
+                it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>() * p.time,
+                if matches!(mode, Mode::Free) { "free" } else { "monotone" }
+            );
+        }
+        if pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol {
+            return Outcome {
+                iterate: it,
+                iterations: iter,
+                converged: true,
+            };
+        }
+        match &mut mode {
+            Mode::Free => {
+                // predictor: the affine direction (μ = 0) and how far it gets
+                sv.direction(&it, &zero, &zero, &mut aff);
+                let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
+                let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
+                let sigma = (caff / csum.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0).powi(3);
+                let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
+                // corrector: target μ less the affine step's second-order term
+                for i in 0..lay.n {
+                    ml[i] = if sv.lo[i].is_finite() {
+                        mu - aff.dx[i] * aff.dzl[i]
+                    } else {
+                        0.0
+                    };
+                    mu_t[i] = if sv.hi[i].is_finite() {
+                        mu + aff.dx[i] * aff.dzu[i]
+                    } else {
+                        0.0
+                    };
+                }
+                sv.direction(&it, &ml, &mu_t, &mut dir);
+                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - mu));
+                if history.len() == KKT_MEMORY {
+                    history.remove(0);
+                }
+                history.push(kkt);
+                saved = Some(it.clone());
+                take_step(&mut it, &dir, ap, ad);
+            }
+            Mode::Monotone { mu, filter, entry } => {
+                // the barrier problem solved: lower μ and forget the filter; back to the free
+                // mode once the KKT error has fallen enough
+                let e_mu = pinf.max(dinf).max(sv.centrality(&it, *mu));
+                if e_mu <= BARRIER_SOLVED * *mu {
+                    if kkt <= MONOTONE_EXIT * *entry {
+                        if trace {
+                            eprintln!("      barrier problem at mu {mu:.2e} solved: free mode");
+                        }
+                        mode = Mode::Free;
+                        history.clear();
+                        history.push(kkt);
+                        continue;
+                    }
+                    *mu = (MU_LINEAR * *mu)
+                        .min(mu.powf(MU_SUPERLINEAR))
+                        .max(set.tol * MU_FLOOR);
+                    *filter = super::filter::Filter::new(
+                        sv.theta_phi(&it.x, *mu, &mut scratch).map_or(1.0, |t| t.0),
+                    );
+                    if trace {
+                        eprintln!("      barrier problem solved: mu {mu:.2e}");
+                    }
+                }
+                let m = *mu;
+                for i in 0..lay.n {
+                    ml[i] = if sv.lo[i].is_finite() { m } else { 0.0 };
+                    mu_t[i] = if sv.hi[i].is_finite() { m } else { 0.0 };
+                }
+                sv.direction(&it, &ml, &mu_t, &mut dir);
+                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - m));
+                let cur = sv
+                    .theta_phi(&it.x, m, &mut scratch)
+                    .expect("the iterate is interior");
+                let gphi = sv.barrier_slope(&it, &dir, m);
+                let mut alpha = ap;
+                for _ in 0..MAX_BACKTRACK {
+                    for i in 0..lay.n {
+                        trial[i] = it.x[i] + alpha * dir.dx[i];
+                    }
+                    let t = sv
+                        .theta_phi(&trial, m, &mut scratch)
+                        .unwrap_or((f64::INFINITY, f64::INFINITY));
+                    if filter.accept(cur, gphi, alpha, t) {
+                        break;
+                    }
+                    alpha *= 0.5;
+                }
+                if trace {
+                    eprintln!("      monotone mu {m:.2e}: step {alpha:.2e} of {ap:.2e}");
+                }
+                take_step(&mut it, &dir, alpha, ad);
+            }
+        }
+    }
+    failed(it, set.max_iter)
+}
+
+/// The start: the given primal `(ĥ, z, u)` pushed inside its bounds, slacks at the rows' values
+/// (pushed inside theirs), bound multipliers at `μ0/gap`, row multipliers from the slacks'
+/// stationarity, end-condition multipliers zero.
+fn initial_iterate(sv: &mut Solver, start: &[f64], set: &Settings) -> Iterate {
+    let (p, lay) = (sv.p, sv.lay);
+    let mut x = vec![0.0; lay.n];
+    x[..lay.s].copy_from_slice(&start[..lay.s]);
+    sv.evaluate(&x);
+    for (b, wk) in p.blocks.iter().zip(&sv.works) {
+        x[lay.s + b.row_off..lay.s + b.row_off + wk.d.len()].copy_from_slice(&wk.d);
+    }
+    for i in 0..lay.n {
+        let (l, h) = (sv.lo[i], sv.hi[i]);
+        if l.is_finite() && h.is_finite() {
+            let m = set.push * (h - l);
+            x[i] = x[i].clamp(l + m, h - m);
+        } else if l.is_finite() {
+            x[i] = x[i].max(l + set.push * l.abs().max(1.0));
+        } else if h.is_finite() {
+            x[i] = x[i].min(h - set.push * h.abs().max(1.0));
+        }
+    }
+    let zl: Vec<f64> = (0..lay.n)
+        .map(|i| {
+            if sv.lo[i].is_finite() {
+                set.mu0 / (x[i] - sv.lo[i])
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let zu: Vec<f64> = (0..lay.n)
+        .map(|i| {
+            if sv.hi[i].is_finite() {
+                set.mu0 / (sv.hi[i] - x[i])
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let yd = (0..p.n_rows)
+        .map(|r| zu[lay.s + r] - zl[lay.s + r])
+        .collect();
+    Iterate {
+        x,
+        zl,
+        zu,
+        yc: vec![0.0; 3 * p.blocks.len()],
+        yd,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::strict::nlp::transcription::Hulls;
+    use crate::task::Task;
+    use crate::task::{LimitsSpec, TaskSpec};
+    use nalgebra::{DMatrix, DVector};
+
+    fn small_problem(position: bool) -> (Problem, Vec<f64>) {
+        let task = Task::new(TaskSpec {
+            angle_unit: "rad".into(),
+            via_points: vec![
+                vec![0.0, 0.5],
+                vec![1.0, -0.3],
+                vec![1.5, 0.4],
+                vec![0.2, 0.1],
+            ],
+            limits: LimitsSpec {
+                velocity: vec![1.0, 1.5],
+                acceleration: vec![2.0, 1.2],
+                jerk: vec![5.0, 3.0],
+                position: position.then(|| vec![[-1.0, 2.0], [-1.0, 1.0]]),
+                ..Default::default()
+            },
+            ..Default::default()
+        })
+        .unwrap();
+        let grids = vec![vec![vec![0.2, 0.5, 0.3]; 3]; 2];
+        // hull rows on some pieces only
+        let hl = Hulls {
+            velocity: vec![true, false, true],
+            position: vec![false, true, true],
+        };
+        let hulls = vec![vec![hl; 3]; 2];
+        let h = [2.0, 1.5, 2.5];
+        let p = Problem::new(&task, &grids, &hulls, 2.0);
+        let x0 = super::super::start::start(&p, task.via_points(), &h);
+        (p, x0)
+    }
+
+    fn rnd(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The analytic row and end-condition gradients agree with central differences of the values.
+    #[test]
+    fn gradients_match_finite_differences() {
+        let (p, x0) = small_problem(true);
+        let lay = Layout::of(&p);
+        let mut x = vec![0.0; lay.n];
+        x[..lay.s].copy_from_slice(&x0);
+        for b in &p.blocks {
+            let n = b.k() + 5;
+            let mut wk = BlockWork::default();
+            wk.evaluate(&p, &lay, b, &x);
+            let nr = b.rows.rows.len();
+            // dense gradient of each row from its support
+            let mut dense = vec![0.0; nr * n];
+            for r in 0..nr {
+                for q in b.row_ptr[r]..b.row_ptr[r + 1] {
+                    dense[r * n + b.sup[q]] += wk.g[q];
+                }
+                dense[r * n + n - 1] = wk.gh[r];
+            }
+            for (a, q) in local_map(&p, &lay, b).enumerate() {
+                let eps = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[q] += eps;
+                xm[q] -= eps;
+                let (mut wp, mut wm) = (BlockWork::default(), BlockWork::default());
+                wp.evaluate(&p, &lay, b, &xp);
+                wm.evaluate(&p, &lay, b, &xm);
+                for r in 0..nr {
+                    let fd = (wp.d[r] - wm.d[r]) / (2.0 * eps);
+                    assert!(
+                        (fd - dense[r * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "row {r} var {a}"
+                    );
+                }
+                for e in 0..3 {
+                    let fd = (wp.c[e] - wm.c[e]) / (2.0 * eps);
+                    assert!(
+                        (fd - wk.cg[e * n + a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "end {e} var {a}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The structured Newton direction equals a dense solve of the full primal–dual system,
+    /// whose Jacobian is taken by finite differences of the KKT residual (so the curvature,
+    /// the slack elimination and the block elimination are all checked).
+    #[test]
+    fn direction_matches_a_dense_newton_solve() {
+        for position in [false, true] {
+            let (p, x0) = small_problem(position);
+            let mut sv = Solver::new(&p);
+            let lay = sv.lay;
+            let (lo, hi) = (sv.lo.clone(), sv.hi.clone());
+            let mut it = initial_iterate(&mut sv, &x0, &Settings::default());
+            let mut seed = 3u64;
+            for v in it.yc.iter_mut().chain(it.yd.iter_mut()) {
+                *v = 0.1 * (rnd(&mut seed) - 0.5);
+            }
+            for i in 0..lay.n {
+                it.zl[i] *= 0.5 + rnd(&mut seed);
+                it.zu[i] *= 0.5 + rnd(&mut seed);
+            }
+            let mu_t = 0.03;
+            let ml: Vec<f64> = (0..lay.n)
+                .map(|i| if lo[i].is_finite() { mu_t } else { 0.0 })
+                .collect();
+            let mu: Vec<f64> = (0..lay.n)
+                .map(|i| if hi[i].is_finite() { mu_t } else { 0.0 })
+                .collect();
+            sv.evaluate(&it.x);
+            let dw = sv.factorise(&it, 0.0).expect("factors");
+            assert_eq!(dw, 0.0, "this test needs an iterate without regularisation");
+            let mut d = Direction::default();
+            sv.direction(&it, &ml, &mu, &mut d);
+            // unknowns: free entries of x, y_c, y_d, zl (finite lo), zu (finite hi)
+            let free: Vec<usize> = (0..lay.n)
+                .filter(|&i| !(i >= lay.z && i < lay.u && !lo[i].is_finite()))
+                .collect();
+            let lows: Vec<usize> = (0..lay.n).filter(|&i| lo[i].is_finite()).collect();
+            let highs: Vec<usize> = (0..lay.n).filter(|&i| hi[i].is_finite()).collect();
+            let nunk = free.len() + it.yc.len() + it.yd.len() + lows.len() + highs.len();
+            let pack = |it: &Iterate| -> Vec<f64> {
+                free.iter()
+                    .map(|&i| it.x[i])
+                    .chain(it.yc.iter().copied())
+                    .chain(it.yd.iter().copied())
+                    .chain(lows.iter().map(|&i| it.zl[i]))
+                    .chain(highs.iter().map(|&i| it.zu[i]))
+                    .collect()
+            };
+            let unpack = |v: &[f64]| -> Iterate {
+                let mut o = it.clone();
+                let mut q = 0;
+                let mut next = || {
+                    q += 1;
+                    v[q - 1]
+                };
+                for &i in &free {
+                    o.x[i] = next();
+                }
+                for y in o.yc.iter_mut().chain(o.yd.iter_mut()) {
+                    *y = next();
+                }
+                for &i in &lows {
+                    o.zl[i] = next();
+                }
+                for &i in &highs {
+                    o.zu[i] = next();
+                }
+                o
+            };
+            // the perturbed KKT residual, from the analytic first derivatives
+            let residual = |v: &[f64]| -> Vec<f64> {
+                let o = unpack(v);
+                let mut rx = vec![0.0; lay.n];
+                for s in 0..p.nseg {
+                    rx[lay.h + s] = 1.0;
+                }
+                let mut cres = Vec::new();
+                let mut dres = vec![0.0; p.n_rows];
+                for (bi, b) in p.blocks.iter().enumerate() {
+                    let n = b.k() + 5;
+                    let mut wk = BlockWork::default();
+                    wk.evaluate(&p, &lay, b, &o.x);
+                    let map: Vec<usize> = local_map(&p, &lay, b).collect();
+                    for r in 0..b.rows.rows.len() {
+                        let y = o.yd[b.row_off + r];
+                        for q in b.row_ptr[r]..b.row_ptr[r + 1] {
+                            rx[map[b.sup[q]]] += y * wk.g[q];
+                        }
+                        rx[map[n - 1]] += y * wk.gh[r];
+                        let qs = lay.s + b.row_off + r;
+                        rx[qs] -= y;
+                        dres[b.row_off + r] = wk.d[r] - o.x[qs];
+                    }
+                    for e in 0..3 {
+                        for (a, &q) in map.iter().enumerate() {
+                            rx[q] += o.yc[3 * bi + e] * wk.cg[e * n + a];
+                        }
+                    }
+                    cres.extend_from_slice(&wk.c);
+                }
+                let mut out: Vec<f64> = free.iter().map(|&i| rx[i] - o.zl[i] + o.zu[i]).collect();
+                out.extend(cres);
+                out.extend(dres);
+                out.extend(lows.iter().map(|&i| (o.x[i] - lo[i]) * o.zl[i] - ml[i]));
+                out.extend(highs.iter().map(|&i| (hi[i] - o.x[i]) * o.zu[i] - mu[i]));
+                out
+            };
+            let v0 = pack(&it);
+            let f0 = residual(&v0);
+            let mut jac = DMatrix::<f64>::zeros(nunk, nunk);
+            for c in 0..nunk {
+                let eps = 1e-6 * (1.0 + v0[c].abs());
+                let (mut vp, mut vm) = (v0.clone(), v0.clone());
+                vp[c] += eps;
+                vm[c] -= eps;
+                let (fp, fm) = (residual(&vp), residual(&vm));
+                for r in 0..nunk {
+                    jac[(r, c)] = (fp[r] - fm[r]) / (2.0 * eps);
+                }
+            }
+            let want = jac.lu().solve(&(-DVector::from_vec(f0))).expect("regular");
+            let got: Vec<f64> = free
+                .iter()
+                .map(|&i| d.dx[i])
+                .chain(d.dyc.iter().copied())
+                .chain(d.dyd.iter().copied())
+                .chain(lows.iter().map(|&i| d.dzl[i]))
+                .chain(highs.iter().map(|&i| d.dzu[i]))
+                .collect();
+            let scale = want.amax().max(1.0);
+            for q in 0..nunk {
+                assert!(
+                    (got[q] - want[q]).abs() < 1e-5 * scale,
+                    "unknown {q} of {nunk}: {} vs {}",
+                    got[q],
+                    want[q]
+                );
+            }
+        }
+    }
+}
