@@ -21,8 +21,18 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Some(task) = hostile::task_from_spec(spec) else {
         return;
     };
+    // OCQS_FUZZ_TRACE=1: print the task and each run's time (to turn an artifact into a report)
+    let trace = std::env::var_os("OCQS_FUZZ_TRACE").is_some();
+    if trace {
+        eprintln!("task: {}", task.to_toml().unwrap_or_default());
+    }
     for (method, path) in RUNS {
-        if hostile::plan_checked(&task, method, path) == PlanOutcome::StrictUnverified {
+        let start = std::time::Instant::now();
+        let outcome = hostile::plan_checked(&task, method, path);
+        if trace {
+            eprintln!("{method:?} {path:?}: {outcome:?} in {:?}", start.elapsed());
+        }
+        if outcome == PlanOutcome::StrictUnverified {
             eprintln!("STRICT-UNVERIFIED {path:?}: {:?}", task.spec());
         }
     }

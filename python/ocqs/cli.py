@@ -24,7 +24,7 @@ EXIT_BROKEN_PIPE = 141
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # argparse's own errors are bad input too: exit 2, one line
-        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        print(f"ocqs: error: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(2)
 
 

@@ -825,6 +825,9 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         converged: false,
     };
     for iter in 0..set.max_iter {
+        if crate::interrupt::requested() {
+            return failed(it, iter); // `plan` reports the interruption
+        }
         let pinf = sv.evaluate(&it.x);
         let (csum, ccnt) = sv.complementarity(&it, None);
         let mu_avg = csum / ccnt.max(1) as f64;
