@@ -66,6 +66,7 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path):
     with pytest.raises(RuntimeError):
         atomic_write(p, boom)
     assert p.read_text() == "old"
+    assert not list(tmp_path.glob(".ocqs-*"))  # the temp file is gone too
     assert not list(tmp_path.glob(".ocqs-*"))
 
 

@@ -147,17 +147,10 @@ def test_mode_is_kept_and_new_files_get_the_umask(tmp_path):
     assert stat.S_IMODE(os.stat(tmp_path / "new.json").st_mode) == 0o640
 
 
-def test_an_error_or_sigterm_mid_write_leaves_the_old_file_and_no_temp(tmp_path):
+def test_sigterm_mid_write_leaves_the_old_file_and_no_temp(tmp_path):
+    # (an exception mid-write: tests/test_export.py::test_atomic_write_leaves_old_file_on_failure)
     f = tmp_path / "keep.json"
     f.write_text("old")
-
-    def fails(fh):
-        fh.write("half")
-        raise RuntimeError("disk on fire")
-
-    with pytest.raises(RuntimeError):
-        atomic_write(f, fails)
-    assert f.read_text() == "old" and not list(tmp_path.glob(".ocqs-*"))
 
     def terminated(fh):
         fh.write("half")

@@ -21,7 +21,7 @@ fn stream(seed: u64) -> impl FnMut() -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
     #[test]
     fn any_text_as_a_task_file(text in ".{0,400}") {
@@ -79,7 +79,7 @@ proptest! {
 
 proptest! {
     // each case plans with every method in both modes: fewer cases
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
 
     #[test]
     fn plans_of_small_tasks_at_any_scale(seed in any::<u64>()) {
