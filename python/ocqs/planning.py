@@ -212,6 +212,9 @@ def plan(
     Returns
     -------
     PlanResult, whose ``verification`` says what the trajectory honours.
+
+    Ctrl-C stops a plan in progress within a fraction of a second (``KeyboardInterrupt``); a stop
+    reaches every plan running in the process at that moment.
     """
     if not isinstance(task, Task):
         raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
