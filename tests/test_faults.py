@@ -426,7 +426,7 @@ def test_truncated_and_linkless_urdfs_say_what_is_wrong():
 
 # -- 4. interrupts --------------------------------------------------------------------------------
 
-def _long_task_file(tmp_path, n_via=60):
+def _long_task_file(tmp_path, n_via=200):
     rng = np.random.default_rng(7)
     via = np.cumsum(rng.uniform(-40, 40, size=(n_via, 6)), axis=0)
     rows = ",\n".join("[" + ", ".join(f"{x:.3f}" for x in r) + "]" for r in via)
@@ -441,7 +441,7 @@ def _long_task_file(tmp_path, n_via=60):
 STOP_BOUND_S = 3.0
 
 
-def _interrupt(cmd, started_marker, tmp_path, delay=1.0):
+def _interrupt(cmd, started_marker, tmp_path, delay=0.5):
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     # wait until the engine runs (the marker line), then a little more
     line = proc.stdout.readline()

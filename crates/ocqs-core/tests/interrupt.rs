@@ -68,14 +68,17 @@ fn a_pending_request_stops_every_method_and_clearing_it_lets_them_run() {
     assert!(plan(&task, &options(Method::Strict, PathMode::Constrained)).is_ok());
 }
 
-/// A request from another thread while the constrained strict planner runs (LP design, profile
-/// search) ends it with `Interrupted`, not an error of its own words nor a result.
+/// A request from another thread while the constrained strict planner runs ends it with `Interrupted`, not an error of its own words nor a result.
 #[test]
 fn a_request_mid_plan_ends_it_with_interrupted() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     interrupt::clear();
-    let task = long_task(80);
-    for delay_ms in [50u64, 300, 1000] {
+    let task = long_task(200);
+    // how long the plan takes uninterrupted on this machine, so the requests land inside it
+    let start = std::time::Instant::now();
+    assert!(plan(&task, &options(Method::Strict, PathMode::Constrained)).is_ok());
+    let full_ms = start.elapsed().as_millis() as u64;
+    for delay_ms in [full_ms / 20, full_ms / 4, full_ms / 2] {
         let t = task.clone();
         let worker = std::thread::spawn(move || {
             let start = std::time::Instant::now();
@@ -89,7 +92,8 @@ fn a_request_mid_plan_ends_it_with_interrupted() {
         let stop = asked.elapsed();
         interrupt::clear();
         eprintln!(
-            "stop requested after {delay_ms} ms: ran {ran:?}, stopped {stop:?} after the request"
+            "stop requested after {delay_ms} ms of a {full_ms} ms plan: ran {ran:?}, \
+             stopped {stop:?} after the request"
         );
         assert!(
             matches!(r, Err(Error::Interrupted)),

@@ -10,6 +10,7 @@ use super::revolute::PairWorkspace;
 use super::robot::Robot;
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
+use crate::task::inverse_dynamics::check_lengths;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -29,6 +30,7 @@ pub struct RneaWorkspace {
 }
 
 impl RneaWorkspace {
+    /// Scratch space sized for `robot`.
     pub fn new(robot: &Robot) -> RneaWorkspace {
         let k = robot.n_joints();
         RneaWorkspace {
@@ -205,7 +207,7 @@ impl Robot {
     }
 
     /// [`Robot::inverse_dynamics_into`] by the planner's torque-scan path (the joint-frame
-    /// recursion for an all-revolute robot), exposed for the benchmarks (`rnea_speed`,
+    /// recursion for an all-revolute robot), exposed for the benchmarks (`bench_rnea_speed`,
     /// `hot_paths`); not part of the API.
     #[doc(hidden)]
     pub fn inverse_dynamics_scan_into(
@@ -228,19 +230,7 @@ impl Robot {
         tau: &[f64],
     ) -> Result<()> {
         let n = self.n_joints();
-        for (field, len) in [
-            ("q", q.len()),
-            ("qd", qd.len()),
-            ("qdd", qdd.len()),
-            ("tau", tau.len()),
-        ] {
-            if len != n {
-                return Err(Error::task(
-                    Location::field(field),
-                    format!("needs {n} values (one per joint), got {len}"),
-                ));
-            }
-        }
+        check_lengths(n, [q, qd, qdd, tau])?;
         if !ws.fits(n) {
             return Err(Error::task(
                 Location::field("workspace"),
@@ -273,7 +263,7 @@ impl Robot {
 
     fn check_batch(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<()> {
         let n = self.n_joints();
-        if q.len() % n != 0 {
+        if !q.len().is_multiple_of(n) {
             return Err(Error::task(
                 Location::field("q"),
                 format!("length {} is not a multiple of {n} joints", q.len()),

@@ -18,30 +18,10 @@ use super::puma_ik::PumaGeometry;
 use super::revolute::RevoluteChain;
 use super::spatial::{rotation_taking_z_to, Body};
 use crate::error::{Error, Location, Result};
+pub use crate::task::RobotSpec;
 use nalgebra::{Isometry3, Matrix3, Matrix4, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// The `[robot]` table of a task file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
-    /// A built-in model: `"puma600"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<String>,
-    /// For `puma600`: carry the loaded link 6 of Appendix D (default true).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loaded: Option<bool>,
-    /// Path of a URDF file (relative to the task file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub urdf: Option<String>,
-    /// For `urdf`: the link the chain starts from (default: the URDF's unique root).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub base_link: Option<String>,
-    /// For `urdf`: the link whose frame is the end effector (default: the end of the unique chain).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tip_link: Option<String>,
-}
 
 /// The kind of motion a joint makes about / along its axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,8 +37,11 @@ pub enum JointType {
 /// velocity in rad/s (m/s), effort in N·m (N).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct JointLimits {
+    /// `[lower, upper]`.
     pub position: Option<[f64; 2]>,
+    /// |q̇| limit.
     pub velocity: Option<f64>,
+    /// |τ| limit (N·m, N for a prismatic joint).
     pub effort: Option<f64>,
 }
 
@@ -66,7 +49,9 @@ pub struct JointLimits {
 /// frame), then `after`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
+    /// The joint's name (the URDF's; `joint1`, `joint2`, ... for a DH table).
     pub name: String,
+    /// Revolute or prismatic.
     pub joint_type: JointType,
     /// Parent link frame → joint frame (fixed).
     pub before: Isometry3<f64>,
@@ -74,12 +59,14 @@ pub struct Joint {
     pub axis: Vector3<f64>,
     /// Moved joint frame → this joint's link frame (fixed).
     pub after: Isometry3<f64>,
+    /// What the model says of the joint's limits (a URDF `<limit>`).
     pub limits: JointLimits,
 }
 
 /// The inertial data of the link a joint moves, in that link's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkInertia {
+    /// The link's name.
     pub name: String,
     /// kg.
     pub mass: f64,
@@ -411,18 +398,23 @@ impl Robot {
         Ok(r)
     }
 
+    /// The robot's name.
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Number of joints N.
     pub fn n_joints(&self) -> usize {
         self.joints.len()
     }
+    /// The joints, base to tip.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
+    /// The inertial data of the link each joint moves.
     pub fn links(&self) -> &[LinkInertia] {
         &self.links
     }
+    /// The joints' names, base to tip.
     pub fn joint_names(&self) -> Vec<String> {
         self.joints.iter().map(|j| j.name.clone()).collect()
     }

@@ -1,4 +1,4 @@
-//! The OCQS procedure of §III.1–III.6 (`method = "paper"`), one file per stage in the paper's
+//! The OCQS procedure of §III.1–III.7 (`method = "paper"`), one file per stage in the paper's
 //! words, and the intermediate [`JointPlan`] the §III.7 torque stage works on.
 //!
 //! | stage | file |
@@ -10,6 +10,7 @@
 //! | §III.4 time compensation, eqs. 29–35 | [`compensation`] |
 //! | §III.5 quadratic approximation, eqs. 36–41 | [`quadratic`] |
 //! | §III.6 search, eqs. 42–50 | [`search`] |
+//! | §III.7 torque scaling, eqs. 53–63 | [`torque_scaling`] |
 
 pub mod compensation;
 pub mod contraction;
@@ -19,15 +20,17 @@ pub mod quadratic;
 pub mod scaling;
 pub mod search;
 pub mod subdivide;
+pub mod torque_scaling;
 
-pub use contraction::{TwoCubicSegment, ViaPlace};
-pub use joint_plan::{JointPlan, Place, Quadratic};
+pub use joint_plan::{JointPlan, Place};
 pub use scaling::CubicPiece;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{JointRow, MethodOutput, PathMode, PlanOptions, SearchRecord};
-use crate::task::{AngleUnit, Task};
+use crate::options::PlanOptions;
+use crate::report::{JointRow, MethodOutput, SearchRecord};
+use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::{AngleUnit, PathMode};
 
 /// Pieces shorter than this (seconds) are dropped when a trajectory is assembled: a window or
 /// quadratic of zero length has no motion to carry, and the trajectory's breaks must increase.
@@ -40,14 +43,13 @@ pub struct PaperPlan {
     pub intervals: Vec<f64>,
     /// Global-scaling passes (0 when the task gave the intervals).
     pub global_passes: usize,
-    /// Knot times of §III.1 (common to all joints).
-    pub knot_times: Vec<f64>,
     /// Per joint, after the search (or the initial plan without it), compensated.
     pub joints: Vec<JointPlan>,
     pub table: Vec<JointRow>,
     pub stages: Vec<(String, f64)>,
     pub search_history: Vec<SearchRecord>,
     /// t_add_j of eq. 30 (constrained: the sum of eq. 31).
+    #[cfg_attr(not(test), allow(dead_code))] // read by the tests
     pub t_add: Vec<f64>,
 }
 
@@ -200,7 +202,6 @@ pub fn plan_stages(task: &Task, options: &PlanOptions) -> Result<PaperPlan> {
     Ok(PaperPlan {
         intervals,
         global_passes,
-        knot_times: times,
         joints,
         table,
         stages,
@@ -211,6 +212,7 @@ pub fn plan_stages(task: &Task, options: &PlanOptions) -> Result<PaperPlan> {
 
 /// §III.5 and assembly: one joint's windows and quadratic approximations (l = `quad_divisions`
 /// sub-intervals each) as a [`Piecewise`], with the instants it passes each via point.
+#[cfg(test)]
 pub fn assemble_joint(plan: &JointPlan, quad_divisions: usize) -> Result<(Piecewise, Vec<f64>)> {
     let (pw, via_times, _) = assemble_joint_places(plan, quad_divisions)?;
     Ok((pw, via_times))
@@ -304,7 +306,7 @@ pub fn assemble_trajectory_places(
 }
 
 /// Plan with the published procedure: §III.1–III.6, then, when the task has a robot and torque
-/// limits, the §III.7 local torque scaling ([`crate::dynamics::torque_scaling`]), whose outcome
+/// limits, the §III.7 local torque scaling ([`torque_scaling`]), whose outcome
 /// goes in `notes` and as the stage "torque scaled" in `stages`. Without them the output is that of
 /// the kinematic stages alone.
 pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
@@ -318,16 +320,15 @@ pub fn plan_paper(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
             plan.intervals.iter().sum::<f64>()
         ));
     }
-    let trajectory =
-        match crate::dynamics::torque_scaling::torque_scaling(task, options, &mut plan.joints)? {
-            Some((trajectory, report)) => {
-                notes.push(report.describe());
-                plan.stages
-                    .push(("torque scaled".to_string(), report.time_after));
-                trajectory
-            }
-            None => assemble_trajectory(&plan.joints, options.quad_divisions)?,
-        };
+    let trajectory = match torque_scaling::torque_scaling(task, options, &mut plan.joints)? {
+        Some((trajectory, report)) => {
+            notes.push(report.describe());
+            plan.stages
+                .push(("torque scaled".to_string(), report.time_after));
+            trajectory
+        }
+        None => assemble_trajectory(&plan.joints, options.quad_divisions)?,
+    };
     Ok(MethodOutput {
         trajectory,
         table: plan.table,

@@ -16,19 +16,29 @@
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod boundary;
+// Until the constrained solver is replaced (issue #16 item 2 waits for it), these two files take
+// no edits but import paths; the lints their current code trips are allowed here.
+// (dead code: entry points of the solver under construction and test helpers)
+#[allow(dead_code, clippy::type_complexity)]
 pub mod constrained;
+#[allow(dead_code, clippy::type_complexity, clippy::wrong_self_convention)]
 pub mod constrained_lp;
 mod lp_ipm;
+// The full-space constrained solver, under construction (not yet wired into the portfolio): its
+// dead code and style lints are allowed until it is; correctness lints stay on.
+#[allow(dead_code, clippy::style, clippy::complexity)]
 pub mod nlp;
 mod polish;
 pub mod torque;
 pub mod unconstrained;
 
 use crate::error::{Error, Location, Result};
-use crate::plan::{MethodOutput, PathMode, PlanOptions};
+use crate::options::PlanOptions;
 use crate::profile::{ramp, KinLimits, Phase, Profile, State};
+use crate::report::MethodOutput;
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
+use crate::units::PathMode;
 
 /// Plan with every limit honoured, in the path mode of `options`.
 ///
@@ -42,18 +52,13 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
         PathMode::Unconstrained => torque(unconstrained::plan(task)?),
         // every member of the portfolio goes through the torque stage before they are compared
         PathMode::Constrained => {
-            constrained::plan_with_post(task, &constrained_lp::LpOptions::default(), &torque)
+            constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
         }
     }
 }
 
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
-    let l = task.limits();
-    KinLimits {
-        velocity: l.velocity[j],
-        acceleration: l.acceleration[j],
-        jerk: l.jerk[j],
-    }
+    task.kin_limits(j)
 }
 
 /// The time-optimal brake from `(v0, a0)` to rest with zero acceleration, starting at `p0`
