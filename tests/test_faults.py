@@ -449,9 +449,10 @@ def _interrupt(cmd, started_marker, tmp_path, delay=0.5):
     time.sleep(delay)
     assert proc.poll() is None, "finished before the signal: make the task longer"
     t0 = time.monotonic()
+    sent = time.time()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
-    return proc.returncode, out, err, time.monotonic() - t0
+    return proc.returncode, out, err, time.monotonic() - t0, sent
 
 
 def test_ctrl_c_stops_a_long_constrained_cli_plan(tmp_path):
@@ -459,7 +460,7 @@ def test_ctrl_c_stops_a_long_constrained_cli_plan(tmp_path):
     # the marker: python -c prints it just before calling the CLI's main
     cmd = [sys.executable, "-c", "import sys, ocqs.cli; print('go', flush=True); "
            f"sys.exit(ocqs.cli.main(['plan', {str(task)!r}, '--path', 'constrained']))"]
-    rc, out, err, latency = _interrupt(cmd, "go", tmp_path)
+    rc, out, err, latency, _ = _interrupt(cmd, "go", tmp_path)
     print(f"CLI: exit {rc} {latency:.3f} s after SIGINT")
     assert rc == 130, (rc, err)
     assert one_line(err) == "ocqs: interrupted"
@@ -479,13 +480,15 @@ def test_keyboard_interrupt_stops_plan_and_plan_many(tmp_path, call):
             {body}
             print("finished")
         except KeyboardInterrupt:
-            print("KeyboardInterrupt")
+            print("KeyboardInterrupt at", time.time(), flush=True)
         # the flag was withdrawn: the next plan runs to the end
         r = ocqs.plan(ocqs.examples.puma600(), method="paper")
         print("after", r.verification.ok is not None)
     """)
-    rc, out, err, latency = _interrupt([sys.executable, "-c", code], "go", tmp_path)
-    print(f"{call}: {latency:.3f} s from SIGINT to the end of the script (one more plan included)")
+    rc, out, err, latency, sent = _interrupt([sys.executable, "-c", code], "go", tmp_path)
     assert rc == 0, err
     assert "KeyboardInterrupt" in out and "after True" in out, out
+    raised = float(out.split("KeyboardInterrupt at")[1].split()[0]) - sent
+    print(f"{call}: KeyboardInterrupt {raised:.3f} s after SIGINT; the script ended {latency:.3f} s after it")
+    assert raised < STOP_BOUND_S
     assert latency < STOP_BOUND_S + 5.0
