@@ -60,7 +60,10 @@ class Trajectory:
     def __call__(self, t: Any, order: int = 0) -> np.ndarray:
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
             raise TaskError(f"order: must be 0, 1, 2 or 3, got {order!r}", field="order")
-        arr = np.asarray(t, dtype=np.float64)
+        try:
+            arr = np.asarray(t, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TaskError(f"t: must be a number or a 1-D array of numbers, got {type(t).__name__}", field="t") from None
         if arr.ndim == 0:
             return self._core.eval(arr.reshape(1), int(order))[0]
         if arr.ndim != 1:
@@ -69,6 +72,8 @@ class Trajectory:
 
     def sample(self, rate: float) -> Sample:
         """Samples at ``rate`` Hz from 0 to the duration (the end time always included)."""
+        if isinstance(rate, (bool, np.bool_)) or not isinstance(rate, (int, float, np.integer, np.floating)):
+            raise TaskError(f"rate: must be a number of Hz, got {rate!r}", field="rate")
         t = self._core.sample_times(float(rate))
         return Sample(t, *(self._core.eval(t, k) for k in range(4)))
 
@@ -135,11 +140,23 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: "str | os.PathLike[str]") -> "Trajectory":
+        """Read a file written by :meth:`save`. An unreadable file, or one that is not UTF-8 JSON
+        of a trajectory, raises :class:`ocqs.TaskError` naming the path."""
+        name = os.fspath(path)
         try:
             with open(path, encoding="utf-8") as f:
-                return cls.from_json(f.read())
+                text = f.read()
         except OSError as exc:
-            raise TaskError(f"{os.fspath(path)}: cannot read trajectory file: {exc.strerror}", field=str(path)) from None
+            raise TaskError(f"{name}: cannot read trajectory file: {exc.strerror}", field=name) from None
+        except UnicodeDecodeError as exc:
+            raise TaskError(
+                f"{name}: not a trajectory file (not UTF-8 text: byte {exc.start} is {exc.object[exc.start]:#04x})",
+                field=name,
+            ) from None
+        try:
+            return cls.from_json(text)
+        except TaskError as exc:
+            raise TaskError(f"{name}: not a trajectory file: {exc}", field=name) from None
 
     # -- exports (see ocqs.export) -----------------------------------------------------------------
     def to_csv(self, path: "str | os.PathLike[str]", rate: float) -> None:

@@ -15,6 +15,7 @@ mod spatial;
 mod task_robot;
 mod torques;
 mod urdf;
+mod xml_shape;
 
 #[cfg(test)]
 mod tests;
@@ -29,3 +30,4 @@ pub use robot::{
     resolve_urdf, Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
     URDF_PATH_VAR,
 };
+pub use xml_shape::MAX_XML_DEPTH;

@@ -27,8 +27,11 @@ impl Task {
         Self::with_robot(spec, robot)
     }
 
-    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`).
-    pub fn with_robot(spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`: the spec
+    /// then names the robot's [`Robot::origin`] — a URDF by its absolute path — or none, so that
+    /// [`Task::to_toml`] writes what rebuilds it, from any folder).
+    pub fn with_robot(mut spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+        spec.robot = robot.as_ref().and_then(|r| r.origin().cloned());
         Self::with_model(spec, robot.map(|r| Arc::new(r) as _))
     }
 

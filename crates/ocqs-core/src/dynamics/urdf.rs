@@ -7,7 +7,9 @@
 //! tip) are merged rigidly at their zero joint position, except below a floating joint. A mimic,
 //! floating, planar or spherical joint ON the chain is an error.
 
-use super::robot::{Joint, JointLimits, JointType, LinkInertia, Robot, STANDARD_GRAVITY};
+use super::robot::{
+    Joint, JointLimits, JointType, LinkInertia, Robot, RobotSpec, STANDARD_GRAVITY,
+};
 use super::spatial::Body;
 use crate::error::{Error, Location, Result};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -237,6 +239,11 @@ fn build(
     tip: Option<&str>,
 ) -> Result<Robot> {
     let tree = Tree::new(urdf, source)?;
+    if urdf.links.is_empty() {
+        return Err(tree.err(
+            "<robot> has no <link>: a robot is links joined by <joint>s (see the URDF spec)",
+        ));
+    }
     let base = match base {
         Some(b) => {
             if !tree.link.contains_key(b) {
@@ -271,13 +278,16 @@ fn build(
         let child = jt.child.link.as_str();
         let joint_type = match jt.joint_type {
             urdf_rs::JointType::Fixed => None,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => Some(JointType::Revolute),
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                Some(JointType::Revolute)
+            }
             urdf_rs::JointType::Prismatic => Some(JointType::Prismatic),
             ref other => {
+                let kind = format!("{other:?}").to_lowercase();
                 return Err(tree.err(format!(
-                    "<joint name=\"{}\">: type {other:?} is not supported on the chain (only revolute, continuous, prismatic, fixed)",
+                    "<joint name=\"{}\">: type \"{kind}\" is not supported on the chain (only revolute, continuous, prismatic, fixed)",
                     jt.name
-                )))
+                )));
             }
         };
         let origin = pose(&jt.origin);
@@ -347,6 +357,8 @@ fn build(
     } else {
         urdf.name.as_str()
     };
+    // the robot's own checks (an inertia that is not positive semi-definite, ...) name the
+    // file and the field `urdf`, like every other URDF error
     Robot::new(
         name,
         joints,
@@ -354,6 +366,10 @@ fn build(
         Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
         acc,
     )
+    .map_err(|e| match e {
+        Error::Task { .. } => tree.err(e),
+        other => other,
+    })
 }
 
 impl Robot {
@@ -377,7 +393,18 @@ impl Robot {
                 format!("{source}: cannot read: {e}"),
             )
         })?;
-        Robot::from_urdf_source(&text, &source, base_link, tip_link)
+        let robot = Robot::from_urdf_source(&text, &source, base_link, tip_link)?;
+        // the absolute path, so that the task rebuilds from any working directory (a pickled
+        // task in another process, a task file written elsewhere)
+        let absolute = std::fs::canonicalize(path)
+            .or_else(|_| std::path::absolute(path))
+            .unwrap_or_else(|_| path.to_path_buf());
+        Ok(robot.with_origin(RobotSpec {
+            urdf: Some(absolute.display().to_string()),
+            base_link: base_link.map(str::to_string),
+            tip_link: tip_link.map(str::to_string),
+            ..RobotSpec::default()
+        }))
     }
 
     /// As [`Robot::from_urdf`], from the URDF text itself (errors name the source `<string>`).
@@ -395,6 +422,8 @@ impl Robot {
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Robot> {
+        // before the parser, which recurses per nesting level (a stack overflow is an abort)
+        super::xml_shape::check_shape(xml, source)?;
         let urdf = urdf_rs::read_from_string(xml).map_err(|e| {
             Error::task(
                 Location::field("urdf"),

@@ -200,6 +200,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
     let (mut iterations, mut solves) = (0, 0);
     let mut p = Problem::new(task, &grids, &hulls, time);
     for round in 0..=opts.rounds + HULL_ROUNDS {
+        crate::interrupt::check()?;
         let (start, set) = match next.take() {
             None => (ipm::Start::Cold(start::start(&p)), cold),
             Some(it) => (ipm::Start::Warm(it), warm),
