@@ -375,15 +375,15 @@ impl<'a> Planner<'a> {
 /// wins.
 ///
 /// - the profile design of this module (jerk-limited runs between searched via states);
-/// - the Lin et al. (1983) spline baseline ([`crate::lin1983`]): slower on typical tasks, but it
+/// - the Lin et al. (1983) spline baseline (`lin1983`): slower on typical tasks, but it
 ///   plans some tasks with boundary velocities that the profile design cannot (a joint whose
 ///   boundary segment cannot be slowed to the common time), and it bounds the result from above;
-/// - the LP design of [`super::constrained_lp`] (per joint a linear program over piecewise
+/// - the LP design of `strict::constrained_lp` (per joint a linear program over piecewise
 ///   cubics with constant-jerk sub-pieces on adaptive per-joint grids, durations by sequential
 ///   LP), started from the via intervals of the faster of the other two members.
 ///
 /// With one joint every timing is common, and the unconstrained planner of
-/// [`super::unconstrained`] joins as a fourth member (its output is often at the floor).
+/// `strict::unconstrained` joins as a fourth member (its output is often at the floor).
 ///
 /// A member that fails (or whose output fails the exact check) drops out.
 /// `MethodOutput::notes` says which design won and every member's time.
