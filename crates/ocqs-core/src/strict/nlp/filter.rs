@@ -13,6 +13,11 @@ const S_THETA: f64 = 1.1;
 const S_PHI: f64 = 2.3;
 const DELTA: f64 = 1.0;
 const ETA: f64 = 1e-4;
+/// The largest violation a trial may have: this many times the barrier problem's first
+/// violation (at least [`THETA_MAX_FLOOR`]), IPOPT's value (10² was tried: 212 instead of 246
+/// random tasks converged).
+const THETA_MAX_GROWTH: f64 = 1e4;
+const THETA_MAX_FLOOR: f64 = 1.0;
 
 /// The filter: pairs `(θ, φ)` no accepted point may be worse than in both.
 #[derive(Clone, Debug)]
@@ -28,7 +33,7 @@ impl Filter {
     pub fn new(theta0: f64) -> Filter {
         Filter {
             entries: Vec::new(),
-            theta_max: 1e4 * theta0.max(1.0),
+            theta_max: THETA_MAX_GROWTH * theta0.max(THETA_MAX_FLOOR),
             theta_min: 1e-4 * theta0.max(1.0),
         }
     }

@@ -66,6 +66,10 @@ const ACCEPTABLE_DUAL: f64 = 1e-4;
 /// relative 1e-6), and the polish re-integrates the motion exactly.
 const ACCEPTABLE_PRIMAL: f64 = 1e-7;
 const ACCEPTABLE_ITERATIONS: usize = 5;
+/// Relative change of the total duration below which an iterate counts as still.
+const STILL: f64 = 1e-12;
+/// Largest relative change of a segment duration in one step.
+const H_STEP: f64 = 0.25;
 /// Fraction-to-the-boundary factor (at least; `1 − μ` when that is closer to one).
 const TAU_MIN: f64 = 0.99;
 /// Smallest barrier parameter, relative to the tolerance: below it the barrier weights reach
@@ -642,6 +646,18 @@ impl<'a> Solver<'a> {
     /// Largest steps in (0, 1] keeping primal gaps and multipliers above `(1 − τ)` of theirs.
     fn step_lengths(&self, it: &Iterate, d: &Direction, tau: f64) -> (f64, f64) {
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
+        // the durations are the only nonlinearity: a step that changes one by more than a
+        // fraction of itself leaves the region where the linearisation holds
+        let h_step: f64 = std::env::var("H_STEP")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(H_STEP);
+        for s in 0..self.p.nseg {
+            let (h, dh) = (it.x[self.lay.h + s], d.dx[self.lay.h + s]);
+            if dh.abs() > h_step * h {
+                ap = ap.min(h_step * h / dh.abs());
+            }
+        }
         for i in 0..it.x.len() {
             if self.lo[i].is_finite() {
                 if d.dx[i] < 0.0 {
@@ -721,7 +737,11 @@ impl<'a> Solver<'a> {
         for i in 0..lay.n {
             let fixed_z = i >= lay.z && i < lay.u && !self.lo[i].is_finite();
             if !fixed_z {
-                err = err.max((r[i] - it.zl[i] + it.zu[i]).abs());
+                let e = (r[i] - it.zl[i] + it.zu[i]).abs();
+                if e > err && std::env::var_os("OCQS_NLP_TRACE_DUAL").is_some() {
+                    eprintln!("   dual worst at {i} (h {} z {} u {} s {}): {e:.3e} x {:.6e} lo {:.3e} hi {:.3e} zl {:.3e} zu {:.3e} r {:.3e}", lay.h, lay.z, lay.u, lay.s, it.x[i], self.lo[i], self.hi[i], it.zl[i], it.zu[i], r[i]);
+                }
+                err = err.max(e);
                 ysum += it.zl[i] + it.zu[i];
             }
         }
@@ -889,6 +909,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut saved: Option<Iterate> = None;
     let mut trial = it.x.clone();
     let mut acceptable_run = 0;
+    let mut last_total = f64::INFINITY;
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
@@ -941,7 +962,14 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         // converged, or stalled at an acceptable point (the dual error of a degenerate problem
         // can stop falling short of the tolerance while the point is feasible and the barrier
         // gone: IPOPT's "acceptable" termination)
-        let acceptable = pinf <= ACCEPTABLE_PRIMAL && dinf <= ACCEPTABLE_DUAL && mu_avg <= set.tol;
+        // (also acceptable: a feasible point without barrier whose total no longer moves — the
+        // dual residual left on jerks that nothing active depends on, in a block that does not
+        // bind, is a degeneracy of the multipliers, not of the durations)
+        let total: f64 = it.x[lay.h..lay.h + p.nseg].iter().sum();
+        let still = (total - last_total).abs() <= STILL * total;
+        last_total = total;
+        let acceptable =
+            pinf <= ACCEPTABLE_PRIMAL && mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still);
         acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
         if (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
             || acceptable_run >= ACCEPTABLE_ITERATIONS

@@ -101,26 +101,29 @@ fn facts(p: &Problem, lay: &Layout, it: &Iterate, bi: usize, new_hulls: &mut usi
         .map(|pb| [pb[0] * sc.p + sc.p_ref, pb[1] * sc.p + sc.p_ref]);
     let mut acc = Vec::with_capacity(k + 1);
     let mut hulls = b.hulls.clone();
+    let (mut over_v, mut over_p) = (false, false);
     for m in 0..k {
         acc.push(a / sc.a);
         let (uj, tau) = (u[m] * sc.j, tau_unit * b.frac[m]);
         if let Some(peak) = interior_velocity(v, a, uj, tau) {
-            if !hulls.velocity[m] && (peak > vhi || peak < vlo) {
-                hulls.velocity[m] = true;
-                *new_hulls += 1;
-            }
+            over_v |= !hulls.velocity[m] && (peak > vhi || peak < vlo);
         }
         if let Some(pb) = pbox {
-            if !hulls.position[m] && piece_leaves(q, v, a, uj, tau, pb) {
-                hulls.position[m] = true;
-                *new_hulls += 1;
-            }
+            over_p |= !hulls.position[m] && piece_leaves(q, v, a, uj, tau, pb);
         }
         q += v * tau + a * tau * tau / 2.0 + uj * tau.powi(3) / 6.0;
         v += a * tau + 0.5 * uj * tau * tau;
         a += uj * tau;
     }
     acc.push(a / sc.a);
+    // a block that leaves a limit between two knots gets the hull rows on all its pieces: its
+    // neighbouring pieces come near the same limit, and each later addition costs a solve
+    for (over, flags) in [(over_v, &mut hulls.velocity), (over_p, &mut hulls.position)] {
+        if over {
+            *new_hulls += flags.iter().filter(|f| !**f).count();
+            flags.iter_mut().for_each(|f| *f = true);
+        }
+    }
     let mut hull_dual = vec![0.0; k];
     for (r, kind) in b.rows.kinds.iter().enumerate() {
         let y = it.yd[b.row_off + r].abs();
