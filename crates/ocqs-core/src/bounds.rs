@@ -24,8 +24,22 @@
 
 use crate::profile::{min_time_lower, KinLimits, Side, FLOOR_MARGIN};
 use crate::strict::boundary::least_stop;
-use crate::strict::joint_limits;
 use crate::task::Task;
+
+/// The symmetric limits a floor of joint `j` may assume for a motion in direction `dir` (±1):
+/// velocity the range's bound toward `dir`, acceleration and jerk the largest magnitude either
+/// range admits. A relaxation of the exact ranges for any motion whose floor argument bounds the
+/// velocity only toward the motion (the run family's optimality proof and the cut pieces of
+/// `docs/strict.md` §2, §2b use `w ≤ V`, `|w'| ≤ A`, `|w''| ≤ J` and nothing else), so the floors
+/// stay proven with asymmetric limits; with symmetric ones it is the limits themselves.
+pub(crate) fn floor_limits(task: &Task, j: usize, dir: f64) -> KinLimits {
+    let l = task.limits();
+    KinLimits {
+        velocity: l.toward(1, j, dir),
+        acceleration: l.outer(2, j),
+        jerk: l.outer(3, j),
+    }
+}
 
 pub mod constrained;
 
@@ -220,7 +234,8 @@ fn jerk_run_floor(
 
 /// Both floors of one joint: (velocity–acceleration, jerk).
 fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
-    let lim = joint_limits(task, j);
+    // velocity is not used when the joint never moves (only the brakes, A and J)
+    let lim = floor_limits(task, j, 1.0);
     let amax = lim.acceleration;
     let runs = JointRuns::new(&task.joint_via(j));
     let (v0, v1) = (task.start_velocity()[j], task.end_velocity()[j]);
@@ -250,7 +265,7 @@ fn joint_floors(task: &Task, j: usize) -> (f64, f64) {
             v: s * v1,
             a: -s * a1,
         });
-        let (tv, tj) = run_floors(d, start, end, &lim);
+        let (tv, tj) = run_floors(d, start, end, &floor_limits(task, j, s));
         t_va += tv;
         t_j += tj;
     }

@@ -46,6 +46,7 @@ pub fn puma600_spec() -> TaskSpec {
             jerk: PUMA600_JERK_DEG.to_vec(),
             position: Some(PUMA600_RANGE_DEG.to_vec()),
             torque: Some(PUMA600_TORQUE.to_vec()),
+            ..Default::default()
         },
         boundary: BoundarySpec::default(),
         robot: Some(RobotSpec {
@@ -53,6 +54,7 @@ pub fn puma600_spec() -> TaskSpec {
             loaded: Some(true),
             ..Default::default()
         }),
+        timing: Default::default(),
     }
 }
 

@@ -23,6 +23,7 @@ pub mod lin1983;
 pub mod ocqs;
 pub mod plan;
 pub mod profile;
+pub mod retime;
 pub mod spline;
 pub mod strict;
 pub mod task;
@@ -35,6 +36,6 @@ pub use error::{Error, Location, Result};
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).
 pub use nalgebra;
 pub use plan::{plan, plan_many, JointRow, Method, PathMode, PlanOptions, PlanResult};
-pub use task::{AngleUnit, Limits, Task, TaskSpec};
+pub use task::{AngleUnit, LimitEntry, Limits, Task, TaskSpec, Timing};
 pub use trajectory::{Piecewise, Trajectory};
 pub use verify::{verify, Quantity, Verification, VerifyOptions, Violation};

@@ -3,7 +3,8 @@
 
 use crate::bounds::{lower_bound, LowerBound};
 use crate::error::{Error, Location, Result};
-use crate::task::Task;
+use crate::retime;
+use crate::task::{Task, Timing};
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification, VerifyOptions};
 use rayon::prelude::*;
@@ -91,6 +92,9 @@ pub struct PlanOptions {
     pub corridor: Option<Vec<Vec<[f64; 2]>>>,
     /// Rate (Hz) at which torque is checked along the trajectory, with refinement around peaks.
     pub torque_rate: f64,
+    /// Total duration, via instants, control cycle and limit scaling factors ([`Timing`]); a
+    /// field not given here is taken from the task's `[timing]` table. Empty: the fastest plan.
+    pub timing: Timing,
 }
 
 impl Default for PlanOptions {
@@ -104,6 +108,7 @@ impl Default for PlanOptions {
             search: true,
             corridor: None,
             torque_rate: 1000.0,
+            timing: Timing::default(),
         }
     }
 }
@@ -134,7 +139,7 @@ impl PlanOptions {
                 format!("must be > 0 Hz, got {}", self.torque_rate),
             ));
         }
-        Ok(())
+        self.timing.validate()
     }
 }
 
@@ -202,14 +207,35 @@ pub struct MethodOutput {
 }
 
 /// Plan `task` with `options`. The trajectory comes back in the task's angle unit, verified.
+///
+/// The timing options (`options.timing`, else the task's `[timing]` table) act in three
+/// places: the scaling factors multiply the task's limits before anything else, so the plan,
+/// its verification and its floors are those of the scaled task; the method plans its fastest
+/// trajectory; [`retime::apply`] then stretches it to the duration asked for and rounds it to
+/// the control cycle.
 pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     options.validate()?;
+    let timing = options.timing.or(&task.spec().timing);
+    timing.validate()?;
+    let scaled = task.scaled(timing.scaling())?;
+    let task = &scaled;
+    retime::check_boundary_in_planner_box(task)?;
+    retime::check_against_task(task, options, &timing)?;
     let out = match options.method {
         Method::Paper => crate::ocqs::plan_paper(task, options)?,
         Method::Strict => crate::strict::plan_strict(task, options)?,
         // Lin et al. plan one knot time per via point for all joints: always a constrained path
         Method::Lin1983 => crate::lin1983::plan_lin1983(task)?,
     };
+    let bounds = lower_bound(task);
+    let mut out = retime::apply(task, options, &timing, &bounds, out)?;
+    if timing.scaling() != [1.0; 3] {
+        let [v, a, j] = timing.scaling();
+        out.notes.push(format!(
+            "limits scaled by velocity_scaling {v}, acceleration_scaling {a}, jerk_scaling {j} \
+             before planning: the verification and the floors are those of the scaled limits"
+        ));
+    }
     let trajectory = out.trajectory.to_unit(task.angle_unit());
     let verification = verify(
         &trajectory,
@@ -229,7 +255,7 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
         stages: out.stages,
         search_history: out.search_history,
         verification,
-        bounds: lower_bound(task),
+        bounds,
         notes: out.notes,
     })
 }

@@ -48,17 +48,290 @@ impl AngleUnit {
 }
 
 /// Limits as written by the user (task-file `[limits]` table), in the task's angle unit.
+///
+/// Velocity, acceleration and jerk are per joint either a magnitude `m` (`|x| ≤ m`, in
+/// `velocity` …) or a range `[lower, upper]` with `lower < 0 < upper` (in `velocity_range` …,
+/// which then replaces the magnitudes). A task file writes both forms in one list,
+/// `velocity = [1.0, [-0.5, 2.0]]` (see [`LimitEntry`]); a list with any range reads as ranges,
+/// a magnitude `m` in it as `[-m, m]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "LimitsFile", into = "LimitsFile")]
 pub struct LimitsSpec {
     pub velocity: Vec<f64>,
     pub acceleration: Vec<f64>,
     pub jerk: Vec<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position: Option<Vec<[f64; 2]>>,
     /// N·m (or N for a prismatic joint); needs a robot.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque: Option<Vec<f64>>,
+    /// `[lower, upper]` per joint instead of `velocity` (asymmetric limits).
+    pub velocity_range: Option<Vec<[f64; 2]>>,
+    pub acceleration_range: Option<Vec<[f64; 2]>>,
+    pub jerk_range: Option<Vec<[f64; 2]>>,
+}
+
+/// One joint's velocity, acceleration or jerk limit as a task file writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LimitEntry {
+    /// `|x| ≤ m`.
+    Magnitude(f64),
+    /// `lower ≤ x ≤ upper`, `lower < 0 < upper`.
+    Range([f64; 2]),
+}
+
+/// The `[limits]` table as the file has it (the serde form of [`LimitsSpec`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LimitsFile {
+    velocity: Vec<LimitEntry>,
+    acceleration: Vec<LimitEntry>,
+    jerk: Vec<LimitEntry>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    position: Option<Vec<[f64; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    torque: Option<Vec<f64>>,
+}
+
+/// Magnitudes when every entry is one, else every entry as a range.
+fn split_entries(entries: Vec<LimitEntry>) -> (Vec<f64>, Option<Vec<[f64; 2]>>) {
+    let magnitudes: Option<Vec<f64>> = entries
+        .iter()
+        .map(|e| match e {
+            LimitEntry::Magnitude(m) => Some(*m),
+            LimitEntry::Range(_) => None,
+        })
+        .collect();
+    match magnitudes {
+        Some(m) => (m, None),
+        None => (
+            vec![],
+            Some(
+                entries
+                    .iter()
+                    .map(|e| match *e {
+                        LimitEntry::Magnitude(m) => [-m, m],
+                        LimitEntry::Range(r) => r,
+                    })
+                    .collect(),
+            ),
+        ),
+    }
+}
+
+/// The file's list: the ranges when given (a symmetric one written as its magnitude), else
+/// the magnitudes.
+fn join_entries(magnitudes: Vec<f64>, ranges: Option<Vec<[f64; 2]>>) -> Vec<LimitEntry> {
+    match ranges {
+        None => magnitudes.into_iter().map(LimitEntry::Magnitude).collect(),
+        Some(r) => r
+            .into_iter()
+            .map(|[lo, hi]| {
+                if lo == -hi {
+                    LimitEntry::Magnitude(hi)
+                } else {
+                    LimitEntry::Range([lo, hi])
+                }
+            })
+            .collect(),
+    }
+}
+
+impl From<LimitsFile> for LimitsSpec {
+    fn from(f: LimitsFile) -> Self {
+        let (velocity, velocity_range) = split_entries(f.velocity);
+        let (acceleration, acceleration_range) = split_entries(f.acceleration);
+        let (jerk, jerk_range) = split_entries(f.jerk);
+        LimitsSpec {
+            velocity,
+            acceleration,
+            jerk,
+            position: f.position,
+            torque: f.torque,
+            velocity_range,
+            acceleration_range,
+            jerk_range,
+        }
+    }
+}
+
+impl From<LimitsSpec> for LimitsFile {
+    fn from(s: LimitsSpec) -> Self {
+        LimitsFile {
+            velocity: join_entries(s.velocity, s.velocity_range),
+            acceleration: join_entries(s.acceleration, s.acceleration_range),
+            jerk: join_entries(s.jerk, s.jerk_range),
+            position: s.position,
+            torque: s.torque,
+        }
+    }
+}
+
+impl LimitsSpec {
+    /// The `[lower, upper]` ranges of the `order`-th derivative (1 velocity, 2 acceleration,
+    /// 3 jerk) as given (a magnitude `m` as `[-m, m]`), in the task's unit. Valid after
+    /// [`Task::new`] accepted the spec.
+    pub fn ranges(&self, order: usize) -> Vec<[f64; 2]> {
+        let (magnitudes, ranges) = match order {
+            1 => (&self.velocity, &self.velocity_range),
+            2 => (&self.acceleration, &self.acceleration_range),
+            _ => (&self.jerk, &self.jerk_range),
+        };
+        match ranges {
+            Some(r) => r.clone(),
+            None => magnitudes.iter().map(|&m| [-m, m]).collect(),
+        }
+    }
+}
+
+/// Timing of a plan (task-file `[timing]` table, and [`crate::plan::PlanOptions::timing`]); every
+/// field optional. In a plan the options given to [`crate::plan::plan`] win over the task file's,
+/// field by field ([`Timing::or`]). Seconds; scaling factors are plain numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Exactly this total time, every limit still honoured (the fastest plan stretched).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// At least this total time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_duration: Option<f64>,
+    /// The instant of every via point (n values, the first 0, increasing); constrained path,
+    /// strict method.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub via_times: Option<Vec<f64>>,
+    /// Control cycle: the total (and on a constrained path every via instant) a multiple of it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycle: Option<f64>,
+    /// Factors in (0, 1] on the velocity, acceleration and jerk limits (MoveIt's convention).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_scaling: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_scaling: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jerk_scaling: Option<f64>,
+}
+
+impl Timing {
+    /// Field by field, `self`'s value where given, else `fallback`'s; `duration`,
+    /// `min_duration` and `via_times` (each fixes the total) count as one field, so a total given
+    /// in `self` replaces any of the three in `fallback`.
+    pub fn or(&self, fallback: &Timing) -> Timing {
+        let mut fallback = fallback.clone();
+        if self.duration.is_some() || self.min_duration.is_some() || self.via_times.is_some() {
+            fallback.duration = None;
+            fallback.min_duration = None;
+            fallback.via_times = None;
+        }
+        Timing {
+            duration: self.duration.or(fallback.duration),
+            min_duration: self.min_duration.or(fallback.min_duration),
+            via_times: self
+                .via_times
+                .clone()
+                .or_else(|| fallback.via_times.clone()),
+            cycle: self.cycle.or(fallback.cycle),
+            velocity_scaling: self.velocity_scaling.or(fallback.velocity_scaling),
+            acceleration_scaling: self.acceleration_scaling.or(fallback.acceleration_scaling),
+            jerk_scaling: self.jerk_scaling.or(fallback.jerk_scaling),
+        }
+    }
+
+    /// Whether nothing is asked (the method's own fastest plan).
+    pub fn is_empty(&self) -> bool {
+        *self == Timing::default()
+    }
+
+    /// The scaling factors (velocity, acceleration, jerk), 1 where not given.
+    pub fn scaling(&self) -> [f64; 3] {
+        [
+            self.velocity_scaling.unwrap_or(1.0),
+            self.acceleration_scaling.unwrap_or(1.0),
+            self.jerk_scaling.unwrap_or(1.0),
+        ]
+    }
+
+    /// Check every given value on its own (the checks against a task are in the plan): times
+    /// finite and > 0, scaling factors in (0, 1], `via_times` starting at 0 and increasing, and
+    /// no two ways of fixing the total at once. Errors name the field (and the via point).
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("duration", self.duration),
+            ("min_duration", self.min_duration),
+            ("cycle", self.cycle),
+        ] {
+            if let Some(x) = v {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(Error::task(
+                        Location::field(name),
+                        format!("must be a finite time > 0 seconds, got {x}"),
+                    ));
+                }
+            }
+        }
+        for (name, v) in [
+            ("velocity_scaling", self.velocity_scaling),
+            ("acceleration_scaling", self.acceleration_scaling),
+            ("jerk_scaling", self.jerk_scaling),
+        ] {
+            if let Some(x) = v {
+                if !(x > 0.0 && x <= 1.0) {
+                    return Err(Error::task(
+                        Location::field(name),
+                        format!("must be in (0, 1] (a fraction of the limits), got {x}"),
+                    ));
+                }
+            }
+        }
+        if let Some(t) = &self.via_times {
+            if t.len() < 2 {
+                return Err(Error::task(
+                    Location::field("via_times"),
+                    format!(
+                        "needs one instant per via point (at least 2), got {}",
+                        t.len()
+                    ),
+                ));
+            }
+            if t[0] != 0.0 {
+                return Err(Error::task(
+                    Location::field("via_times").via_point(0),
+                    format!("the first via point is passed at t = 0, got {}", t[0]),
+                ));
+            }
+            for i in 1..t.len() {
+                if !(t[i].is_finite() && t[i] > t[i - 1]) {
+                    return Err(Error::task(
+                        Location::field("via_times").via_point(i),
+                        format!(
+                            "must be finite and later than via point {}'s {} s, got {}",
+                            i - 1,
+                            t[i - 1],
+                            t[i]
+                        ),
+                    ));
+                }
+            }
+        }
+        let totals: Vec<&str> = [
+            ("duration", self.duration.is_some()),
+            ("min_duration", self.min_duration.is_some()),
+            ("via_times", self.via_times.is_some()),
+        ]
+        .iter()
+        .filter(|(_, given)| *given)
+        .map(|(name, _)| *name)
+        .collect();
+        if totals.len() > 1 {
+            return Err(Error::task(
+                Location::field(totals[1]),
+                format!(
+                    "{} and {} both fix the total time: give one",
+                    totals[0], totals[1]
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Boundary conditions (task-file `[boundary]` table); each defaults to zero.
@@ -91,6 +364,9 @@ pub struct TaskSpec {
     pub boundary: BoundarySpec,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RobotSpec>,
+    /// Optional `[timing]` table: duration, cycle, scaling factors … ([`Timing`]).
+    #[serde(default, skip_serializing_if = "Timing::is_empty")]
+    pub timing: Timing,
 }
 
 fn default_unit() -> String {
@@ -148,6 +424,13 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// Validated limits in SI units (radians).
+///
+/// Velocity, acceleration and jerk come twice. `*_range` is the exact `[lower, upper]` of each
+/// joint (`[-m, m]` when a magnitude was given): what the verifier, [`crate::strict::check`] and
+/// the floors use. `velocity`, `acceleration`, `jerk` are the largest symmetric magnitudes inside
+/// those ranges, `min(-lower, upper)`: what the run-based planners (paper, lin1983, strict)
+/// plan with, so their trajectories honour the ranges but do not use the extra room of an
+/// asymmetric one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
     pub velocity: Vec<f64>,
@@ -156,6 +439,96 @@ pub struct Limits {
     /// `[lower, upper]` per joint, eq. 4.
     pub position: Option<Vec<[f64; 2]>>,
     pub torque: Option<Vec<f64>>,
+    pub velocity_range: Vec<[f64; 2]>,
+    pub acceleration_range: Vec<[f64; 2]>,
+    pub jerk_range: Vec<[f64; 2]>,
+}
+
+impl Limits {
+    /// The exact range of the `order`-th derivative (1 velocity, 2 acceleration, 3 jerk) of
+    /// joint `j`.
+    pub fn range(&self, order: usize, j: usize) -> [f64; 2] {
+        match order {
+            1 => self.velocity_range[j],
+            2 => self.acceleration_range[j],
+            _ => self.jerk_range[j],
+        }
+    }
+    /// The largest magnitude the range admits, `max(-lower, upper)` (a relaxation of it).
+    pub fn outer(&self, order: usize, j: usize) -> f64 {
+        let [lo, hi] = self.range(order, j);
+        (-lo).max(hi)
+    }
+    /// The bound in direction `dir` (`upper` for `dir > 0`, `-lower` otherwise), as a magnitude.
+    pub fn toward(&self, order: usize, j: usize, dir: f64) -> f64 {
+        let [lo, hi] = self.range(order, j);
+        if dir > 0.0 {
+            hi
+        } else {
+            -lo
+        }
+    }
+    /// Whether any velocity, acceleration or jerk range is asymmetric.
+    pub fn is_asymmetric(&self) -> bool {
+        [
+            &self.velocity_range,
+            &self.acceleration_range,
+            &self.jerk_range,
+        ]
+        .iter()
+        .any(|r| r.iter().any(|&[lo, hi]| lo != -hi))
+    }
+}
+
+/// The ranges of one of velocity, acceleration, jerk: `ranges` when given (then `magnitudes`
+/// must be empty), else `[-m, m]` for every magnitude. Errors name `field` and the joint.
+fn limit_ranges(
+    field: &str,
+    magnitudes: &[f64],
+    ranges: &Option<Vec<[f64; 2]>>,
+    n_joints: usize,
+) -> Result<Vec<[f64; 2]>> {
+    let Some(ranges) = ranges else {
+        check_vector(field, magnitudes, n_joints, true)?;
+        return Ok(magnitudes.iter().map(|&m| [-m, m]).collect());
+    };
+    if !magnitudes.is_empty() {
+        return Err(Error::task(
+            Location::field(field),
+            "give magnitudes or [lower, upper] ranges, not both",
+        ));
+    }
+    if ranges.len() != n_joints {
+        return Err(Error::task(
+            Location::field(field),
+            format!(
+                "has {} values but the via points have {n_joints} joints",
+                ranges.len()
+            ),
+        ));
+    }
+    for (j, &[lo, hi]) in ranges.iter().enumerate() {
+        let at = || Location::field(field).joint(j);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(Error::task(
+                at(),
+                format!("range must be finite, got [{lo}, {hi}]"),
+            ));
+        }
+        if lo >= hi {
+            return Err(Error::task(
+                at(),
+                format!("lower bound {lo} must be below upper bound {hi}"),
+            ));
+        }
+        if !(lo < 0.0 && hi > 0.0) {
+            return Err(Error::task(
+                at(),
+                format!("range [{lo}, {hi}] must contain 0 inside (lower < 0 < upper)"),
+            ));
+        }
+    }
+    Ok(ranges.clone())
 }
 
 /// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::new`].
@@ -250,9 +623,14 @@ impl Task {
             }
         }
         let l = &spec.limits;
-        check_vector("velocity", &l.velocity, n_joints, true)?;
-        check_vector("acceleration", &l.acceleration, n_joints, true)?;
-        check_vector("jerk", &l.jerk, n_joints, true)?;
+        let velocity = limit_ranges("velocity", &l.velocity, &l.velocity_range, n_joints)?;
+        let acceleration = limit_ranges(
+            "acceleration",
+            &l.acceleration,
+            &l.acceleration_range,
+            n_joints,
+        )?;
+        let jerk = limit_ranges("jerk", &l.jerk, &l.jerk_range, n_joints)?;
         if let Some(pos) = &l.position {
             if pos.len() != n_joints {
                 return Err(Error::task(
@@ -309,20 +687,43 @@ impl Task {
         let b = &spec.boundary;
         let zero = vec![0.0; n_joints];
         let mut bounds = Vec::with_capacity(4);
-        for (name, v, lim) in [
-            ("start_velocity", &b.start_velocity, &l.velocity),
-            ("end_velocity", &b.end_velocity, &l.velocity),
-            ("start_acceleration", &b.start_acceleration, &l.acceleration),
-            ("end_acceleration", &b.end_acceleration, &l.acceleration),
+        for (name, v, lim, given) in [
+            (
+                "start_velocity",
+                &b.start_velocity,
+                &velocity,
+                &l.velocity_range,
+            ),
+            (
+                "end_velocity",
+                &b.end_velocity,
+                &velocity,
+                &l.velocity_range,
+            ),
+            (
+                "start_acceleration",
+                &b.start_acceleration,
+                &acceleration,
+                &l.acceleration_range,
+            ),
+            (
+                "end_acceleration",
+                &b.end_acceleration,
+                &acceleration,
+                &l.acceleration_range,
+            ),
         ] {
             let v = v.clone().unwrap_or_else(|| zero.clone());
             check_vector(name, &v, n_joints, false)?;
             for j in 0..n_joints {
-                if v[j].abs() > lim[j] {
-                    return Err(Error::task(
-                        Location::field(name).joint(j),
-                        format!("|{}| exceeds its limit {}", v[j], lim[j]),
-                    ));
+                let [lo, hi] = lim[j];
+                if v[j] < lo || v[j] > hi {
+                    let message = if given.is_some() {
+                        format!("{} is outside its range [{lo}, {hi}]", v[j])
+                    } else {
+                        format!("|{}| exceeds its limit {hi}", v[j])
+                    };
+                    return Err(Error::task(Location::field(name).joint(j), message));
                 }
             }
             bounds.push(v.iter().map(|x| x * k).collect::<Vec<_>>());
@@ -347,16 +748,32 @@ impl Task {
                 }
             }
         }
+        if let Some(t) = &spec.timing.via_times {
+            if t.len() != n {
+                return Err(Error::task(
+                    Location::field("via_times"),
+                    format!("needs {n} instants (one per via point), got {}", t.len()),
+                ));
+            }
+        }
+        spec.timing.validate()?;
         let scale = |v: &Vec<f64>| v.iter().map(|x| x * k).collect::<Vec<_>>();
+        let si = |r: Vec<[f64; 2]>| r.iter().map(|&[a, b]| [a * k, b * k]).collect::<Vec<_>>();
+        let (velocity_range, acceleration_range, jerk_range) =
+            (si(velocity), si(acceleration), si(jerk));
+        let inner = |r: &[[f64; 2]]| r.iter().map(|&[a, b]| (-a).min(b)).collect::<Vec<_>>();
         let limits = Limits {
-            velocity: scale(&l.velocity),
-            acceleration: scale(&l.acceleration),
-            jerk: scale(&l.jerk),
+            velocity: inner(&velocity_range),
+            acceleration: inner(&acceleration_range),
+            jerk: inner(&jerk_range),
             position: l
                 .position
                 .as_ref()
                 .map(|p| p.iter().map(|&[a, b]| [a * k, b * k]).collect()),
             torque: l.torque.clone(),
+            velocity_range,
+            acceleration_range,
+            jerk_range,
         };
         let mut it = bounds.into_iter();
         Ok(Task {
@@ -440,6 +857,42 @@ impl Task {
         spec.intervals = intervals;
         Task::with_robot(spec, self.robot.clone())
     }
+
+    /// A copy whose velocity, acceleration and jerk limits (magnitudes or both ends of each
+    /// range) are multiplied by `factors` (the scaling factors of [`Timing::scaling`], in
+    /// (0, 1]); the copy is validated like the original, so a boundary value beyond a scaled
+    /// limit is an error, which then says which factor made it so.
+    pub fn scaled(&self, factors: [f64; 3]) -> Result<Task> {
+        if factors == [1.0; 3] {
+            return Ok(self.clone());
+        }
+        let mut spec = self.spec.clone();
+        let l = &mut spec.limits;
+        for (f, magnitudes, ranges) in [
+            (factors[0], &mut l.velocity, &mut l.velocity_range),
+            (factors[1], &mut l.acceleration, &mut l.acceleration_range),
+            (factors[2], &mut l.jerk, &mut l.jerk_range),
+        ] {
+            magnitudes.iter_mut().for_each(|m| *m *= f);
+            if let Some(r) = ranges {
+                r.iter_mut().for_each(|[lo, hi]| {
+                    *lo *= f;
+                    *hi *= f;
+                });
+            }
+        }
+        Task::with_robot(spec, self.robot.clone()).map_err(|e| match e {
+            Error::Task { at, message } => Error::task(
+                at,
+                format!(
+                    "{message} (limits scaled by velocity_scaling {}, acceleration_scaling {}, \
+                     jerk_scaling {})",
+                    factors[0], factors[1], factors[2]
+                ),
+            ),
+            other => other,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -456,10 +909,9 @@ mod tests {
                 acceleration: vec![5.0, 5.0],
                 jerk: vec![3.0, 3.0],
                 position: Some(vec![[-90.0, 90.0], [-90.0, 90.0]]),
-                torque: None,
+                ..Default::default()
             },
-            boundary: BoundarySpec::default(),
-            robot: None,
+            ..Default::default()
         }
     }
 

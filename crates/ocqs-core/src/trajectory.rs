@@ -188,6 +188,37 @@ impl Piecewise {
         e
     }
 
+    /// The same motion played `k` times slower (`t → k t`, k > 0): breaks times k, the
+    /// coefficient of `s^m` divided by `k^m`, so velocity is divided by k, acceleration by k²,
+    /// jerk by k³. The last break is set to `end` (the caller's exact `k · duration`).
+    ///
+    /// A piece a few rounding units long can collapse to zero length when its breaks are
+    /// multiplied by k: it is dropped (the next piece starts where it started, to rounding).
+    pub fn time_scaled(&self, k: f64, end: f64) -> Result<Piecewise> {
+        let n = self.coeffs.len();
+        let mut breaks = vec![0.0];
+        let mut coeffs = Vec::with_capacity(n);
+        for (i, c) in self.coeffs.iter().enumerate() {
+            let to = if i + 1 == n {
+                end
+            } else {
+                self.breaks[i + 1] * k
+            };
+            let from = *breaks.last().unwrap_or(&0.0);
+            if to > from || (i + 1 == n && coeffs.is_empty()) {
+                breaks.push(to);
+                coeffs.push([c[0], c[1] / k, c[2] / (k * k), c[3] / (k * k * k)]);
+            } else if i + 1 == n {
+                // the last piece collapsed: the previous one ends at `end` instead
+                if let Some(last) = breaks.last_mut() {
+                    *last = end;
+                }
+            }
+        }
+        breaks[0] = self.breaks[0] * k;
+        Piecewise::new(breaks, coeffs)
+    }
+
     /// Scale the angle values (all coefficients) by `k`.
     pub fn scaled(&self, k: f64) -> Piecewise {
         Piecewise {
@@ -227,6 +258,10 @@ pub struct Trajectory {
     joints: Vec<Piecewise>,
     /// `via_times[i][j]`: when joint j passes via point i; empty when unknown.
     via_times: Vec<Vec<f64>>,
+    /// The control cycle (seconds) the plan was made for, when it was: the duration is a
+    /// multiple of it, and exports sample on its grid by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cycle: Option<f64>,
 }
 
 impl Trajectory {
@@ -283,7 +318,56 @@ impl Trajectory {
             duration,
             joints,
             via_times,
+            cycle: None,
         })
+    }
+
+    /// The same trajectory recording the control cycle it was planned for (`None`: none).
+    pub fn with_cycle(mut self, cycle: Option<f64>) -> Result<Trajectory> {
+        if let Some(dt) = cycle {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(Error::task(
+                    Location::field("cycle"),
+                    format!("must be a finite time > 0 seconds, got {dt}"),
+                ));
+            }
+        }
+        self.cycle = cycle;
+        Ok(self)
+    }
+
+    /// The control cycle the plan was made for, if any.
+    pub fn cycle(&self) -> Option<f64> {
+        self.cycle
+    }
+
+    /// The same motion played slower so that it lasts exactly `duration` (≥ its own; uniform
+    /// time scaling `t → k t`, `k = duration / self.duration()`): velocities are divided by k,
+    /// accelerations by k², jerks by k³, via instants multiplied by k. Exact for the limits
+    /// (they can only be met better) and for zero boundary velocities and accelerations, which
+    /// stay zero; a nonzero one is divided too (the caller decides whether that is allowed).
+    pub fn stretched(&self, duration: f64) -> Result<Trajectory> {
+        if !(duration.is_finite() && duration >= self.duration) {
+            return Err(Error::task(
+                Location::field("duration"),
+                format!(
+                    "a stretch needs a finite duration ≥ the trajectory's {} s, got {duration}",
+                    self.duration
+                ),
+            ));
+        }
+        let k = duration / self.duration;
+        let joints = self
+            .joints
+            .iter()
+            .map(|p| p.time_scaled(k, duration))
+            .collect::<Result<Vec<_>>>()?;
+        let via_times = self
+            .via_times
+            .iter()
+            .map(|row| row.iter().map(|t| (t * k).min(duration)).collect())
+            .collect();
+        Trajectory::new(joints, via_times, self.angle_unit)?.with_cycle(self.cycle)
     }
 
     pub fn duration(&self) -> f64 {
@@ -407,6 +491,7 @@ impl Trajectory {
             duration: self.duration,
             joints: self.joints.iter().map(|p| p.scaled(k)).collect(),
             via_times: self.via_times.clone(),
+            cycle: self.cycle,
         }
     }
 
@@ -424,7 +509,7 @@ impl Trajectory {
             .into_iter()
             .map(|p| Piecewise::new(p.breaks, p.coeffs))
             .collect::<Result<Vec<_>>>()?;
-        Trajectory::new(joints, raw.via_times, raw.angle_unit)
+        Trajectory::new(joints, raw.via_times, raw.angle_unit)?.with_cycle(raw.cycle)
     }
 }
 

@@ -22,7 +22,7 @@
 //! inside the block the joint covers `|q_b − q_a|` at a speed at most V. At the global start or end
 //! (a = 0 or b = n − 1) the task's boundary state is used instead of a cut, as in the parent floor.
 
-use super::{jerk_run_floor, joint_floors, joint_limits, BoundarySide, JointRuns};
+use super::{floor_limits, jerk_run_floor, joint_floors, BoundarySide, JointRuns};
 use crate::profile::{KinLimits, FLOOR_MARGIN};
 use crate::task::Task;
 
@@ -58,7 +58,9 @@ pub fn boundary_to_cut(d: f64, v0: f64, lim: &KinLimits) -> f64 {
 
 /// One joint's pieces, prepared so that `F_j(a, b)` costs O(log n).
 struct JointBlocks {
-    lim: KinLimits,
+    /// [`floor_limits`] toward `+` and toward `−` (equal for symmetric limits).
+    up: KinLimits,
+    down: KinLimits,
     /// Via values of the joint.
     q: Vec<f64>,
     /// Turns: (first via index of the turn's group of equal values, last via index, value).
@@ -77,7 +79,8 @@ struct JointBlocks {
 
 impl JointBlocks {
     fn new(task: &Task, j: usize) -> JointBlocks {
-        let lim = joint_limits(task, j);
+        let (up, down) = (floor_limits(task, j, 1.0), floor_limits(task, j, -1.0));
+        let toward = |dir: f64| if dir > 0.0 { up } else { down };
         let q = task.joint_via(j);
         let runs = JointRuns::new(&q);
         let m = runs.values.len() - 1;
@@ -100,6 +103,7 @@ impl JointBlocks {
         let mut prefix = vec![0.0];
         for w in turns.windows(2) {
             let d = (w[1].2 - w[0].2).abs();
+            let lim = toward(w[1].2 - w[0].2);
             let t = prefix.last().unwrap() + jerk_run_floor(d, None, None, &lim);
             prefix.push(t);
         }
@@ -117,14 +121,15 @@ impl JointBlocks {
                     a: -s1 * a1,
                 };
                 (
-                    jerk_run_floor((f.2 - q[0]).abs(), Some(start), None, &lim),
-                    jerk_run_floor((q[q.len() - 1] - l.2).abs(), None, Some(end), &lim),
+                    jerk_run_floor((f.2 - q[0]).abs(), Some(start), None, &toward(s0)),
+                    jerk_run_floor((q[q.len() - 1] - l.2).abs(), None, Some(end), &toward(s1)),
                 )
             }
             _ => (0.0, 0.0),
         };
         JointBlocks {
-            lim,
+            up,
+            down,
             whole: joint_floors(task, j).1,
             q,
             turns,
@@ -133,6 +138,15 @@ impl JointBlocks {
             last_run,
             v0,
             v1,
+        }
+    }
+
+    /// The floor limits for a motion toward the sign of `dir`.
+    fn toward(&self, dir: f64) -> &KinLimits {
+        if dir > 0.0 {
+            &self.up
+        } else {
+            &self.down
         }
     }
 
@@ -149,24 +163,25 @@ impl JointBlocks {
         if lo >= hi {
             let d = (qb - qa).abs();
             let s = (qb - qa).signum();
+            let lim = self.toward(s);
             return if a == 0 {
-                boundary_to_cut(d, s * self.v0, &self.lim)
+                boundary_to_cut(d, s * self.v0, lim)
             } else if b == n - 1 {
-                boundary_to_cut(d, s * self.v1, &self.lim)
+                boundary_to_cut(d, s * self.v1, lim)
             } else {
-                d / self.lim.velocity
+                d / lim.velocity
             };
         }
         let (f, l) = (&self.turns[lo], &self.turns[hi - 1]);
         let head = if a == 0 {
             self.first_run
         } else {
-            cut_to_stop((f.2 - qa).abs(), &self.lim)
+            cut_to_stop((f.2 - qa).abs(), self.toward(f.2 - qa))
         };
         let tail = if b == n - 1 {
             self.last_run
         } else {
-            cut_to_stop((qb - l.2).abs(), &self.lim)
+            cut_to_stop((qb - l.2).abs(), self.toward(qb - l.2))
         };
         head + (self.prefix[hi - 1] - self.prefix[lo]) + tail
     }

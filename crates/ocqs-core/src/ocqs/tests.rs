@@ -607,8 +607,7 @@ fn two_via_points_and_one_joint() {
             velocity: vec![1.0],
             acceleration: vec![1.0],
             jerk: vec![1.0],
-            position: None,
-            torque: None,
+            ..Default::default()
         },
         ..TaskSpec::default()
     };
@@ -661,7 +660,7 @@ fn random_task(
             acceleration: lim(0.8, 23),
             jerk: lim(1.2, 37),
             position: Some(vec![[-3.0, 3.0]; joints]),
-            torque: None,
+            ..Default::default()
         },
         // boundary values within a sixth of their limits (the limits are ≥ base)
         boundary: if boundary {

@@ -46,6 +46,8 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     }
 }
 
+/// The symmetric limits the runs of joint `j` are planned with: the largest magnitudes inside
+/// its ranges (`Limits::velocity` …), so a run honours an asymmetric range too.
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
     let l = task.limits();
     KinLimits {
@@ -123,18 +125,17 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let rt = 1e-9;
     for (j, p) in traj.joints().iter().enumerate() {
         for k in 0..p.n_pieces() {
-            for (order, limit, name) in [
-                (1usize, lim.velocity[j], "velocity"),
-                (2, lim.acceleration[j], "acceleration"),
-                (3, lim.jerk[j], "jerk"),
-            ] {
+            for (order, name) in [(1usize, "velocity"), (2, "acceleration"), (3, "jerk")] {
+                // the exact range (asymmetric limits), not the symmetric part the runs use
+                let [lo, hi] = lim.range(order, j);
                 let e = p.extremum(k, order);
-                if e.max_abs > limit * (1.0 + rt) {
+                if e.max > hi * (1.0 + rt) || e.min < lo * (1.0 + rt) {
                     return Err(Error::infeasible(
                         Location::field(name).joint(j),
                         format!(
-                            "internal: strict output reaches {} > {limit} at t = {}",
-                            e.max_abs, e.time
+                            "internal: strict output reaches [{}, {}] outside [{lo}, {hi}] \
+                             at t = {}",
+                            e.min, e.max, e.time
                         ),
                     ));
                 }

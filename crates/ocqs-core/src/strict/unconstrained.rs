@@ -1129,6 +1129,14 @@ pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
 
 /// Plan the unconstrained path.
 pub fn plan(task: &Task) -> Result<MethodOutput> {
+    plan_to(task, None)
+}
+
+/// Plan the unconstrained path with every joint synchronised to `target` seconds when given
+/// (at least the slowest joint's own time, else `Error::Infeasible` on `duration`), else to
+/// the slowest joint's time. With a target, a joint that cannot last exactly that long (moving
+/// boundaries leave gaps in the durations it can take) is `Error::Infeasible` naming it.
+pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
     let nj = task.n_joints();
     let (mut joints, stop_all) = prepare(task)?;
     let own: Vec<f64> = joints.iter().map(|m| m.duration()).collect();
@@ -1140,9 +1148,18 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
         ));
     }
     let t_own = t;
+    if let Some(tt) = target {
+        if tt < t {
+            return Err(Error::infeasible(
+                Location::field("duration"),
+                format!("{tt} s is below the slowest joint's least time {t} s"),
+            ));
+        }
+    }
     // synchronise; a joint that cannot last t (moving boundaries leave gaps in the durations it
-    // can take) raises t to a duration it certainly reaches, and all joints start over
-    let mut t = t;
+    // can take) raises t to a duration it certainly reaches, and all joints start over (not
+    // with a target: that is the duration asked for)
+    let mut t = target.unwrap_or(t);
     let mut synced = None;
     for _ in 0..4 {
         let mut js = joints.clone();
@@ -1161,8 +1178,17 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
                     .joint
                     .filter(|_| e.location().field == "duration")
                     .and_then(|j| joints[j].later_duration(t));
-                match later {
-                    Some(tl) if tl > t => t = tl,
+                match (later, target) {
+                    (Some(tl), Some(tt)) => {
+                        return Err(Error::infeasible(
+                            e.location().clone(),
+                            format!(
+                                "this joint cannot last exactly {tt} s with its boundary \
+                                 velocities and accelerations; it can last {tl} s and longer"
+                            ),
+                        ))
+                    }
+                    (Some(tl), None) if tl > t => t = tl,
                     _ => return Err(e),
                 }
             }

@@ -4,7 +4,8 @@
 use super::{Collector, Context, Quantity, Violation};
 use crate::trajectory::poly_eval;
 
-/// Eqs. 5–7: |θ̇| ≤ θ̇limit, |θ̈| ≤ θ̈limit, |θ⃛| ≤ θ⃛limit, and eq. 4: θlimit⁻ ≤ θ ≤ θlimit⁺,
+/// Eqs. 5–7: |θ̇| ≤ θ̇limit, |θ̈| ≤ θ̈limit, |θ⃛| ≤ θ⃛limit (or `lower ≤ x ≤ upper` for a range:
+/// the piece's maximum against `upper`, its minimum against `lower`), and eq. 4: θlimit⁻ ≤ θ ≤ θlimit⁺,
 /// everywhere, not only at the knots t_i the paper writes them at: the extremum of each
 /// derivative on each piece is exact (`Piecewise::extremum`: piece ends and roots of the next
 /// derivative), so nothing between samples can hide.
@@ -29,17 +30,21 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
             for order in 1..=3 {
                 let q = Quantity::of_order(order).unwrap_or(Quantity::Jerk);
                 let e = p.extremum(k, order);
-                let ratio = e.max_abs / ctx.limit(order, j);
+                // value / bound on its side: the maximum against the upper end, the minimum
+                // against the lower (|value| / limit for a symmetric range)
+                let [lo, hi] = ctx.range(order, j);
+                let (up, down) = (e.max / hi, e.min / lo);
+                let (ratio, value, time) = if up >= down || down.is_nan() {
+                    (up, e.max, e.t_max)
+                } else {
+                    (down, e.min, e.t_min)
+                };
                 if ctx.over(ratio) {
-                    let limit = match order {
-                        1 => spec.velocity[j],
-                        2 => spec.acceleration[j],
-                        _ => spec.jerk[j],
-                    };
-                    let v = Violation::new(j, q, e.time, e.value * ctx.to_task, limit);
+                    let limit = ctx.reported_limit(order, j, value);
+                    let v = Violation::new(j, q, time, value * ctx.to_task, limit);
                     col.violate(k, ratio, v);
                 } else {
-                    note(order, ratio, e.time);
+                    note(order, ratio, time);
                 }
             }
             if let (Some(range), Some(given)) = (&ctx.position, &spec.position) {
@@ -95,10 +100,7 @@ pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
                 let tol = ctx.opts.rtol * scale.max(left.abs()).max(right.abs());
                 if (right - left).abs() > tol || !(right - left).is_finite() {
                     let q = Quantity::of_order(order + 1).unwrap_or(Quantity::Jerk);
-                    let limit = {
-                        let l = &ctx.task.spec().limits;
-                        [l.velocity[j], l.acceleration[j], l.jerk[j]][order]
-                    };
+                    let limit = ctx.reported_limit(order + 1, j, right - left);
                     let mut v = Violation::new(j, q, b[k], f64::INFINITY, limit);
                     v.of = Quantity::of_order(order);
                     v.jump = Some((right - left) * ctx.to_task);

@@ -2,8 +2,9 @@
 //!
 //! [`verify`] reads nothing but the [`Trajectory`] and the [`Task`]: no planner state. It checks
 //!
-//! * the limits of paper §II, eqs. 4–7 (position range, |velocity|, |acceleration|, |jerk|) in
-//!   closed form on every piece (`limits`), and continuity of position, velocity and
+//! * the limits of paper §II, eqs. 4–7 (position range, |velocity|, |acceleration|, |jerk|, or
+//!   their exact `[lower, upper]` ranges when asymmetric) in closed form on every piece
+//!   (`limits`), and continuity of position, velocity and
 //!   acceleration at every break;
 //! * the via points of eq. 1, each joint passing its values in order, or (constrained path,
 //!   §III.4.1) all joints together (`via`);
@@ -102,8 +103,9 @@ impl Quantity {
 ///
 /// Conventions (see `docs/notes-verify.md`):
 /// * a limit (`Position`, `Velocity`, `Acceleration`, `Jerk`, `Torque`): `time` and signed `value`
-///   of the worst point on the piece; `limit` is the bound (for `Position` the end of the range
-///   that is crossed);
+///   of the worst point on the piece; `limit` is the bound (for `Position`, and for a velocity,
+///   acceleration or jerk given as a `[lower, upper]` range, the end of the range that is
+///   crossed, signed; for a magnitude the magnitude);
 /// * a discontinuity at a break: a jump of derivative d is reported as derivative d + 1 with
 ///   `value = inf` (an acceleration jump is infinite jerk, a velocity jump infinite acceleration,
 ///   a position jump infinite velocity); `of` names the quantity that jumps and `jump` its step
@@ -183,7 +185,8 @@ pub struct Verification {
     /// The worst point of each excursion: at most one per (joint, quantity, run of adjacent
     /// pieces over the limit) — per (joint, via point) for `ViaPoint` — sorted by time.
     pub violations: Vec<Violation>,
-    /// max over joints and time of |value| / limit, per quantity checked. For `Position` the ratio
+    /// max over joints and time of |value| / limit, per quantity checked (for a `[lower, upper]`
+    /// range, value / the bound on its side). For `Position` the ratio
     /// is |q − centre| / half-width of the range (1 on a bound); for `ViaPoint` the miss
     /// |q − θ_ij| / joint range and for `Boundary` |error| / limit of that quantity (feasible
     /// while ≤ rtol); a jump gives inf.
@@ -221,10 +224,12 @@ struct Context<'a> {
     to_task: f64,
     /// Multiply an angle in the trajectory's unit by this for radians (dynamics).
     to_rad: f64,
-    /// Limits in the trajectory's unit, per joint.
-    velocity: Vec<f64>,
-    acceleration: Vec<f64>,
-    jerk: Vec<f64>,
+    /// `[lower, upper]` of velocity, acceleration and jerk (index `order − 1`) per joint, in the
+    /// trajectory's unit (`[-m, m]` for a magnitude).
+    ranges: [Vec<[f64; 2]>; 3],
+    /// Whether the task gave that quantity as ranges (then a violation reports the bound it
+    /// crosses, signed; else the magnitude).
+    ranged: [bool; 3],
     position: Option<Vec<[f64; 2]>>,
     /// `via[i][j]` in the trajectory's unit.
     via: Vec<Vec<f64>>,
@@ -298,21 +303,44 @@ impl<'a> Context<'a> {
             n_joints,
             to_task: traj_k / task_k,
             to_rad: traj_k,
-            velocity: conv(&spec.limits.velocity),
-            acceleration: conv(&spec.limits.acceleration),
-            jerk: conv(&spec.limits.jerk),
+            ranges: [1, 2, 3].map(|order| {
+                spec.limits
+                    .ranges(order)
+                    .iter()
+                    .map(|&[lo, hi]| [lo * to_traj, hi * to_traj])
+                    .collect()
+            }),
+            ranged: [
+                spec.limits.velocity_range.is_some(),
+                spec.limits.acceleration_range.is_some(),
+                spec.limits.jerk_range.is_some(),
+            ],
             position,
             via,
             range_scale,
         })
     }
 
-    /// The limit on the `order`-th derivative (1..=3) of joint j, trajectory unit.
+    /// The largest magnitude the limit on the `order`-th derivative (1..=3) of joint j admits,
+    /// trajectory unit: the scale of tolerances.
     fn limit(&self, order: usize, j: usize) -> f64 {
-        match order {
-            1 => self.velocity[j],
-            2 => self.acceleration[j],
-            _ => self.jerk[j],
+        let [lo, hi] = self.ranges[order - 1][j];
+        (-lo).max(hi)
+    }
+
+    /// The range of the `order`-th derivative (1..=3) of joint j, trajectory unit.
+    fn range(&self, order: usize, j: usize) -> [f64; 2] {
+        self.ranges[order - 1][j]
+    }
+
+    /// The limit a violation of the `order`-th derivative of joint j on the side of `value`
+    /// reports, in the task's unit: the magnitude when one was given, else the bound crossed.
+    fn reported_limit(&self, order: usize, j: usize, value: f64) -> f64 {
+        let [lo, hi] = self.task.spec().limits.ranges(order)[j];
+        match (self.ranged[order - 1], value < 0.0) {
+            (false, _) => hi,
+            (true, true) => lo,
+            (true, false) => hi,
         }
     }
 
@@ -521,6 +549,15 @@ impl Violation {
                 fmt_num(self.value),
                 fmt_num(self.limit),
                 unit.as_str()
+            ),
+            // the lower end of a range (asymmetric limits): signed value and bound
+            _ if self.limit < 0.0 => format!(
+                "{head}  {} {} < {} {} (×{})",
+                q.as_str(),
+                fmt_num(self.value),
+                fmt_num(self.limit),
+                q.unit(unit),
+                fmt_ratio(self.value / self.limit)
             ),
             _ => format!(
                 "{head}  |{}| {} > {} {} (×{})",

@@ -1,0 +1,286 @@
+//! The timing stage after every method's own plan: a total duration asked for (`duration`,
+//! `min_duration`), and durations on a control cycle (`cycle`). One place for every method.
+//!
+//! * Zero boundary velocities and accelerations (every joint, both ends): **uniform time
+//!   scaling** `t → k t`, `k ≥ 1` ([`crate::trajectory::Trajectory::stretched`]): velocity / k, acceleration / k²,
+//!   jerk / k³, so no kinematic limit can be broken that was not broken before, and the boundary
+//!   values stay zero. Torque becomes `(τ − c)/k² + c` (eq. 54), which can only leave its limit
+//!   where gravity `c` alone is beyond it; the verifier, as always, decides.
+//! * Nonzero boundary states (scaling would divide them by k, k²): the strict unconstrained
+//!   planner synchronises every joint to the total asked for
+//!   ([`crate::strict::unconstrained::plan_to`]); other methods and modes say which can.
+//! * Below the method's fastest plan: `Error::Infeasible` giving that minimum and the proven
+//!   floor.
+//!
+//! Scaling factors (`velocity_scaling` …) are not applied here but on the task itself
+//! ([`Task::scaled`]) before planning, so the plan, its verification and its floors all see the
+//! scaled limits.
+
+use crate::bounds::LowerBound;
+use crate::error::{Error, Location, Result};
+use crate::plan::{Method, MethodOutput, PathMode, PlanOptions};
+use crate::task::{Task, Timing};
+
+/// A stretched plan must last the duration asked for to this relative precision (the uniform
+/// scaling pins the last break exactly; a re-planned one sums its phases).
+const DURATION_RTOL: f64 = 1e-9;
+
+/// Whether every joint starts and ends at rest with zero acceleration.
+pub fn rests_at_both_ends(task: &Task) -> bool {
+    [
+        task.start_velocity(),
+        task.end_velocity(),
+        task.start_acceleration(),
+        task.end_acceleration(),
+    ]
+    .iter()
+    .all(|v| v.iter().all(|&x| x == 0.0))
+}
+
+/// The option that asks for the total `target` (for error messages): `duration`,
+/// `min_duration` or `cycle`.
+fn asking_field(timing: &Timing) -> &'static str {
+    if timing.duration.is_some() {
+        "duration"
+    } else if timing.min_duration.is_some() {
+        "min_duration"
+    } else {
+        "cycle"
+    }
+}
+
+/// The smallest multiple of `cycle` that is ≥ `t` (computed as an integer times `cycle`, so
+/// exports can sample on the grid `i · cycle`).
+pub fn round_up_to_cycle(t: f64, cycle: f64) -> f64 {
+    let mut k = (t / cycle).ceil().max(1.0);
+    while k * cycle < t {
+        k += 1.0;
+    }
+    k * cycle
+}
+
+/// Whether `t` is a multiple of `cycle`, to [`DURATION_RTOL`] of `t`.
+fn is_multiple(t: f64, cycle: f64) -> bool {
+    let k = (t / cycle).round();
+    k >= 1.0 && (k * cycle - t).abs() <= DURATION_RTOL * t.max(cycle)
+}
+
+/// The total duration the options ask for, given the fastest plan's `fastest` seconds:
+/// `duration` itself, at least `min_duration`, or the fastest; then rounded up to the cycle.
+pub fn target_duration(
+    timing: &Timing,
+    fastest: f64,
+    bounds: &LowerBound,
+    options: &PlanOptions,
+) -> Result<f64> {
+    let floor = floor(bounds, options.path);
+    let minimum = |field: &str, asked: f64| {
+        Error::infeasible(
+            Location::field(field),
+            format!(
+                "{asked} s is below the minimum: the fastest {} plan ({} path) takes {fastest} s \
+                 (no trajectory can take less than the proven floor {floor} s)",
+                options.method.as_str(),
+                options.path.as_str()
+            ),
+        )
+    };
+    let mut t = match (timing.duration, timing.min_duration) {
+        (Some(d), _) if d < fastest => return Err(minimum("duration", d)),
+        (Some(d), _) => d,
+        (None, Some(m)) => m.max(fastest),
+        (None, None) => fastest,
+    };
+    if let Some(dt) = timing.cycle {
+        if dt > t {
+            return Err(Error::task(
+                Location::field("cycle"),
+                format!("{dt} s is longer than the motion ({t} s)"),
+            ));
+        }
+        if timing.duration.is_some() {
+            if !is_multiple(t, dt) {
+                return Err(Error::task(
+                    Location::field("duration"),
+                    format!(
+                        "{t} s is not a multiple of the cycle {dt} s (e.g. {} s)",
+                        round_up_to_cycle(t, dt)
+                    ),
+                ));
+            }
+            // the grid's own number, so that exports sample exactly on it
+            t = (t / dt).round() * dt;
+            if t < fastest {
+                return Err(minimum("duration", t));
+            }
+        } else {
+            t = round_up_to_cycle(t, dt);
+        }
+    }
+    Ok(t)
+}
+
+/// The best proven floor of a path mode (`PlanResult.gap`'s in Python).
+fn floor(bounds: &LowerBound, path: PathMode) -> f64 {
+    let best = bounds.jerk.max(bounds.velocity_acceleration);
+    match path {
+        PathMode::Constrained => best.max(bounds.constrained),
+        PathMode::Unconstrained => best,
+    }
+}
+
+/// Bring `out` (radians) to the duration the timing options ask for, and record the cycle.
+/// `bounds` are the task's floors (for the message below the minimum).
+pub fn apply(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    bounds: &LowerBound,
+    mut out: MethodOutput,
+) -> Result<MethodOutput> {
+    let fastest = out.trajectory.duration();
+    if timing.cycle.is_some() && options.path == PathMode::Constrained {
+        return Err(Error::task(
+            Location::field("cycle"),
+            "on a constrained path every via instant a multiple of the cycle needs the \
+             fixed-durations solve of method \"strict\", which is not available yet; on an \
+             unconstrained path only the total is rounded",
+        ));
+    }
+    let target = target_duration(timing, fastest, bounds, options)?;
+    if target != fastest {
+        out = stretch(task, options, timing, out, target)?;
+    }
+    out.trajectory = out.trajectory.with_cycle(timing.cycle)?;
+    Ok(out)
+}
+
+/// `out` played or re-planned to last exactly `target > out`'s duration.
+fn stretch(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    mut out: MethodOutput,
+    target: f64,
+) -> Result<MethodOutput> {
+    let fastest = out.trajectory.duration();
+    let field = asking_field(timing);
+    if rests_at_both_ends(task) {
+        out.trajectory = out.trajectory.stretched(target)?;
+        out.notes.push(format!(
+            "{field}: the fastest plan ({fastest:.6} s) played k = {:.6} times slower \
+             (uniform time scaling) to last {target} s",
+            target / fastest
+        ));
+    } else if options.method == Method::Strict && options.path == PathMode::Unconstrained {
+        out = replan_unconstrained(task, options, target)?;
+        out.notes.push(format!(
+            "{field}: every joint synchronised to {target} s (fastest plan {fastest:.6} s; \
+             boundary states kept)"
+        ));
+    } else {
+        return Err(Error::task(
+            Location::field(field),
+            format!(
+                "stretching a plan whose boundary velocities or accelerations are not zero \
+                 needs method \"strict\" with path \"unconstrained\" (a uniform time scaling \
+                 would change them); method {:?}, path {:?} cannot",
+                options.method.as_str(),
+                options.path.as_str()
+            ),
+        ));
+    }
+    out.stages.push((format!("stretched to {field}"), target));
+    let got = out.trajectory.duration();
+    if (got - target).abs() > DURATION_RTOL * target {
+        return Err(Error::infeasible(
+            Location::field(field),
+            format!(
+                "the plan stretched to {target} s lasts {got} s (the torque limits need more \
+                 time at that duration)"
+            ),
+        ));
+    }
+    Ok(out)
+}
+
+/// The strict unconstrained planner with every joint synchronised to `target`, then its torque
+/// stage (which returns the trajectory unchanged when it meets the torque limits).
+fn replan_unconstrained(task: &Task, options: &PlanOptions, target: f64) -> Result<MethodOutput> {
+    let out = crate::strict::unconstrained::plan_to(task, Some(target))?;
+    crate::strict::torque::apply(task, PathMode::Unconstrained, options.torque_rate, out)
+}
+
+/// The planners use the symmetric part of each limit (`Limits::velocity` …, the largest
+/// magnitudes inside the ranges); a boundary value inside an asymmetric range but beyond that
+/// part is a `TaskError` naming it, not a plan that breaks it.
+pub fn check_boundary_in_planner_box(task: &Task) -> Result<()> {
+    let l = task.limits();
+    if !l.is_asymmetric() {
+        return Ok(());
+    }
+    for (name, values, limit) in [
+        ("start_velocity", task.start_velocity(), &l.velocity),
+        ("end_velocity", task.end_velocity(), &l.velocity),
+        (
+            "start_acceleration",
+            task.start_acceleration(),
+            &l.acceleration,
+        ),
+        ("end_acceleration", task.end_acceleration(), &l.acceleration),
+    ] {
+        for (j, (&x, &m)) in values.iter().zip(limit.iter()).enumerate() {
+            if x.abs() > m {
+                let k = task.angle_unit().to_rad();
+                return Err(Error::task(
+                    Location::field(name).joint(j),
+                    format!(
+                        "{} is inside its asymmetric range but beyond {}, the symmetric part \
+                         min(-lower, upper) the planners honour (the ranges' extra room is not \
+                         used by any planner yet)",
+                        x / k,
+                        m / k
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Options that need a task to be checked: `via_times` has one instant per via point and is
+/// given only where it can be honoured.
+pub fn check_against_task(task: &Task, options: &PlanOptions, timing: &Timing) -> Result<()> {
+    if let Some(t) = &timing.via_times {
+        if t.len() != task.n_via() {
+            return Err(Error::task(
+                Location::field("via_times"),
+                format!(
+                    "needs {} instants (one per via point), got {}",
+                    task.n_via(),
+                    t.len()
+                ),
+            ));
+        }
+        if !(options.method == Method::Strict && options.path == PathMode::Constrained) {
+            return Err(Error::task(
+                Location::field("via_times"),
+                format!(
+                    "given via instants need method \"strict\" with path \"constrained\" (every \
+                     joint at via point i at its instant); method {:?}, path {:?} cannot",
+                    options.method.as_str(),
+                    options.path.as_str()
+                ),
+            ));
+        }
+        return Err(Error::task(
+            Location::field("via_times"),
+            "given via instants need the fixed-durations solve of the constrained strict \
+             planner, which is not available yet",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

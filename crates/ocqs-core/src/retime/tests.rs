@@ -1,0 +1,481 @@
+//! Tests of the timing options: durations, cycles and scaling factors, on the paper's case and
+//! as properties over random tasks (limits over two orders of magnitude).
+
+use super::*;
+use crate::error::Error;
+use crate::examples::puma600_kinematic_spec;
+use crate::plan::{plan, PlanResult};
+use crate::strict::tests::random_task;
+use crate::task::TaskSpec;
+use crate::verify::{verify, Quantity, VerifyOptions};
+use proptest::prelude::*;
+
+fn opts(method: Method, path: PathMode, timing: Timing) -> PlanOptions {
+    PlanOptions {
+        method,
+        path,
+        timing,
+        ..Default::default()
+    }
+}
+
+fn strict_unconstrained(timing: Timing) -> PlanOptions {
+    opts(Method::Strict, PathMode::Unconstrained, timing)
+}
+
+fn puma() -> Task {
+    Task::new(puma600_kinematic_spec()).unwrap()
+}
+
+fn field_of(e: &Error) -> &str {
+    &e.location().field
+}
+
+/// `task` with its boundary values all zero (uniform scaling is exact for it).
+fn at_rest(mut spec: TaskSpec) -> Task {
+    spec.boundary = Default::default();
+    Task::new(spec).unwrap()
+}
+
+#[test]
+fn a_duration_stretches_the_fastest_plan_exactly() {
+    let task = puma();
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let t = 1.37 * fastest.duration;
+    let res = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            duration: Some(t),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(res.duration, t);
+    assert!(res.verification.ok, "{}", res.verification);
+    // uniform time scaling: the velocity ratio is divided by k exactly (to rounding)
+    let r = |r: &PlanResult, q| r.verification.max_ratio[&q];
+    let k = t / fastest.duration;
+    let (v0, v1) = (r(&fastest, Quantity::Velocity), r(&res, Quantity::Velocity));
+    assert!((v1 * k - v0).abs() < 1e-9 * v0, "{v0} {v1} {k}");
+    let (a0, a1) = (
+        r(&fastest, Quantity::Acceleration),
+        r(&res, Quantity::Acceleration),
+    );
+    assert!((a1 * k * k - a0).abs() < 1e-9 * a0);
+    // the via instants scale with it
+    for (row0, row1) in fastest
+        .trajectory
+        .via_times()
+        .iter()
+        .zip(res.trajectory.via_times())
+    {
+        for (a, b) in row0.iter().zip(row1) {
+            assert!((a * k - b).abs() < 1e-9 * t);
+        }
+    }
+}
+
+#[test]
+fn below_the_minimum_is_infeasible_and_says_the_minimum() {
+    let task = puma();
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let e = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            duration: Some(0.9 * fastest.duration),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    match &e {
+        Error::Infeasible { at, message } => {
+            assert_eq!(at.field, "duration");
+            assert!(
+                message.contains(&format!("{}", fastest.duration)),
+                "{message}"
+            );
+            assert!(message.contains("floor"), "{message}");
+        }
+        other => panic!("expected Infeasible, got {other:?}"),
+    }
+}
+
+#[test]
+fn min_duration_is_a_lower_end_only() {
+    let task = puma();
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let below = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            min_duration: Some(0.5 * fastest.duration),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(below.duration, fastest.duration);
+    let above = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            min_duration: Some(20.0),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(above.duration, 20.0);
+    assert!(above.verification.ok);
+}
+
+#[test]
+fn a_cycle_rounds_the_total_up_to_a_multiple() {
+    let task = puma();
+    let dt = 0.004;
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let res = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            cycle: Some(dt),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    let k = res.duration / dt;
+    assert_eq!(k, k.round(), "{}", res.duration);
+    assert!(res.duration >= fastest.duration && res.duration < fastest.duration + dt);
+    assert_eq!(res.trajectory.cycle(), Some(dt));
+    assert!(res.verification.ok);
+    // with a duration: it must be a multiple
+    let e = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            cycle: Some(dt),
+            duration: Some(20.001),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    assert_eq!(field_of(&e), "duration");
+    let ok = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            cycle: Some(dt),
+            duration: Some(20.0),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(ok.duration, 5000.0 * dt);
+}
+
+#[test]
+fn bad_timing_values_are_task_errors_naming_the_field() {
+    let task = puma();
+    let cases: Vec<(Timing, &str)> = vec![
+        (
+            Timing {
+                cycle: Some(0.0),
+                ..Default::default()
+            },
+            "cycle",
+        ),
+        (
+            Timing {
+                cycle: Some(-0.004),
+                ..Default::default()
+            },
+            "cycle",
+        ),
+        (
+            Timing {
+                cycle: Some(100.0),
+                ..Default::default()
+            },
+            "cycle",
+        ),
+        (
+            Timing {
+                duration: Some(f64::NAN),
+                ..Default::default()
+            },
+            "duration",
+        ),
+        (
+            Timing {
+                velocity_scaling: Some(0.0),
+                ..Default::default()
+            },
+            "velocity_scaling",
+        ),
+        (
+            Timing {
+                acceleration_scaling: Some(1.5),
+                ..Default::default()
+            },
+            "acceleration_scaling",
+        ),
+        (
+            Timing {
+                jerk_scaling: Some(f64::NAN),
+                ..Default::default()
+            },
+            "jerk_scaling",
+        ),
+        (
+            Timing {
+                duration: Some(20.0),
+                min_duration: Some(10.0),
+                ..Default::default()
+            },
+            "min_duration",
+        ),
+        (
+            Timing {
+                via_times: Some(vec![0.0, 1.0]),
+                ..Default::default()
+            },
+            "via_times",
+        ),
+    ];
+    for (timing, field) in cases {
+        let e = plan(&task, &strict_unconstrained(timing.clone())).unwrap_err();
+        assert!(matches!(e, Error::Task { .. }), "{timing:?}: {e:?}");
+        assert_eq!(field_of(&e), field, "{timing:?}: {e}");
+    }
+}
+
+#[test]
+fn via_times_elsewhere_than_strict_constrained_name_what_can() {
+    let task = puma();
+    let via: Vec<f64> = (0..task.n_via()).map(|i| 3.0 * i as f64).collect();
+    for (method, path) in [
+        (Method::Paper, PathMode::Constrained),
+        (Method::Strict, PathMode::Unconstrained),
+        (Method::Lin1983, PathMode::Constrained),
+    ] {
+        let e = plan(
+            &task,
+            &opts(
+                method,
+                path,
+                Timing {
+                    via_times: Some(via.clone()),
+                    ..Default::default()
+                },
+            ),
+        )
+        .unwrap_err();
+        assert_eq!(field_of(&e), "via_times");
+        assert!(e.to_string().contains("\"strict\""), "{e}");
+    }
+}
+
+#[test]
+fn moving_boundaries_stretch_only_where_they_can() {
+    let mut spec = puma600_kinematic_spec();
+    spec.boundary.start_velocity = Some(vec![10.0, 0.0, -5.0, 0.0, 0.0, 20.0]);
+    spec.boundary.end_acceleration = Some(vec![0.0, 0.0, 0.0, 5.0, 0.0, 0.0]);
+    let task = Task::new(spec).unwrap();
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let t = fastest.duration + 2.5;
+    let timing = Timing {
+        duration: Some(t),
+        ..Default::default()
+    };
+    let res = plan(&task, &strict_unconstrained(timing.clone())).unwrap();
+    assert!(
+        (res.duration - t).abs() <= 1e-9 * t,
+        "{} vs {t}",
+        res.duration
+    );
+    assert!(res.verification.ok, "{}", res.verification);
+    for method in [Method::Paper, Method::Lin1983] {
+        let own = opts(method, PathMode::Unconstrained, Timing::default());
+        let fastest = plan(&task, &own).unwrap().duration;
+        let timing = Timing {
+            duration: Some(1.5 * fastest),
+            ..Default::default()
+        };
+        let e = plan(&task, &opts(method, PathMode::Unconstrained, timing)).unwrap_err();
+        assert!(matches!(e, Error::Task { .. }), "{method:?}: {e:?}");
+        assert_eq!(field_of(&e), "duration");
+    }
+}
+
+#[test]
+fn every_method_stretches_a_rest_to_rest_task() {
+    let task = puma();
+    for (method, path) in [
+        (Method::Paper, PathMode::Unconstrained),
+        (Method::Lin1983, PathMode::Constrained),
+        (Method::Strict, PathMode::Constrained),
+    ] {
+        let fastest = plan(&task, &opts(method, path, Timing::default())).unwrap();
+        let t = 2.0 * fastest.duration;
+        let res = plan(
+            &task,
+            &opts(
+                method,
+                path,
+                Timing {
+                    duration: Some(t),
+                    ..Default::default()
+                },
+            ),
+        )
+        .unwrap();
+        assert_eq!(res.duration, t, "{method:?}");
+        // whatever the method breaks, slower breaks no more of it
+        for (q, r) in &fastest.verification.max_ratio {
+            if q.order().is_some_and(|o| o > 0) {
+                assert!(res.verification.max_ratio[q] <= r * (1.0 + 1e-12), "{q:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn scaled_limits_are_what_is_verified() {
+    let task = puma();
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let s = [0.5, 0.25, 0.8];
+    let res = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            velocity_scaling: Some(s[0]),
+            acceleration_scaling: Some(s[1]),
+            jerk_scaling: Some(s[2]),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert!(res.verification.ok);
+    assert!(res.duration >= fastest.duration);
+    assert!(res.notes.iter().any(|n| n.contains("scaled")));
+    // against the unscaled limits the ratios are within the factors
+    let v = verify(&res.trajectory, &task, &VerifyOptions::default()).unwrap();
+    for (q, f) in [
+        (Quantity::Velocity, s[0]),
+        (Quantity::Acceleration, s[1]),
+        (Quantity::Jerk, s[2]),
+    ] {
+        assert!(
+            v.max_ratio[&q] <= f * (1.0 + 1e-9),
+            "{q:?} {}",
+            v.max_ratio[&q]
+        );
+    }
+    // a boundary value beyond a scaled limit names its field and the factor
+    let mut spec = puma600_kinematic_spec();
+    spec.boundary.start_velocity = Some(vec![90.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let moving = Task::new(spec).unwrap();
+    let e = plan(
+        &moving,
+        &strict_unconstrained(Timing {
+            velocity_scaling: Some(0.1),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    assert_eq!(field_of(&e), "start_velocity");
+    assert!(e.to_string().contains("velocity_scaling 0.1"), "{e}");
+}
+
+#[test]
+fn the_task_files_timing_is_a_default_the_options_override() {
+    let mut spec = puma600_kinematic_spec();
+    spec.timing = Timing {
+        min_duration: Some(30.0),
+        cycle: Some(0.01),
+        ..Default::default()
+    };
+    let task = Task::new(spec).unwrap();
+    let from_file = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    assert_eq!(from_file.duration, 30.0);
+    assert_eq!(from_file.trajectory.cycle(), Some(0.01));
+    // a total in the options replaces the file's total (not an error: duration and
+    // min_duration count as one field), the file's cycle stays
+    let overridden = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            duration: Some(25.0),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(overridden.duration, 25.0);
+    assert_eq!(overridden.trajectory.cycle(), Some(0.01));
+}
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(24)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+    /// A duration k ≥ 1 times the fastest plan's: every stretched plan lasts exactly that long
+    /// and verifies, in both path modes for a task at rest at both ends and on the unconstrained
+    /// path with moving boundaries.
+    #[test]
+    fn stretched_plans_verify_and_last_the_time_asked(
+        spec in random_task(6),
+        k in 1.0f64..8.0,
+        constrained in any::<bool>(),
+    ) {
+        let path = if constrained { PathMode::Constrained } else { PathMode::Unconstrained };
+        let task = if constrained { at_rest(spec) } else { Task::new(spec).unwrap() };
+        let Ok(fastest) = plan(&task, &strict_unconstrained(Timing::default()).with_path(path))
+        else {
+            return Ok(()); // infeasible boundary states: nothing to stretch
+        };
+        let t = k * fastest.duration;
+        let timing = Timing { duration: Some(t), ..Default::default() };
+        match plan(&task, &strict_unconstrained(timing).with_path(path)) {
+            Ok(res) => {
+                prop_assert!((res.duration - t).abs() <= 1e-9 * t, "{} vs {t}", res.duration);
+                prop_assert!(res.verification.ok, "{}", res.verification);
+            }
+            // moving boundaries leave gaps in the durations a joint can take: said, not hidden
+            Err(Error::Infeasible { at, message }) => {
+                prop_assert!(!rests_at_both_ends(&task), "{at}: {message}");
+                prop_assert_eq!(at.field.as_str(), "duration");
+            }
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+
+    /// Scaling factors s: the plan verifies against s · limits and is no faster than the
+    /// unscaled plan.
+    #[test]
+    fn scaled_plans_verify_against_the_scaled_limits(
+        spec in random_task(5),
+        s in (0.02f64..=1.0, 0.02f64..=1.0, 0.02f64..=1.0),
+    ) {
+        let task = at_rest(spec);
+        let Ok(fastest) = plan(&task, &strict_unconstrained(Timing::default())) else {
+            return Ok(());
+        };
+        let timing = Timing {
+            velocity_scaling: Some(s.0),
+            acceleration_scaling: Some(s.1),
+            jerk_scaling: Some(s.2),
+            ..Default::default()
+        };
+        let res = plan(&task, &strict_unconstrained(timing)).unwrap();
+        prop_assert!(res.verification.ok, "{}", res.verification);
+        prop_assert!(res.duration >= fastest.duration * (1.0 - 1e-12));
+        // against the unscaled limits every ratio is within its factor
+        let v = verify(&res.trajectory, &task, &VerifyOptions::default()).unwrap();
+        for (q, f) in [(Quantity::Velocity, s.0), (Quantity::Acceleration, s.1), (Quantity::Jerk, s.2)] {
+            prop_assert!(v.max_ratio[&q] <= f * (1.0 + 1e-9), "{:?} {} > {}", q, v.max_ratio[&q], f);
+        }
+    }
+}
+
+impl PlanOptions {
+    fn with_path(mut self, path: PathMode) -> Self {
+        self.path = path;
+        self
+    }
+}
