@@ -54,6 +54,8 @@ def test_demo_writes_figures(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "Table 3" in r.stdout and "7.167" in r.stdout and "14.215" in r.stdout
     assert "floor" in r.stdout
+    # it says where the figures are
+    assert f"written to {(tmp_path / 'out').resolve()}" in r.stdout
     pngs = sorted((tmp_path / "out").glob("*.png"))
     names = {p.name for p in pngs}
     assert "fig07_search_joint1.png" in names
@@ -136,3 +138,57 @@ def test_a_urdf_missing_from_every_search_dir_is_exit_code_2(tmp_path):
     r = run("bound", bad)
     assert r.returncode == 2
     assert "nope.urdf" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_timing_flags_and_the_cycle_grid(tmp_path):
+    out, csv = tmp_path / "t.json", tmp_path / "s.csv"
+    r = run("plan", PUMA, "--method", "strict", "--path", "unconstrained", "--duration", "20", "--cycle", "0.004",
+            "--velocity-scaling", "0.9", "--out", out, "--csv", csv)
+    assert r.returncode == 0, r.stderr
+    traj = ocqs.Trajectory.load(out)
+    assert traj.duration == pytest.approx(20.0, rel=1e-15) and traj.cycle == 0.004
+    from ocqs import export
+
+    _, data = export.read_csv(csv)
+    np.testing.assert_array_equal(data[:, 0], np.arange(5001) * 0.004)  # the cycle's grid, not 100 Hz
+    assert "scaled" in r.stdout
+
+
+def test_timing_flags_override_the_task_files_table(tmp_path):
+    task = tmp_path / "t.toml"
+    task.write_text(PUMA.read_text().replace("[robot]", "[timing]\nmin_duration = 30.0\n\n[robot]", 1))
+    out = tmp_path / "t.json"
+    assert run("plan", task, "--method", "strict", "--path", "unconstrained", "--out", out).returncode == 0
+    assert ocqs.Trajectory.load(out).duration == pytest.approx(30.0, rel=1e-12)
+    assert run("plan", task, "--method", "strict", "--path", "unconstrained", "--duration", "25",
+               "--out", out).returncode == 0
+    assert ocqs.Trajectory.load(out).duration == pytest.approx(25.0, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "flags, word",
+    [
+        (["--duration", "3"], "minimum"),
+        (["--cycle", "0"], "cycle"),
+        (["--cycle", "-0.004"], "cycle"),
+        (["--cycle", "1000"], "longer than the motion"),
+        (["--velocity-scaling", "1.5"], "velocity_scaling"),
+        (["--acceleration-scaling", "0"], "acceleration_scaling"),
+        (["--jerk-scaling", "nan"], "jerk_scaling"),
+        (["--min-duration", "-1"], "min_duration"),
+        (["--via-times", "0,1,x"], "via_times"),
+        (["--via-times", "0,1,2"], "via_times"),
+        (["--cycle", "abc"], "--cycle"),
+    ],
+)
+def test_bad_timing_flags_exit_2_with_one_line(flags, word):
+    msg = _one_line_error(run("plan", PUMA, "--method", "strict", "--path", "unconstrained", *flags))
+    assert word in msg, msg
+
+
+def test_matplotlib_is_a_default_dependency():
+    """`pip install . && ocqs demo` draws its figures on a fresh machine: matplotlib is installed
+    with ocqs, not in an extra."""
+    tomllib = pytest.importorskip("tomllib")
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    assert any(d.replace(" ", "").startswith("matplotlib") for d in deps), deps

@@ -37,8 +37,20 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])
     pl.add_argument("--out", metavar="traj.json", help="write the trajectory (lossless JSON)")
     pl.add_argument("--csv", metavar="samples.csv", help="write samples at --rate")
-    pl.add_argument("--rate", type=float, default=100.0, help="sample rate for --csv, Hz (default 100)")
+    pl.add_argument("--rate", type=float, default=None,
+                    help="sample rate for --csv, Hz (default: the --cycle grid when there is one, else 100)")
     pl.add_argument("--plot", metavar="fig.png", help="write a figure of the trajectory")
+    t = pl.add_argument_group("timing (each overrides the task file's [timing] table)")
+    t.add_argument("--duration", type=float, metavar="T",
+                   help="exactly T seconds, every limit still honoured (exit 2 below the minimum, which it gives)")
+    t.add_argument("--min-duration", type=float, metavar="T", help="at least T seconds")
+    t.add_argument("--via-times", metavar="T0,T1,...",
+                   help="the instant of every via point, comma-separated, first 0 (--method strict --path constrained)")
+    t.add_argument("--cycle", type=float, metavar="DT",
+                   help="control cycle in seconds: the total a multiple of it; --csv then samples on its grid")
+    t.add_argument("--velocity-scaling", type=float, metavar="S", help="factor in (0, 1] on the velocity limits")
+    t.add_argument("--acceleration-scaling", type=float, metavar="S", help="factor in (0, 1] on the acceleration limits")
+    t.add_argument("--jerk-scaling", type=float, metavar="S", help="factor in (0, 1] on the jerk limits")
 
     v = sub.add_parser("verify", help="verify a trajectory against a task", description="Check traj.json against every limit of TASK.toml.")
     v.add_argument("trajectory", metavar="traj.json")
@@ -144,7 +156,7 @@ def _demo_figures(task, results, out: str) -> None:
             name = os.path.join(out, f"{method}_{path}_torque.png")
             written.append(_fig(plots.plot_torque(res.trajectory, task.robot, task.limits.torque, path=name,
                                                   title=f"{method}, {path}: joint torques")))
-    print(f"\nfigures and trajectories written to {out}/ ({len(written)} figures)")
+    print(f"\n{len(written)} figures (PNG) and the trajectories (JSON) written to {os.path.abspath(out)}/")
 
 
 def _fig(fig):
@@ -158,14 +170,24 @@ def _plan(args) -> int:
     from . import load_task, plan
 
     task = load_task(args.task)
-    res = plan(task, method=args.method, path=args.path)
+    via_times = None
+    if args.via_times is not None:
+        try:
+            via_times = [float(x) for x in args.via_times.split(",")]
+        except ValueError:
+            raise TaskError(f"via_times: expected comma-separated seconds, got {args.via_times!r}",
+                            field="via_times") from None
+    res = plan(task, method=args.method, path=args.path, duration=args.duration, min_duration=args.min_duration,
+               via_times=via_times, cycle=args.cycle, velocity_scaling=args.velocity_scaling,
+               acceleration_scaling=args.acceleration_scaling, jerk_scaling=args.jerk_scaling)
     print(res)
     if args.out:
         res.trajectory.save(args.out)
     if args.csv:
         from .export import write_csv
 
-        write_csv(res.trajectory, args.csv, args.rate)
+        rate = args.rate if args.rate is not None or res.trajectory.cycle is not None else 100.0
+        write_csv(res.trajectory, args.csv, rate)
     if args.plot:
         from .plots import plot_trajectory
 

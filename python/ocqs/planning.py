@@ -10,6 +10,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _ocqs
+from ._convert import as_array
 from .errors import OcqsError, TaskError
 from .report import PAPER_TABLE3, PAPER_TIME_AFTER_SEARCH, PAPER_TIME_BEFORE_SEARCH, format_table
 from .task import Task
@@ -54,13 +55,13 @@ class PlanResult:
     notes: List[str] = field(default_factory=list)
 
     @classmethod
-    def _from_dict(cls, d: dict, angle_unit: str) -> "PlanResult":
+    def _from_dict(cls, d: dict, angle_unit: str, robot: Any = None) -> "PlanResult":
         k = 180.0 / math.pi if angle_unit == "deg" else 1.0
         return cls(
             method=d["method"],
             path=d["path"],
             duration=d["duration"],
-            trajectory=Trajectory(d["trajectory"]),
+            trajectory=Trajectory(d["trajectory"], robot=robot),
             table=[dict(r) for r in d["table"]],
             stages=[tuple(s) for s in d["stages"]],
             search_history=[SearchStep(j, p, th * k, c, a, e) for j, p, th, c, a, e in d["search_history"]],
@@ -124,7 +125,28 @@ class PlanResult:
         return f"ocqs.PlanResult(method={self.method!r}, path={self.path!r}, duration={self.duration:.4f}, ok={self.verification.ok})"
 
 
-def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions, search, corridor, torque_rate) -> dict:
+#: The timing options of :func:`plan` (the task file's ``[timing]`` table has the same keys).
+TIMING_OPTIONS = ("duration", "min_duration", "via_times", "cycle", "velocity_scaling", "acceleration_scaling",
+                  "jerk_scaling")
+
+
+def _timing(values: Dict[str, Any]) -> Dict[str, Any]:
+    """Timing options as the engine takes them (numbers; via_times a list); the engine validates."""
+    out: Dict[str, Any] = {}
+    for k, v in values.items():
+        if v is None:
+            continue
+        if k == "via_times":
+            out[k] = as_array("via_times", v, 1).tolist()
+        else:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TaskError(f"{k}: must be a number, got {v!r}", field=k)
+            out[k] = float(v)
+    return out
+
+
+def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions, search, corridor, torque_rate,
+             timing: Optional[Dict[str, Any]] = None) -> dict:
     if method not in METHODS:
         raise TaskError(f"method: unknown method {method!r}; expected one of {', '.join(METHODS)}", field="method")
     if path not in PATHS:
@@ -150,6 +172,7 @@ def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions,
         out["corridor"] = c.tolist()
     if torque_rate is not None:
         out["torque_rate"] = float(torque_rate)
+    out.update(_timing(timing or {}))
     return out
 
 
@@ -164,8 +187,16 @@ def plan(
     search: Optional[bool] = None,
     corridor: Optional[Any] = None,
     torque_rate: Optional[float] = None,
+    duration: Optional[float] = None,
+    min_duration: Optional[float] = None,
+    via_times: Optional[Any] = None,
+    cycle: Optional[float] = None,
+    velocity_scaling: Optional[float] = None,
+    acceleration_scaling: Optional[float] = None,
+    jerk_scaling: Optional[float] = None,
 ) -> PlanResult:
-    """Plan the fastest trajectory of ``task``.
+    """Plan the fastest trajectory of ``task`` (or one of a given duration, on a control cycle, with
+    scaled limits).
 
     Parameters
     ----------
@@ -188,14 +219,38 @@ def plan(
     torque_rate : float, optional
         Rate (Hz) of the torque checks (default 1000).
 
+    Timing options (keyword-only; each one not given is taken from the task's ``timing``, i.e. a task
+    file's ``[timing]`` table):
+
+    duration : float, optional
+        Exactly this many seconds, every limit still honoured: the fastest plan played slower
+        (uniform time scaling, any method) when every boundary velocity and acceleration is zero;
+        with moving boundaries, method "strict" on the unconstrained path re-plans with every joint
+        synchronised to it (elsewhere a TaskError). Below the fastest plan: ``InfeasibleError``
+        giving that minimum and the proven floor.
+    min_duration : float, optional
+        At least this many seconds (the fastest plan when it is longer).
+    via_times : (n,) array, optional
+        The instant of every via point (first 0, increasing): method "strict", path "constrained"
+        only (elsewhere a TaskError).
+    cycle : float, optional
+        Control cycle in seconds (e.g. 0.004): the total is rounded up to a multiple of it (a
+        ``duration`` must be one); recorded as ``trajectory.cycle``, and exports then sample on
+        its grid by default. A cycle <= 0 or longer than the motion is a TaskError.
+    velocity_scaling, acceleration_scaling, jerk_scaling : float in (0, 1], optional
+        Factors on the limits, as MoveIt's: the task is planned with scaled limits, and the
+        result's ``verification`` and ``bounds`` are those of the scaled limits.
+
     Returns
     -------
     PlanResult, whose ``verification`` says what the trajectory honours.
     """
     if not isinstance(task, Task):
         raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
-    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate)
-    return PlanResult._from_dict(_ocqs.plan(task._core, **opts), task.angle_unit)
+    timing = dict(duration=duration, min_duration=min_duration, via_times=via_times, cycle=cycle,
+                  velocity_scaling=velocity_scaling, acceleration_scaling=acceleration_scaling, jerk_scaling=jerk_scaling)
+    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate, timing)
+    return PlanResult._from_dict(_ocqs.plan(task._core, **opts), task.angle_unit, task.robot)
 
 
 def plan_many(
@@ -229,12 +284,15 @@ def plan_many(
         for f in futures:
             results.extend(f.result())
     else:
-        opts = _options(tasks[0], method, path, **_opt_args(options))
+        args = _opt_args(options)
+        timing = {k: args.pop(k) for k in TIMING_OPTIONS}
+        opts = _options(tasks[0], method, path, **args, timing=timing)
         units = {t.angle_unit for t in tasks}
         if len(units) > 1 and ("theta_div" in opts or "corridor" in opts):
             raise TaskError("plan_many: angle options need tasks of one angle unit", field="theta_div")
         raw = _ocqs.plan_many([t._core for t in tasks], **opts)
-        results = [r if isinstance(r, BaseException) else PlanResult._from_dict(r, t.angle_unit) for r, t in zip(raw, tasks)]
+        results = [r if isinstance(r, BaseException) else PlanResult._from_dict(r, t.angle_unit, t.robot)
+                   for r, t in zip(raw, tasks)]
     if errors == "raise":
         for i, r in enumerate(results):
             if isinstance(r, OcqsError):
@@ -245,7 +303,7 @@ def plan_many(
 
 
 def _opt_args(options: Dict[str, Any]) -> Dict[str, Any]:
-    known = ("theta_div", "tol", "quad_divisions", "search", "corridor", "torque_rate")
+    known = ("theta_div", "tol", "quad_divisions", "search", "corridor", "torque_rate") + TIMING_OPTIONS
     for k in options:
         if k not in known:
             raise TaskError(f"{k}: unknown option; expected one of {', '.join(known)}", field=k)

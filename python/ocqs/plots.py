@@ -1,6 +1,6 @@
 """Figures a person would rather look at than read: position, velocity, acceleration and jerk per
 joint with the limits drawn and violations marked (the paper's figures 8–13), torque along the
-trajectory (figures 14–15), and the search history (figure 7). Needs matplotlib (``ocqs[plot]``)."""
+trajectory (figures 14–15), and the search history (figure 7). Uses matplotlib (a dependency of ocqs)."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ def _plt():
                 pass
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ImportError("ocqs plots need matplotlib: pip install 'ocqs[plot]'") from None
+        raise ImportError("ocqs plots need matplotlib (a dependency of ocqs): pip install matplotlib") from None
     return plt
 
 
@@ -66,8 +66,11 @@ def _draw_joint(axes, traj, j, task, verification, t, values, color="C0"):
                 for v in (lo, hi):
                     ax.axhline(v, color="crimson", ls="--", lw=0.9, alpha=0.7)
             elif name in _LIMIT_OF:
-                lim = getattr(task.limits, _LIMIT_OF[name])[j] * k
-                for v in (lim, -lim):
+                given = np.asarray(getattr(task.limits, _LIMIT_OF[name]))[j] * k
+                # a magnitude m is the range [-m, m]; an asymmetric limit is drawn as given
+                lower, upper = (given[0], given[1]) if np.ndim(given) == 1 else (-given, given)
+                lim = max(-lower, upper)
+                for v in (lower, upper):
                     ax.axhline(v, color="crimson", ls="--", lw=0.9, alpha=0.7)
             if name == "position":
                 vt = traj.via_times

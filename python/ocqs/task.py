@@ -20,7 +20,8 @@ ArrayLike = Any
 class Limits:
     """Joint limits as given, in the task's ``angle_unit`` (torque in N·m).
 
-    ``velocity``, ``acceleration``, ``jerk``: (N,); ``position``: (N, 2) ``[lower, upper]`` or None;
+    ``velocity``, ``acceleration``, ``jerk``: (N,) magnitudes, or (N, 2) ``[lower, upper]`` ranges
+    when given so (asymmetric limits); ``position``: (N, 2) ``[lower, upper]`` or None;
     ``torque``: (N,) or None.
     """
 
@@ -38,8 +39,12 @@ class Task:
     ----------
     via_points : (n, N) array, n >= 2
         Row i is via point i; column j is joint j (paper eq. 1), in ``angle_unit``.
-    velocity, acceleration, jerk : (N,) arrays, > 0
-        Limits of eqs. 5–7 in ``angle_unit`` per s, s², s³.
+    velocity, acceleration, jerk : (N,) arrays > 0, or (N, 2) ``[lower, upper]`` with lower < 0 < upper
+        Limits of eqs. 5–7 in ``angle_unit`` per s, s², s³: a magnitude per joint (``|x| <= m``),
+        or a range per joint (asymmetric limits; a list may mix both, ``[1.0, [-0.5, 2.0]]``,
+        a magnitude then meaning ``[-m, m]``). The verifier and the floors use the exact ranges;
+        the planners plan within ``min(-lower, upper)`` (so they honour the ranges without using
+        the extra room of the larger side).
     position : (N, 2) array, optional
         ``[lower, upper]`` per joint (eq. 4). Every via point must lie inside.
     torque : (N,) array, optional
@@ -52,6 +57,11 @@ class Task:
     start_velocity, end_velocity, start_acceleration, end_acceleration : (N,) arrays, optional
         Boundary conditions (default 0).
     angle_unit : "rad" or "deg"
+    timing : dict, optional
+        Defaults for :func:`ocqs.plan` of this task (a task file's ``[timing]`` table): keys
+        ``duration``, ``min_duration``, ``via_times``, ``cycle``, ``velocity_scaling``,
+        ``acceleration_scaling``, ``jerk_scaling`` (see :func:`ocqs.plan`). Options given to
+        ``plan`` win.
 
     Raises
     ------
@@ -59,7 +69,7 @@ class Task:
         For any invalid input, naming the field, joint and via point (0-based).
     """
 
-    __slots__ = ("_core", "_via_points", "_limits", "_robot", "_intervals", "_angle_unit", "_boundary")
+    __slots__ = ("_core", "_via_points", "_limits", "_robot", "_intervals", "_angle_unit", "_boundary", "_timing")
 
     def __init__(
         self,
@@ -76,6 +86,7 @@ class Task:
         start_acceleration: Optional[ArrayLike] = None,
         end_acceleration: Optional[ArrayLike] = None,
         angle_unit: str = "rad",
+        timing: Optional[dict] = None,
     ) -> None:
         from .robots import Robot
 
@@ -84,7 +95,13 @@ class Task:
         vp = as_array("via_points", via_points, 2)
         n_joints = vp.shape[1]
         vec = lambda name, v: None if v is None else as_array(name, v, 1)  # noqa: E731
-        lim = {k: as_array(k, v, 1) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
+        lim = {k: _limit_array(k, v) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
+        if timing is not None and not isinstance(timing, dict):
+            raise TaskError(f"timing: must be a dict, got {type(timing).__name__}", field="timing")
+        timing = None if not timing else {k: (_plain(v) if v is not None else None) for k, v in timing.items()}
+        timing = None if not timing else {k: v for k, v in timing.items() if v is not None}
+        magnitudes = lambda a: a.tolist() if a.ndim == 1 else []  # noqa: E731
+        ranges = lambda a: a.tolist() if a.ndim == 2 else None  # noqa: E731
         pos = None if position is None else as_array("position", position, 2, (None, 2))
         tau = vec("torque", torque)
         h = vec("intervals", intervals)
@@ -101,15 +118,19 @@ class Task:
             raise TaskError(f"robot: must be an ocqs.Robot, got {type(robot).__name__}", field="robot")
         core = _ocqs.Task(
             vp.tolist(),
-            lim["velocity"].tolist(),
-            lim["acceleration"].tolist(),
-            lim["jerk"].tolist(),
+            magnitudes(lim["velocity"]),
+            magnitudes(lim["acceleration"]),
+            magnitudes(lim["jerk"]),
             None if pos is None else pos.tolist(),
             None if tau is None else tau.tolist(),
             None if robot is None else robot._core,
             None if h is None else h.tolist(),
             *(None if bnd[k] is None else bnd[k].tolist() for k in bnd),
             angle_unit,
+            ranges(lim["velocity"]),
+            ranges(lim["acceleration"]),
+            ranges(lim["jerk"]),
+            None if timing is None else json.dumps(timing),
         )
         zero = np.zeros(n_joints)
         self._core = core
@@ -125,6 +146,7 @@ class Task:
         self._intervals = None if h is None else readonly(h)
         self._angle_unit = angle_unit
         self._boundary = {k: readonly(zero.copy() if v is None else v) for k, v in bnd.items()}
+        self._timing = dict(json.loads(core.spec_json()).get("timing", {}))
 
     # -- construction from files and the engine --------------------------------------------------
     @classmethod
@@ -150,6 +172,7 @@ class Task:
             start_acceleration=b.get("start_acceleration"),
             end_acceleration=b.get("end_acceleration"),
             angle_unit=spec["angle_unit"],
+            timing=spec.get("timing"),
         )
 
     @classmethod
@@ -262,6 +285,11 @@ class Task:
         return self._boundary["end_acceleration"]
 
     @property
+    def timing(self) -> dict:
+        """The ``[timing]`` defaults given (a copy; empty when none): ``duration``, ``cycle`` …"""
+        return dict(self._timing)
+
+    @property
     def n_via(self) -> int:
         return self._via_points.shape[0]
 
@@ -287,6 +315,7 @@ class Task:
             robot=self._robot,
             intervals=self._intervals,
             angle_unit=self._angle_unit,
+            timing=self._timing or None,
             **self._boundary,
         )
 
@@ -311,6 +340,34 @@ def _unwrap_toward(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarra
                 best = c
         out[j] = best
     return out
+
+
+def _limit_array(field: str, value: ArrayLike) -> np.ndarray:
+    """A velocity, acceleration or jerk limit as (N,) magnitudes or (N, 2) ranges; a list that mixes
+    both (a task file's ``[1.0, [-0.5, 2.0]]``) becomes ranges, a magnitude m as ``[-m, m]``.
+    Values are checked by the engine."""
+    if isinstance(value, (list, tuple)) and any(np.ndim(v) == 1 for v in value) and any(np.ndim(v) == 0 for v in value):
+        value = [[-float(v), float(v)] if np.ndim(v) == 0 else v for v in value]
+    try:
+        arr = np.array(value, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{field}: must be numbers, got {value!r:.80} ({exc})", field=field) from None
+    if arr.ndim == 1 or (arr.ndim == 2 and arr.shape[1] == 2):
+        return np.ascontiguousarray(arr)
+    raise TaskError(
+        f"{field}: must be (joints,) magnitudes or (joints, 2) [lower, upper] ranges; got shape {arr.shape}", field=field
+    )
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as plain Python numbers and lists (for the engine's JSON)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _rebuild_task(kwargs: dict) -> Task:

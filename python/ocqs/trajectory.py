@@ -31,12 +31,14 @@ class Trajectory:
     gives (k, N). Times outside [0, duration] raise ``ValueError`` (an ``ocqs.TaskError``).
     """
 
-    __slots__ = ("_core",)
+    __slots__ = ("_core", "_robot")
 
-    def __init__(self, core: "_ocqs.Trajectory") -> None:
+    def __init__(self, core: "_ocqs.Trajectory", robot: Any = None) -> None:
         if not isinstance(core, _ocqs.Trajectory):
             raise TypeError("use Trajectory.from_ppoly / from_json, or get one from ocqs.plan")
         self._core = core
+        # the robot of the task it was planned for (efforts and joint names of the ROS export)
+        self._robot = robot
 
     # -- shape ------------------------------------------------------------------------------------
     @property
@@ -50,6 +52,17 @@ class Trajectory:
     @property
     def angle_unit(self) -> str:
         return self._core.angle_unit
+
+    @property
+    def cycle(self) -> Optional[float]:
+        """The control cycle (s) the plan was made for (``plan(..., cycle=dt)``), else None: the
+        duration is then a multiple of it, and exports sample on its grid by default."""
+        return self._core.cycle
+
+    @property
+    def robot(self):
+        """The robot of the task this trajectory was planned for (``None`` when there was none)."""
+        return self._robot
 
     @property
     def via_times(self) -> np.ndarray:
@@ -67,9 +80,23 @@ class Trajectory:
             raise TaskError(f"t: must be a number or a 1-D array, got shape {arr.shape}", field="t")
         return self._core.eval(np.ascontiguousarray(arr), int(order))
 
-    def sample(self, rate: float) -> Sample:
-        """Samples at ``rate`` Hz from 0 to the duration (the end time always included)."""
-        t = self._core.sample_times(float(rate))
+    def sample_times(self, rate: Optional[float] = None) -> np.ndarray:
+        """Times at ``rate`` Hz from 0 to the duration (the end always included); with no rate, the
+        grid ``i · cycle`` of a plan made on a control cycle (else a TaskError)."""
+        if rate is not None:
+            return self._core.sample_times(float(rate))
+        dt = self.cycle
+        if dt is None:
+            raise TaskError("rate: needed (the trajectory was not planned on a control cycle)", field="rate")
+        steps = int(round(self.duration / dt))
+        t = np.arange(steps + 1, dtype=np.float64) * dt
+        t[-1] = self.duration
+        return t
+
+    def sample(self, rate: Optional[float] = None) -> Sample:
+        """Samples at ``rate`` Hz from 0 to the duration (the end time always included); with no
+        rate, on the control-cycle grid of a plan made with ``cycle=``."""
+        t = self.sample_times(rate)
         return Sample(t, *(self._core.eval(t, k) for k in range(4)))
 
     # -- pieces -----------------------------------------------------------------------------------
@@ -118,7 +145,7 @@ class Trajectory:
 
     def to_unit(self, angle_unit: str) -> "Trajectory":
         """The same motion with angles in ``"rad"`` or ``"deg"``."""
-        return Trajectory(self._core.to_unit(angle_unit))
+        return Trajectory(self._core.to_unit(angle_unit), robot=self._robot)
 
     # -- files ------------------------------------------------------------------------------------
     def to_json(self) -> str:
@@ -142,27 +169,46 @@ class Trajectory:
             raise TaskError(f"{os.fspath(path)}: cannot read trajectory file: {exc.strerror}", field=str(path)) from None
 
     # -- exports (see ocqs.export) -----------------------------------------------------------------
-    def to_csv(self, path: "str | os.PathLike[str]", rate: float) -> None:
-        """Samples at ``rate`` Hz as CSV (t, q, qd, qdd, qddd per joint; header with units)."""
+    def to_csv(self, path: "str | os.PathLike[str]", rate: Optional[float] = None) -> None:
+        """Samples at ``rate`` Hz as CSV (t, q, qd, qdd, qddd per joint; header with units); with no
+        rate, on the control-cycle grid of a plan made with ``cycle=``."""
         from .export import write_csv
 
         write_csv(self, path, rate)
 
-    def to_npz(self, path: "str | os.PathLike[str]", rate: float) -> None:
-        """Samples and exact pieces in one .npz."""
+    def to_npz(self, path: "str | os.PathLike[str]", rate: Optional[float] = None) -> None:
+        """Samples and exact pieces in one .npz (no rate: the control-cycle grid)."""
         from .export import write_npz
 
         write_npz(self, path, rate)
 
-    def to_joint_trajectory(self, rate: float, joint_names: Optional[Sequence[str]] = None) -> dict:
-        """A ROS 2 ``trajectory_msgs/JointTrajectory``-shaped dict sampled at ``rate`` Hz (radians)."""
+    def to_joint_trajectory(
+        self,
+        joint_names: Optional[Sequence[str]] = None,
+        rate: Optional[float] = None,
+        frame_id: str = "",
+        *,
+        robot: Any = None,
+    ) -> dict:
+        """A ROS 2 ``trajectory_msgs/msg/JointTrajectory`` as a dict with every field of the
+        message: ``header {stamp {sec, nanosec}, frame_id}``, ``joint_names``, ``points`` of
+        ``positions``, ``velocities``, ``accelerations``, ``effort`` and ``time_from_start {sec,
+        nanosec}``. Always SI (radians, rad/s, rad/s², N·m), whatever the angle unit.
+
+        ``joint_names``: default the robot's (the URDF's names for a URDF robot), else
+        ``joint_1`` … ``joint_N``; a list of the wrong length is a TaskError. ``rate`` (Hz): default
+        the control cycle of a plan made with ``cycle=``, else 100 Hz. ``effort``: the torques of
+        ``robot`` (default: the robot of the task it was planned for) by inverse dynamics at every
+        point, empty without a robot. :func:`ocqs.export.joint_trajectory_yaml` writes it in the
+        syntax ``ros2 topic pub`` takes."""
         from .export import to_joint_trajectory
 
-        return to_joint_trajectory(self, rate, joint_names)
+        return to_joint_trajectory(self, joint_names=joint_names, rate=rate, frame_id=frame_id,
+                                   robot=self._robot if robot is None else robot)
 
     def plot(self, task=None, verification=None, **kw):
         """A matplotlib Figure of position, velocity, acceleration and jerk per joint, with the
-        task's limits drawn and violations marked (needs the ``plot`` extra)."""
+        task's limits drawn and violations marked."""
         from .plots import plot_trajectory
 
         return plot_trajectory(self, task, verification=verification, **kw)
@@ -172,7 +218,7 @@ class Trajectory:
         return isinstance(other, Trajectory) and self._core == other._core
 
     def __reduce__(self):
-        return (Trajectory.from_json, (self.to_json(),))
+        return (_rebuild_trajectory, (self.to_json(), self._robot))
 
     def __repr__(self) -> str:
         pieces = sum(len(b) - 1 for b, _ in self._core.pieces())
@@ -180,6 +226,10 @@ class Trajectory:
             f"ocqs.Trajectory(duration={self.duration:.4f} s, {self.n_joints} joints, "
             f"{pieces} pieces, angle_unit={self.angle_unit!r})"
         )
+
+
+def _rebuild_trajectory(text: str, robot: Any = None) -> Trajectory:
+    return Trajectory(_ocqs.Trajectory.from_json(text), robot=robot)
 
 
 __all__ = ["Trajectory", "Sample"]

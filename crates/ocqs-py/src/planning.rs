@@ -5,7 +5,7 @@ use crate::task::PyTask;
 use crate::trajectory::PyTrajectory;
 use ocqs_core::plan::{Method, PathMode, PlanOptions, PlanResult};
 use ocqs_core::verify::{Verification, VerifyOptions};
-use ocqs_core::{LowerBound, Task};
+use ocqs_core::{LowerBound, Task, Timing};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -106,6 +106,7 @@ fn options(
     search: Option<bool>,
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
+    timing: Timing,
 ) -> PyResult<PlanOptions> {
     let d = PlanOptions::default();
     Ok(PlanOptions {
@@ -117,13 +118,38 @@ fn options(
         search: search.unwrap_or(d.search),
         corridor,
         torque_rate: torque_rate.unwrap_or(d.torque_rate),
+        timing,
     })
+}
+
+/// The timing options as the engine's [`Timing`] (validated there).
+#[allow(clippy::too_many_arguments)]
+fn timing(
+    duration: Option<f64>,
+    min_duration: Option<f64>,
+    via_times: Option<Vec<f64>>,
+    cycle: Option<f64>,
+    velocity_scaling: Option<f64>,
+    acceleration_scaling: Option<f64>,
+    jerk_scaling: Option<f64>,
+) -> Timing {
+    Timing {
+        duration,
+        min_duration,
+        via_times,
+        cycle,
+        velocity_scaling,
+        acceleration_scaling,
+        jerk_scaling,
+    }
 }
 
 /// Plan one task; angles in options are radians.
 #[pyfunction]
 #[pyo3(signature = (task, method="paper", path="unconstrained", theta_div=None, tol=None,
-    quad_divisions=None, search=None, corridor=None, torque_rate=None))]
+    quad_divisions=None, search=None, corridor=None, torque_rate=None, duration=None,
+    min_duration=None, via_times=None, cycle=None, velocity_scaling=None,
+    acceleration_scaling=None, jerk_scaling=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -136,6 +162,13 @@ pub fn plan<'py>(
     search: Option<bool>,
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
+    duration: Option<f64>,
+    min_duration: Option<f64>,
+    via_times: Option<Vec<f64>>,
+    cycle: Option<f64>,
+    velocity_scaling: Option<f64>,
+    acceleration_scaling: Option<f64>,
+    jerk_scaling: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(
         py,
@@ -147,6 +180,15 @@ pub fn plan<'py>(
         search,
         corridor,
         torque_rate,
+        timing(
+            duration,
+            min_duration,
+            via_times,
+            cycle,
+            velocity_scaling,
+            acceleration_scaling,
+            jerk_scaling,
+        ),
     )?;
     let t: &Task = &task.inner;
     let r = py.detach(|| ocqs_core::plan(t, &opts)).py_err(py)?;
@@ -156,7 +198,9 @@ pub fn plan<'py>(
 /// Plan many tasks in parallel; each entry is a result dict or the exception it raised.
 #[pyfunction]
 #[pyo3(signature = (tasks, method="paper", path="unconstrained", theta_div=None, tol=None,
-    quad_divisions=None, search=None, corridor=None, torque_rate=None))]
+    quad_divisions=None, search=None, corridor=None, torque_rate=None, duration=None,
+    min_duration=None, via_times=None, cycle=None, velocity_scaling=None,
+    acceleration_scaling=None, jerk_scaling=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_many<'py>(
     py: Python<'py>,
@@ -169,6 +213,13 @@ pub fn plan_many<'py>(
     search: Option<bool>,
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
+    duration: Option<f64>,
+    min_duration: Option<f64>,
+    via_times: Option<Vec<f64>>,
+    cycle: Option<f64>,
+    velocity_scaling: Option<f64>,
+    acceleration_scaling: Option<f64>,
+    jerk_scaling: Option<f64>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let opts = options(
         py,
@@ -180,6 +231,15 @@ pub fn plan_many<'py>(
         search,
         corridor,
         torque_rate,
+        timing(
+            duration,
+            min_duration,
+            via_times,
+            cycle,
+            velocity_scaling,
+            acceleration_scaling,
+            jerk_scaling,
+        ),
     )?;
     let owned: Vec<Task> = tasks.iter().map(|t| t.inner.clone()).collect();
     let results = py.detach(|| ocqs_core::plan_many(&owned, &opts));

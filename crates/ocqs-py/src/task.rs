@@ -3,7 +3,7 @@
 use crate::convert::IntoPy;
 use crate::robot::PyRobot;
 use ocqs_core::task::{BoundarySpec, LimitsSpec};
-use ocqs_core::{Task, TaskSpec};
+use ocqs_core::{Error, Location, Task, TaskSpec, Timing};
 use pyo3::prelude::*;
 use std::path::Path;
 
@@ -15,9 +15,13 @@ pub struct PyTask {
 #[pymethods]
 impl PyTask {
     #[new]
+    /// `velocity`, `acceleration`, `jerk`: magnitudes per joint, or empty when the matching
+    /// `*_range` (`[lower, upper]` per joint) is given. `timing_json`: the `[timing]` table as
+    /// JSON (validated by the engine's schema).
     #[pyo3(signature = (via_points, velocity, acceleration, jerk, position=None, torque=None,
         robot=None, intervals=None, start_velocity=None, end_velocity=None,
-        start_acceleration=None, end_acceleration=None, angle_unit="rad".to_string()))]
+        start_acceleration=None, end_acceleration=None, angle_unit="rad".to_string(),
+        velocity_range=None, acceleration_range=None, jerk_range=None, timing_json=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -34,7 +38,17 @@ impl PyTask {
         start_acceleration: Option<Vec<f64>>,
         end_acceleration: Option<Vec<f64>>,
         angle_unit: String,
+        velocity_range: Option<Vec<[f64; 2]>>,
+        acceleration_range: Option<Vec<[f64; 2]>>,
+        jerk_range: Option<Vec<[f64; 2]>>,
+        timing_json: Option<String>,
     ) -> PyResult<Self> {
+        let timing: Timing = match timing_json {
+            Some(text) => serde_json::from_str(&text)
+                .map_err(|e| Error::task(Location::field("timing"), e.to_string()))
+                .py_err(py)?,
+            None => Timing::default(),
+        };
         let spec = TaskSpec {
             angle_unit,
             via_points,
@@ -45,6 +59,9 @@ impl PyTask {
                 jerk,
                 position,
                 torque,
+                velocity_range,
+                acceleration_range,
+                jerk_range,
             },
             boundary: BoundarySpec {
                 start_velocity,
@@ -53,6 +70,7 @@ impl PyTask {
                 end_acceleration,
             },
             robot: None,
+            timing,
         };
         let robot = robot.map(|r| r.inner.clone());
         Ok(PyTask {

@@ -66,6 +66,11 @@ impl PyTrajectory {
     fn angle_unit(&self) -> &'static str {
         self.inner.angle_unit().as_str()
     }
+    /// The control cycle (s) the plan was made for, or None.
+    #[getter]
+    fn cycle(&self) -> Option<f64> {
+        self.inner.cycle()
+    }
 
     /// (n, N) times each joint passes each via point; (0, N) when unknown.
     #[getter]
