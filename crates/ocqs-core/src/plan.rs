@@ -221,11 +221,13 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     let task = &scaled;
     retime::check_boundary_in_planner_box(task)?;
     retime::check_against_task(task, options, &timing)?;
-    let out = match options.method {
-        Method::Paper => crate::ocqs::plan_paper(task, options)?,
-        Method::Strict => crate::strict::plan_strict(task, options)?,
+    let out = match (&timing.via_times, options.method) {
+        // strict, constrained (`check_against_task`): the given instants, not the fastest plan
+        (Some(t), _) => retime::plan_at_via_times(task, options, t)?,
+        (None, Method::Paper) => crate::ocqs::plan_paper(task, options)?,
+        (None, Method::Strict) => crate::strict::plan_strict(task, options)?,
         // Lin et al. plan one knot time per via point for all joints: always a constrained path
-        Method::Lin1983 => crate::lin1983::plan_lin1983(task)?,
+        (None, Method::Lin1983) => crate::lin1983::plan_lin1983(task)?,
     };
     let bounds = lower_bound(task);
     let mut out = retime::apply(task, options, &timing, &bounds, out)?;

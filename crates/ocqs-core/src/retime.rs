@@ -8,7 +8,13 @@
 //!   where gravity `c` alone is beyond it; the verifier, as always, decides.
 //! * Nonzero boundary states (scaling would divide them by k, k²): the strict unconstrained
 //!   planner synchronises every joint to the total asked for
-//!   ([`crate::strict::unconstrained::plan_to`]); other methods and modes say which can.
+//!   ([`crate::strict::unconstrained::plan_to`]); the strict constrained planner re-plans at the
+//!   fastest plan's segment durations times k ([`crate::strict::constrained::plan_at_durations`]);
+//!   other methods say which can.
+//! * Fixed via instants (`via_times`, strict constrained only) are planned by the same
+//!   fixed-durations solve; on a constrained path a `cycle` rounds every via instant of the
+//!   (stretched) fastest plan up to a multiple of it and re-plans there (each segment rounded up
+//!   on its own when that fails: the total may then grow by up to one cycle per segment).
 //! * Below the method's fastest plan: `Error::Infeasible` giving that minimum and the proven
 //!   floor.
 //!
@@ -139,20 +145,203 @@ pub fn apply(
     mut out: MethodOutput,
 ) -> Result<MethodOutput> {
     let fastest = out.trajectory.duration();
-    if timing.cycle.is_some() && options.path == PathMode::Constrained {
+    let constrained_strict =
+        options.method == Method::Strict && options.path == PathMode::Constrained;
+    if timing.via_times.is_some() {
+        // planned at the given instants already ([`plan_at_via_times`])
+        out.trajectory = out.trajectory.with_cycle(timing.cycle)?;
+        return Ok(out);
+    }
+    if timing.cycle.is_some() && options.path == PathMode::Constrained && !constrained_strict {
         return Err(Error::task(
             Location::field("cycle"),
-            "on a constrained path every via instant a multiple of the cycle needs the \
-             fixed-durations solve of method \"strict\", which is not available yet; on an \
-             unconstrained path only the total is rounded",
+            format!(
+                "on a constrained path every via instant a multiple of the cycle needs method \
+                 \"strict\" (its fixed-durations solve); method {:?} can round only the total, \
+                 on path \"unconstrained\"",
+                options.method.as_str()
+            ),
         ));
     }
     let target = target_duration(timing, fastest, bounds, options)?;
-    if target != fastest {
+    let moving = !rests_at_both_ends(task);
+    if constrained_strict && (timing.cycle.is_some() || (target != fastest && moving)) {
+        out = replan_constrained(task, options, timing, &out, target)?;
+    } else if target != fastest {
         out = stretch(task, options, timing, out, target)?;
     }
     out.trajectory = out.trajectory.with_cycle(timing.cycle)?;
     Ok(out)
+}
+
+/// The constrained strict motion through the via instants `instants` (seconds, the first 0):
+/// the fixed-durations solve, then the torque stage, which must leave it unchanged (it would
+/// slow the instants); the end pinned to the last instant. Errors name `field`.
+fn at_instants(
+    task: &Task,
+    options: &PlanOptions,
+    instants: &[f64],
+    field: &str,
+) -> Result<MethodOutput> {
+    let h: Vec<f64> = instants.windows(2).map(|w| w[1] - w[0]).collect();
+    // the solve names `via_times` or the limit it could not meet; the user asked for `field`
+    let rename = |e: Error| match e {
+        Error::Infeasible { at, message } => Error::infeasible(
+            Location {
+                field: field.to_string(),
+                ..at.clone()
+            },
+            format!(
+                "no strict motion found through the via instants {instants:?} s ({}: {message})",
+                at.field
+            ),
+        ),
+        other => other,
+    };
+    let out = crate::strict::constrained::plan_at_durations(task, &h).map_err(rename)?;
+    let total = out.trajectory.duration();
+    let mut out =
+        crate::strict::torque::apply(task, PathMode::Constrained, options.torque_rate, out)?;
+    let last = instants[instants.len() - 1];
+    let got = out.trajectory.duration();
+    if (got - total).abs() > DURATION_RTOL * total {
+        return Err(Error::infeasible(
+            Location::field(field),
+            format!(
+                "at these via instants the torque limits are broken; slowed until they hold the \
+                 motion lasts {got} s instead of {last} s"
+            ),
+        ));
+    }
+    out.trajectory = out.trajectory.stretched(last)?;
+    Ok(out)
+}
+
+/// Plan the strict constrained path through the given via instants (option `via_times`, each a
+/// multiple of `timing.cycle` when there is one: checked in [`check_against_task`]).
+pub fn plan_at_via_times(
+    task: &Task,
+    options: &PlanOptions,
+    via_times: &[f64],
+) -> Result<MethodOutput> {
+    let mut out = at_instants(task, options, via_times, "via_times")?;
+    out.notes.push(format!(
+        "via_times: every joint at via point i at the given instant (fixed-durations LP design), \
+         total {} s",
+        via_times[via_times.len() - 1]
+    ));
+    out.stages.push((
+        "at the given via instants".into(),
+        out.trajectory.duration(),
+    ));
+    Ok(out)
+}
+
+/// The via instants `instants` (increasing, the first 0) each rounded up to a multiple of
+/// `cycle`, kept strictly increasing (a multiple later than the previous one); the last becomes
+/// at least `total` (itself a multiple).
+fn instants_on_cycle(instants: &[f64], cycle: f64, total: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(instants.len());
+    out.push(0.0);
+    for &t in &instants[1..] {
+        let prev = *out.last().unwrap_or(&0.0);
+        let mut r = round_up_to_cycle(t, cycle);
+        if r <= prev {
+            r = round_up_to_cycle(prev + cycle, cycle);
+        }
+        out.push(r);
+    }
+    if let Some(last) = out.last_mut() {
+        *last = last.max(total);
+    }
+    out
+}
+
+/// Every segment of `instants` rounded up to a multiple of `cycle` on its own (the cumulative
+/// instants are then multiples too, and no segment is shorter than before).
+fn segments_on_cycle(instants: &[f64], cycle: f64) -> Vec<f64> {
+    let mut out = vec![0.0];
+    for w in instants.windows(2) {
+        let prev = *out.last().unwrap_or(&0.0);
+        let steps = (round_up_to_cycle(w[1] - w[0], cycle) / cycle).round();
+        out.push(((prev / cycle).round() + steps) * cycle);
+    }
+    out
+}
+
+/// The strict constrained plan `out` brought to `target` seconds by re-planning at fixed
+/// durations: its via instants times `target / fastest` (moving boundaries, no cycle), and on a
+/// cycle those instants rounded up to multiples of it.
+fn replan_constrained(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    out: &MethodOutput,
+    target: f64,
+) -> Result<MethodOutput> {
+    let field = asking_field(timing);
+    let fastest = out.trajectory.duration();
+    let k = target / fastest;
+    let Some(mut instants) = via_instants(&out.trajectory) else {
+        return Err(Error::infeasible(
+            Location::field(field),
+            "internal: the constrained plan has no via instants",
+        ));
+    };
+    instants.iter_mut().for_each(|t| *t *= k);
+    if let Some(last) = instants.last_mut() {
+        *last = target;
+    }
+    let Some(dt) = timing.cycle else {
+        let mut res = at_instants(task, options, &instants, field)?;
+        res.notes.push(format!(
+            "{field}: segment durations of the fastest plan ({fastest:.6} s) times \
+             {k:.6}, re-planned at fixed durations (boundary states kept)"
+        ));
+        res.stages.push((format!("re-planned to {field}"), target));
+        return Ok(res);
+    };
+    let on_cycle = instants_on_cycle(&instants, dt, target);
+    let first = at_instants(task, options, &on_cycle, field);
+    let fixed_total = timing.duration.is_some();
+    let (mut res, how) = match first {
+        Ok(res) => (res, "each via instant rounded up"),
+        // a segment the rounding shortened may be too short: round every segment up instead
+        // (only when the total is free to grow)
+        Err(Error::Infeasible { .. }) if !fixed_total => {
+            let per_segment = segments_on_cycle(&instants, dt);
+            (
+                at_instants(task, options, &per_segment, field)?,
+                "each segment rounded up",
+            )
+        }
+        Err(e) => return Err(e),
+    };
+    if fixed_total && (res.trajectory.duration() - target).abs() > DURATION_RTOL * target {
+        return Err(Error::infeasible(
+            Location::field("duration"),
+            format!(
+                "{target} s cannot hold every via instant on the cycle {dt} s: they need {} s",
+                res.trajectory.duration()
+            ),
+        ));
+    }
+    res.notes.push(format!(
+        "cycle: via instants on multiples of {dt} s ({how}), re-planned at fixed durations; \
+         total {} s (fastest plan {fastest:.6} s)",
+        res.trajectory.duration()
+    ));
+    res.stages.push((
+        "via instants on the cycle".into(),
+        res.trajectory.duration(),
+    ));
+    Ok(res)
+}
+
+/// The common via instants of a constrained trajectory (the first joint's column).
+fn via_instants(traj: &crate::trajectory::Trajectory) -> Option<Vec<f64>> {
+    let vt = traj.via_times();
+    (vt.len() >= 2).then(|| vt.iter().map(|row| row[0]).collect())
 }
 
 /// `out` played or re-planned to last exactly `target > out`'s duration.
@@ -273,11 +462,18 @@ pub fn check_against_task(task: &Task, options: &PlanOptions, timing: &Timing) -
                 ),
             ));
         }
-        return Err(Error::task(
-            Location::field("via_times"),
-            "given via instants need the fixed-durations solve of the constrained strict \
-             planner, which is not available yet",
-        ));
+        if let Some(dt) = timing.cycle {
+            if let Some(i) = t.iter().position(|&x| x != 0.0 && !is_multiple(x, dt)) {
+                return Err(Error::task(
+                    Location::field("via_times").via_point(i),
+                    format!(
+                        "{} s is not a multiple of the cycle {dt} s (e.g. {} s)",
+                        t[i],
+                        round_up_to_cycle(t[i], dt)
+                    ),
+                ));
+            }
+        }
     }
     Ok(())
 }

@@ -249,6 +249,9 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> (f64, f64) {
     (q / a, c / q)
 }
 
+/// Relative gap below a trajectory's duration that [`Trajectory::stretched`] accepts as rounding.
+pub const PIN_RTOL: f64 = 1e-12;
+
 /// A planned joint trajectory: one [`Piecewise`] per joint, the instants each joint passes each via
 /// point, and the unit its angles are in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -346,8 +349,11 @@ impl Trajectory {
     /// accelerations by k², jerks by k³, via instants multiplied by k. Exact for the limits
     /// (they can only be met better) and for zero boundary velocities and accelerations, which
     /// stay zero; a nonzero one is divided too (the caller decides whether that is allowed).
+    ///
+    /// A `duration` within [`PIN_RTOL`] below the trajectory's own is a rounding difference (a
+    /// sum of segment durations against their total): the end is then only pinned to it.
     pub fn stretched(&self, duration: f64) -> Result<Trajectory> {
-        if !(duration.is_finite() && duration >= self.duration) {
+        if !(duration.is_finite() && duration >= self.duration * (1.0 - PIN_RTOL)) {
             return Err(Error::task(
                 Location::field("duration"),
                 format!(

@@ -405,6 +405,127 @@ fn the_task_files_timing_is_a_default_the_options_override() {
     assert_eq!(overridden.trajectory.cycle(), Some(0.01));
 }
 
+/// The common via instants of a constrained result.
+fn instants(res: &PlanResult) -> Vec<f64> {
+    res.trajectory.via_times().iter().map(|r| r[0]).collect()
+}
+
+fn strict_constrained(timing: Timing) -> PlanOptions {
+    opts(Method::Strict, PathMode::Constrained, timing)
+}
+
+#[test]
+fn given_via_instants_are_kept_and_verified() {
+    let task = puma();
+    let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+    // the fastest plan's instants, each segment 30 % longer and the third 2 s longer still
+    let mut t = instants(&fastest);
+    let mut acc = 0.0;
+    for i in 1..t.len() {
+        let h = (instants(&fastest)[i] - instants(&fastest)[i - 1]) * 1.3
+            + if i == 3 { 2.0 } else { 0.0 };
+        acc += h;
+        t[i] = acc;
+    }
+    let res = plan(
+        &task,
+        &strict_constrained(Timing {
+            via_times: Some(t.clone()),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert!(res.verification.ok, "{}", res.verification);
+    assert_eq!(res.duration, t[t.len() - 1]);
+    for (a, b) in instants(&res).iter().zip(&t) {
+        assert!((a - b).abs() <= 1e-9 * res.duration, "{a} vs {b}");
+    }
+    // the verifier finds every joint at via point i at that instant
+    for (i, row) in res.verification.passages.iter().enumerate() {
+        for p in row {
+            assert!((p - t[i]).abs() <= 1e-6, "via {i}: {p} vs {}", t[i]);
+        }
+    }
+    // instants too tight for a segment: infeasible, naming via_times
+    let mut tight = t.clone();
+    for x in tight.iter_mut().skip(2) {
+        *x -= 0.9 * (t[2] - t[1]);
+    }
+    let e = plan(
+        &task,
+        &strict_constrained(Timing {
+            via_times: Some(tight),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::Infeasible { .. }), "{e:?}");
+    assert_eq!(field_of(&e), "via_times");
+    // on a cycle they must be multiples of it
+    let e = plan(
+        &task,
+        &strict_constrained(Timing {
+            via_times: Some(t),
+            cycle: Some(0.004),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    assert_eq!(
+        (field_of(&e), e.location().via_point),
+        ("via_times", Some(1))
+    );
+}
+
+#[test]
+fn a_constrained_cycle_puts_every_via_instant_on_the_grid() {
+    let task = puma();
+    let dt = 0.004;
+    let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+    let res = plan(
+        &task,
+        &strict_constrained(Timing {
+            cycle: Some(dt),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert!(res.verification.ok, "{}", res.verification);
+    for t in instants(&res) {
+        let k = t / dt;
+        assert!((k - k.round()).abs() < 1e-9, "{t}");
+    }
+    assert!(res.duration >= fastest.duration);
+    assert_eq!(res.trajectory.cycle(), Some(dt));
+    eprintln!(
+        "constrained cycle: {} -> {} s; {:?}",
+        fastest.duration, res.duration, res.notes
+    );
+}
+
+#[test]
+fn a_constrained_plan_with_moving_boundaries_is_re_planned_to_the_duration() {
+    let mut spec = puma600_kinematic_spec();
+    spec.boundary.start_velocity = Some(vec![10.0, 0.0, -5.0, 0.0, 0.0, 20.0]);
+    let task = Task::new(spec).unwrap();
+    let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+    let t = 1.25 * fastest.duration;
+    let res = plan(
+        &task,
+        &strict_constrained(Timing {
+            duration: Some(t),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert_eq!(res.duration, t);
+    assert!(res.verification.ok, "{}", res.verification);
+    // the instants are the fastest plan's, scaled
+    for (a, b) in instants(&res).iter().zip(instants(&fastest)) {
+        assert!((a - 1.25 * b).abs() <= 1e-9 * t);
+    }
+}
+
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
@@ -469,6 +590,38 @@ proptest! {
         let v = verify(&res.trajectory, &task, &VerifyOptions::default()).unwrap();
         for (q, f) in [(Quantity::Velocity, s.0), (Quantity::Acceleration, s.1), (Quantity::Jerk, s.2)] {
             prop_assert!(v.max_ratio[&q] <= f * (1.0 + 1e-9), "{:?} {} > {}", q, v.max_ratio[&q], f);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases() / 2))]
+    /// Constrained strict plans on a cycle, moving boundaries included: every via instant a
+    /// multiple of it and verified, or an `Infeasible` on `cycle` (a segment the rounding cannot
+    /// fit), never a bad trajectory.
+    #[test]
+    fn constrained_cycles_put_every_instant_on_the_grid(
+        spec in random_task(5),
+        dt in prop::sample::select(vec![0.001, 0.004, 0.02]),
+    ) {
+        let task = Task::new(spec).unwrap();
+        let Ok(fastest) = plan(&task, &strict_constrained(Timing::default())) else {
+            return Ok(());
+        };
+        if dt > fastest.duration {
+            return Ok(());
+        }
+        match plan(&task, &strict_constrained(Timing { cycle: Some(dt), ..Default::default() })) {
+            Ok(res) => {
+                prop_assert!(res.verification.ok, "{}", res.verification);
+                for t in instants(&res) {
+                    let k = t / dt;
+                    prop_assert!((k - k.round()).abs() < 1e-9, "{t}");
+                }
+                prop_assert!(res.duration >= fastest.duration);
+            }
+            Err(Error::Infeasible { at, .. }) => prop_assert_eq!(at.field.as_str(), "cycle"),
+            Err(e) => prop_assert!(false, "{e}"),
         }
     }
 }
