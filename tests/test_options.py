@@ -108,6 +108,30 @@ def test_bad_timing_options_are_task_errors_naming_the_field(puma_kinematic, kw,
     assert isinstance(e.value, ValueError)
 
 
+def test_given_via_times_are_the_instants_the_verifier_finds(puma_kinematic):
+    base = ocqs.plan(puma_kinematic, method="strict", path="constrained")
+    t = base.trajectory.via_times[:, 0] * 1.2
+    t[4:] += 1.5
+    res = ocqs.plan(puma_kinematic, method="strict", path="constrained", via_times=t)
+    assert res.verification.ok and res.duration == t[-1]
+    np.testing.assert_allclose(res.trajectory.via_times, np.repeat(t[:, None], 6, axis=1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(res.verification.passages, np.repeat(t[:, None], 6, axis=1), atol=1e-6)
+    with pytest.raises(ocqs.TaskError) as e:
+        ocqs.plan(puma_kinematic, method="strict", path="constrained", via_times=t[::-1])
+    assert e.value.field == "via_times"
+
+
+def test_a_constrained_cycle_puts_every_via_instant_on_the_grid(puma_kinematic):
+    dt = 0.01
+    res = ocqs.plan(puma_kinematic, method="strict", path="constrained", cycle=dt)
+    assert res.verification.ok
+    steps = res.trajectory.via_times[:, 0] / dt
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
+    with pytest.raises(ocqs.TaskError) as e:
+        ocqs.plan(puma_kinematic, method="lin1983", path="constrained", cycle=dt)
+    assert e.value.field == "cycle" and '"strict"' in str(e.value)
+
+
 def test_via_times_need_strict_constrained(puma_kinematic):
     for method, path in (("paper", "constrained"), ("strict", "unconstrained"), ("lin1983", "constrained")):
         with pytest.raises(ocqs.TaskError) as e:

@@ -301,22 +301,8 @@ fn replan_constrained(
         res.stages.push((format!("re-planned to {field}"), target));
         return Ok(res);
     };
-    let on_cycle = instants_on_cycle(&instants, dt, target);
-    let first = at_instants(task, options, &on_cycle, field);
     let fixed_total = timing.duration.is_some();
-    let (mut res, how) = match first {
-        Ok(res) => (res, "each via instant rounded up"),
-        // a segment the rounding shortened may be too short: round every segment up instead
-        // (only when the total is free to grow)
-        Err(Error::Infeasible { .. }) if !fixed_total => {
-            let per_segment = segments_on_cycle(&instants, dt);
-            (
-                at_instants(task, options, &per_segment, field)?,
-                "each segment rounded up",
-            )
-        }
-        Err(e) => return Err(e),
-    };
+    let (mut res, how) = on_the_cycle(task, options, &instants, dt, target, fixed_total, field)?;
     if fixed_total && (res.trajectory.duration() - target).abs() > DURATION_RTOL * target {
         return Err(Error::infeasible(
             Location::field("duration"),
@@ -336,6 +322,61 @@ fn replan_constrained(
         res.trajectory.duration(),
     ));
     Ok(res)
+}
+
+/// How much longer than the fastest plan's the via instants may be made, in turn, when the
+/// fixed-durations solve finds no motion at the rounded ones: that solve (the LP design on its
+/// grids) cannot always reproduce the timing of the portfolio member that won (measured on
+/// random tasks at rest: at the winner's own instants it failed on 20 of 25, at 1.001× on 12,
+/// at 1.03× on 2; `docs/timing.md`).
+const CYCLE_GROWTH: [f64; 7] = [1.0, 1.001, 1.003, 1.01, 1.03, 1.1, 1.3];
+
+/// The constrained strict motion with every via instant a multiple of `dt`, from the instants
+/// of the fastest (stretched) plan: each instant rounded up, else each segment rounded up,
+/// then, while the total is free (`fixed_total` false), the same at instants a little longer
+/// ([`CYCLE_GROWTH`]). Returns the motion and how it was found.
+fn on_the_cycle(
+    task: &Task,
+    options: &PlanOptions,
+    instants: &[f64],
+    dt: f64,
+    target: f64,
+    fixed_total: bool,
+    field: &str,
+) -> Result<(MethodOutput, String)> {
+    let mut last_error = None;
+    for g in CYCLE_GROWTH {
+        if fixed_total && g > 1.0 {
+            break;
+        }
+        let grown: Vec<f64> = instants.iter().map(|t| t * g).collect();
+        let rounded = instants_on_cycle(&grown, dt, round_up_to_cycle(target * g, dt));
+        let mut tries = vec![(rounded, "each via instant rounded up")];
+        if !fixed_total {
+            // a segment the rounding shortened may be too short: round every segment up
+            tries.push((segments_on_cycle(&grown, dt), "each segment rounded up"));
+        }
+        for (at, how) in tries {
+            match at_instants(task, options, &at, field) {
+                Ok(res) => {
+                    let grown = if g > 1.0 {
+                        format!(", instants of the fastest plan × {g} first")
+                    } else {
+                        String::new()
+                    };
+                    return Ok((res, format!("{how}{grown}")));
+                }
+                Err(e @ Error::Infeasible { .. }) => last_error = Some(e),
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    Err(last_error.unwrap_or_else(|| {
+        Error::infeasible(
+            Location::field(field),
+            "no via instants on the cycle were tried",
+        )
+    }))
 }
 
 /// The common via instants of a constrained trajectory (the first joint's column).
