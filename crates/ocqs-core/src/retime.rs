@@ -326,9 +326,8 @@ fn replan_constrained(
 
 /// How much longer than the fastest plan's the via instants may be made, in turn, when the
 /// fixed-durations solve finds no motion at the rounded ones: that solve (the LP design on its
-/// grids) cannot always reproduce the timing of the portfolio member that won (measured on
-/// random tasks at rest: at the winner's own instants it failed on 20 of 25, at 1.001× on 12,
-/// at 1.03× on 2; `docs/timing.md`).
+/// grids) cannot always reproduce the timing of the portfolio member that won (how often, and
+/// what the growth costs: `docs/timing.md`, "Control cycles").
 const CYCLE_GROWTH: [f64; 7] = [1.0, 1.001, 1.003, 1.01, 1.03, 1.1, 1.3];
 
 /// The constrained strict motion with every via instant a multiple of `dt`, from the instants
