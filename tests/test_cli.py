@@ -192,3 +192,18 @@ def test_matplotlib_is_a_default_dependency():
     tomllib = pytest.importorskip("tomllib")
     deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
     assert any(d.replace(" ", "").startswith("matplotlib") for d in deps), deps
+
+
+def test_the_timing_example_file(tmp_path):
+    """examples/puma600_timing.toml: an asymmetric velocity limit, scaling factors, a minimum
+    duration and a control cycle, all from the file."""
+    out = tmp_path / "t.json"
+    r = run("plan", ROOT / "examples" / "puma600_timing.toml", "--method", "strict", "--path", "constrained",
+            "--out", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    traj = ocqs.Trajectory.load(out)
+    assert traj.duration == pytest.approx(30.0, rel=1e-12) and traj.cycle == 0.004
+    steps = traj.via_times[:, 0] / 0.004
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
+    task = ocqs.load_task(ROOT / "examples" / "puma600_timing.toml")
+    assert task.limits.velocity.shape == (6, 2)

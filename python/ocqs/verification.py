@@ -28,7 +28,9 @@ class Violation(NamedTuple):
 @dataclass(frozen=True)
 class Verification:
     """What a trajectory honours. ``ok`` is True when there is no violation; ``max_ratio`` maps each
-    checked quantity to the max over joints and time of |value| / limit (inf for a jump)."""
+    checked quantity to the max over joints and time of |value| / limit (inf for a jump; for a
+    ``[lower, upper]`` range, value / the bound on its side). A violation's ``limit`` is the
+    magnitude, or for a range the bound crossed (signed)."""
 
     ok: bool
     violations: List[Violation] = field(default_factory=list)
