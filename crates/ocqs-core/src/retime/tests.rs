@@ -419,13 +419,11 @@ fn given_via_instants_are_kept_and_verified() {
     let task = puma();
     let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
     // the fastest plan's instants, each segment 30 % longer and the third 2 s longer still
-    let mut t = instants(&fastest);
-    let mut acc = 0.0;
-    for i in 1..t.len() {
-        let h = (instants(&fastest)[i] - instants(&fastest)[i - 1]) * 1.3
-            + if i == 3 { 2.0 } else { 0.0 };
-        acc += h;
-        t[i] = acc;
+    let base = instants(&fastest);
+    let mut t = vec![0.0];
+    for (i, w) in base.windows(2).enumerate() {
+        let extra = if i == 2 { 2.0 } else { 0.0 };
+        t.push(t[i] + (w[1] - w[0]) * 1.3 + extra);
     }
     let res = plan(
         &task,
