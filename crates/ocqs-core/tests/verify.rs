@@ -164,11 +164,10 @@ fn task_spec(unit: &str, via: &[Vec<f64>]) -> TaskSpec {
             velocity: scale(0),
             acceleration: scale(1),
             jerk: scale(2),
-            position: None,
-            torque: None,
+            ..Default::default()
         },
         boundary: BoundarySpec::default(),
-        robot: None,
+        ..Default::default()
     }
 }
 
