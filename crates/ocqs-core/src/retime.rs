@@ -2,9 +2,9 @@
 //! `min_duration`), and durations on a control cycle (`cycle`). One place for every method.
 //!
 //! * Zero boundary velocities and accelerations (every joint, both ends): **uniform time
-//!   scaling** `t → k t`, `k ≥ 1` ([`crate::trajectory::Trajectory::stretched`]): velocity / k, acceleration / k²,
-//!   jerk / k³, so no kinematic limit can be broken that was not broken before, and the boundary
-//!   values stay zero. Torque becomes `(τ − c)/k² + c` (eq. 54), which can only leave its limit
+//!   scaling** `t → k t`, `k ≥ 1` ([`crate::trajectory::Trajectory::stretched`]): velocity / k,
+//!   acceleration / k², jerk / k³, so no kinematic limit can be broken that was not broken
+//!   before, and the boundary values stay zero. Torque becomes `(τ − c)/k² + c` (eq. 54), which can only leave its limit
 //!   where gravity `c` alone is beyond it; the verifier, as always, decides.
 //! * Nonzero boundary states (scaling would divide them by k, k²): the strict unconstrained
 //!   planner synchronises every joint to the total asked for
@@ -14,7 +14,7 @@
 //! * Fixed via instants (`via_times`, strict constrained only) are planned by the same
 //!   fixed-durations solve; on a constrained path a `cycle` rounds every via instant of the
 //!   (stretched) fastest plan up to a multiple of it and re-plans there (each segment rounded up
-//!   on its own when that fails: the total may then grow by up to one cycle per segment).
+//!   on its own when that fails, then the same at instants a little longer: [`CYCLE_GROWTH`]).
 //! * Below the method's fastest plan: `Error::Infeasible` giving that minimum and the proven
 //!   floor.
 //!
@@ -390,7 +390,7 @@ fn stretch(
     options: &PlanOptions,
     timing: &Timing,
     mut out: MethodOutput,
-    target: f64,
+    mut target: f64,
 ) -> Result<MethodOutput> {
     let fastest = out.trajectory.duration();
     let field = asking_field(timing);
@@ -402,11 +402,19 @@ fn stretch(
             target / fastest
         ));
     } else if options.method == Method::Strict && options.path == PathMode::Unconstrained {
-        out = replan_unconstrained(task, options, target)?;
+        let (res, reached) = replan_unconstrained_on(task, options, timing, target)?;
+        out = res;
         out.notes.push(format!(
-            "{field}: every joint synchronised to {target} s (fastest plan {fastest:.6} s; \
+            "{field}: every joint synchronised to {reached} s (fastest plan {fastest:.6} s; \
              boundary states kept)"
         ));
+        if reached != target {
+            out.notes.push(format!(
+                "cycle: a joint cannot last {target} s exactly with its boundary states; the \
+                 next multiple of the cycle it can last is {reached} s"
+            ));
+            target = reached;
+        }
     } else {
         return Err(Error::task(
             Location::field(field),
@@ -431,6 +439,59 @@ fn stretch(
         ));
     }
     Ok(out)
+}
+
+/// Doublings of the extra cycles [`replan_unconstrained_on`] tries (up to 2^20 cycles more).
+const MAX_CYCLE_DOUBLINGS: u32 = 20;
+
+/// [`replan_unconstrained`] at `target`; when that is infeasible (a joint with moving boundaries
+/// cannot take every duration) and the total is free on a cycle (no `duration`), at later
+/// multiples of the cycle: 1, 2, 4 … cycles more until one plans, then bisection down to the
+/// first that does between the last failure and it. Returns the plan and its total.
+fn replan_unconstrained_on(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    target: f64,
+) -> Result<(MethodOutput, f64)> {
+    let first = replan_unconstrained(task, options, target);
+    let (Err(err @ Error::Infeasible { .. }), Some(dt), None) =
+        (&first, timing.cycle, timing.duration)
+    else {
+        return first.map(|o| (o, target));
+    };
+    let k0 = (target / dt).round();
+    let at = |extra: u64| {
+        let t = (k0 + extra as f64) * dt;
+        replan_unconstrained(task, options, t).map(|o| (o, t))
+    };
+    let (mut lo, mut hi) = (0u64, None);
+    for i in 0..=MAX_CYCLE_DOUBLINGS {
+        let extra = 1u64 << i;
+        match at(extra) {
+            Ok(found) => {
+                hi = Some((extra, found));
+                break;
+            }
+            Err(Error::Infeasible { .. }) => lo = extra,
+            Err(e) => return Err(e),
+        }
+    }
+    let Some((mut hi_extra, mut best)) = hi else {
+        return Err(err.clone());
+    };
+    while hi_extra - lo > 1 {
+        let mid = lo + (hi_extra - lo) / 2;
+        match at(mid) {
+            Ok(found) => {
+                hi_extra = mid;
+                best = found;
+            }
+            Err(Error::Infeasible { .. }) => lo = mid,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(best)
 }
 
 /// The strict unconstrained planner with every joint synchronised to `target`, then its torque

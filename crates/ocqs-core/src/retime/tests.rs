@@ -524,6 +524,62 @@ fn a_constrained_plan_with_moving_boundaries_is_re_planned_to_the_duration() {
     }
 }
 
+/// A random task (benches/timing_options.py, seed 1, task 99) whose joint 0 cannot last the
+/// rounded total 18.888 s with its boundary states (it can last 21.79 s and longer): with a free
+/// total on a cycle the next multiple it can last is taken; with a fixed duration it is an
+/// `Infeasible` on `duration` naming the joint and what it can last.
+#[test]
+fn a_joint_with_a_gap_in_its_durations_takes_a_later_multiple() {
+    let task = Task::new(
+        TaskSpec::from_toml_str(
+            r#"
+angle_unit = "rad"
+via_points = [[-1.844, -2.337, -1.3511], [0.5482, 2.4649, -1.388], [1.4822, 2.6977, -0.8028]]
+[limits]
+velocity = [3.533271866227278, 9.654279539518232, 0.30722353201184466]
+acceleration = [1.246220755858615, 5.628982992212318, 0.18892513448004325]
+jerk = [0.1417837987536776, 1.890833711768581, 1.5416234402364777]
+[boundary]
+start_velocity = [1.4365516623259356, 1.527939806048587, 0.12503121212116594]
+end_velocity = [0.07816471682940966, 1.2184163609392218, 0.0993244380157929]
+start_acceleration = [-0.06541714840289167, -0.31765163905855875, 0.022578556137244295]
+end_acceleration = [-0.32868319810693186, -0.12829611242806452, -0.03975395734974901]
+"#,
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let dt = 0.004;
+    let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+    let res = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            cycle: Some(dt),
+            ..Default::default()
+        }),
+    )
+    .unwrap();
+    assert!(res.verification.ok, "{}", res.verification);
+    let k = res.duration / dt;
+    assert!((k - k.round()).abs() < 1e-9 && res.duration > fastest.duration + dt);
+    assert!(
+        res.notes.iter().any(|n| n.contains("next multiple")),
+        "{:?}",
+        res.notes
+    );
+    let e = plan(
+        &task,
+        &strict_unconstrained(Timing {
+            duration: Some(18.888),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::Infeasible { .. }));
+    assert_eq!((field_of(&e), e.location().joint), ("duration", Some(0)));
+    assert!(e.to_string().contains("and longer"), "{e}");
+}
+
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
