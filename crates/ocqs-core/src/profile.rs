@@ -85,20 +85,6 @@ impl Profile {
             .fold(self.start, |s, ph| s.advance(ph.jerk, ph.duration))
     }
 
-    /// State at time `t` (clamped to the profile).
-    pub fn state_at(&self, t: f64) -> State {
-        let mut s = self.start;
-        let mut rest = t.max(0.0);
-        for ph in &self.phases {
-            if rest <= ph.duration {
-                return s.advance(ph.jerk, rest);
-            }
-            s = s.advance(ph.jerk, ph.duration);
-            rest -= ph.duration;
-        }
-        s
-    }
-
     /// The same motion expressed as `origin + sign·p` (sign ±1): run coordinates to joint ones.
     pub fn oriented(&self, origin: f64, sign: f64) -> Profile {
         Profile {
@@ -203,40 +189,6 @@ impl Profile {
         }
         t
     }
-
-    /// First time at which the position reaches `target`, for a profile monotone in direction
-    /// `sign` (±1); `None` if it never does. Bisection inside the phase that brackets it.
-    pub fn time_at_position(&self, target: f64, sign: f64) -> Option<f64> {
-        let mut s = self.start;
-        let mut t = 0.0;
-        if sign * (target - s.p) <= 0.0 {
-            return Some(0.0);
-        }
-        for ph in &self.phases {
-            if ph.duration <= 0.0 {
-                continue;
-            }
-            let e = s.advance(ph.jerk, ph.duration);
-            if sign * (e.p - target) >= 0.0 {
-                let (mut lo, mut hi) = (0.0, ph.duration);
-                for _ in 0..200 {
-                    let mid = 0.5 * (lo + hi);
-                    if mid <= lo || mid >= hi {
-                        break;
-                    }
-                    if sign * (s.advance(ph.jerk, mid).p - target) >= 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                return Some(t + hi);
-            }
-            s = e;
-            t += ph.duration;
-        }
-        None
-    }
 }
 
 /// Real roots of `a t² + b t + c` (none, one or two).
@@ -253,6 +205,25 @@ fn quad_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
         return vec![0.0];
     }
     vec![q / a, c / q]
+}
+
+/// The least distance and the least time in which a joint moving at speed `u ≥ 0` with
+/// acceleration `w` (both along its motion) can reach `v = 0`, under `|a| ≤ a_max`, `|j| ≤ j_max`:
+/// the hardest brake. `(0, 0)` when `u = 0` and `w ≤ 0` (already not moving forward).
+pub fn least_stop(u: f64, w: f64, a_max: f64, j_max: f64) -> (f64, f64) {
+    if u <= 0.0 && w <= 0.0 {
+        return (0.0, 0.0);
+    }
+    // phase 1: jerk −J from w down to −A; v(t) = u + w t − J t²/2 first reaches 0 at t_z
+    let t1 = ((w + a_max) / j_max).max(0.0);
+    let t_z = (w + (w * w + 2.0 * j_max * u).sqrt()) / j_max;
+    let p = |t: f64| u * t + 0.5 * w * t * t - j_max * t * t * t / 6.0;
+    if t_z <= t1 {
+        return (p(t_z), t_z);
+    }
+    // phase 2: hold at −A
+    let v1 = u + w * t1 - 0.5 * j_max * t1 * t1;
+    (p(t1) + v1 * v1 / (2.0 * a_max), t1 + v1 / a_max)
 }
 
 /// The time-optimal *ramp*: bring the acceleration from `a_s` to 0 while changing the velocity by
@@ -579,6 +550,7 @@ pub const FLOOR_MARGIN: f64 = 1e-12;
 
 /// [`min_time_lower`] less [`FLOOR_MARGIN`]: a certified lower bound on the exact least time of a
 /// monotone run over `d` between the sides.
+#[cfg(test)]
 pub fn min_time_floor(start: Side, end: Side, d: f64, lim: &KinLimits) -> Option<f64> {
     min_time_lower(start, end, d, lim).map(|t| t * (1.0 - FLOOR_MARGIN))
 }
@@ -844,6 +816,19 @@ pub fn in_intervals(intervals: &[(f64, f64)], duration: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn least_stop_by_hand() {
+        // from 1 m/s at a = 0 with A = 1, J large: about v²/2A = 0.5 m in about 1 s
+        let (d, t) = least_stop(1.0, 0.0, 1.0, 1e6);
+        assert!((d - 0.5).abs() < 1e-5 && (t - 1.0).abs() < 1e-5, "{d} {t}");
+        // A not reached: v = J t²/2 = 1 at t = √2 (J = 1), d = t³/3 = 2√2/3
+        let (d, t) = least_stop(1.0, 0.0, 10.0, 1.0);
+        assert!((t - 2f64.sqrt()).abs() < 1e-12);
+        assert!((d - 2.0 * 2f64.sqrt() / 3.0).abs() < 1e-12, "{d}");
+        // at rest, or already accelerating backward from rest: no distance
+        assert_eq!(least_stop(0.0, -1.0, 1.0, 1.0), (0.0, 0.0));
+    }
     use proptest::prelude::*;
     use std::collections::HashMap;
 
@@ -936,7 +921,7 @@ mod tests {
             cur = next;
         }
         cur.iter()
-            .filter(|(&(ka, kv), _)| kv == end.0 && end.1.map_or(true, |e| ka == e))
+            .filter(|(&(ka, kv), _)| kv == end.0 && end.1.is_none_or(|e| ka == e))
             .map(|(_, &kp)| kp)
             .max()
     }
@@ -1077,7 +1062,7 @@ mod tests {
                 prop_assert!(rr.is_some());
             } else {
                 let dmin = run_min_distance(&start, &end, &l);
-                prop_assert!(dmin.map_or(true, |m| m > d));
+                prop_assert!(dmin.is_none_or(|m| m > d));
             }
         }
     }

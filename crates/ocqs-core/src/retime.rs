@@ -24,8 +24,10 @@
 
 use crate::bounds::LowerBound;
 use crate::error::{Error, Location, Result};
-use crate::plan::{Method, MethodOutput, PathMode, PlanOptions};
+use crate::options::{Method, PlanOptions};
+use crate::report::MethodOutput;
 use crate::task::{Task, Timing};
+use crate::units::PathMode;
 
 /// A stretched plan must last the duration asked for to this relative precision (the uniform
 /// scaling pins the last break exactly; a re-planned one sums its phases).

@@ -3,49 +3,24 @@
 //! (eq. 8), plus boundary velocities and accelerations (Appendix A presets them).
 //!
 //! Two types: [`TaskSpec`] is what a user writes (in their `angle_unit`, the serde schema of task
-//! files), [`Task`] is the validated task in SI units (radians) that every algorithm takes. The only
-//! way to a `Task` is [`Task::new`], so every algorithm may rely on the invariants it checks.
+//! files), [`Task`] is the validated task in SI units (radians) that every algorithm takes. Every
+//! way to a `Task` goes through [`Task::with_model`], so every algorithm may rely on the
+//! invariants it checks.
+//!
+//! The task sees its robot only as an [`InverseDynamics`] model. Building a
+//! [`crate::dynamics::Robot`] from the `[robot]` table happens a layer above, in the dynamics
+//! module (`dynamics/task_robot.rs`: [`Task::new`], [`Task::from_toml_file`], [`Task::with_robot`],
+//! [`Task::robot`]).
 
-use crate::dynamics::{Robot, RobotSpec};
 use crate::error::{Error, Location, Result};
+use crate::profile::KinLimits;
+pub use crate::units::AngleUnit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::Arc;
 
-/// Unit of joint angles (and of their derivatives per second^k) at the edge of the engine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum AngleUnit {
-    #[default]
-    Rad,
-    Deg,
-}
-
-impl AngleUnit {
-    /// Parse `"rad"` or `"deg"`; anything else is a [`Error::Task`] on `angle_unit`.
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "rad" => Ok(AngleUnit::Rad),
-            "deg" => Ok(AngleUnit::Deg),
-            other => Err(Error::task(
-                Location::field("angle_unit"),
-                format!("unknown angle unit {other:?}; expected \"rad\" or \"deg\""),
-            )),
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            AngleUnit::Rad => "rad",
-            AngleUnit::Deg => "deg",
-        }
-    }
-    /// Multiply a value in this unit by this to get radians.
-    pub fn to_rad(self) -> f64 {
-        match self {
-            AngleUnit::Rad => 1.0,
-            AngleUnit::Deg => std::f64::consts::PI / 180.0,
-        }
-    }
-}
+pub mod inverse_dynamics;
+pub use inverse_dynamics::{InverseDynamics, TorqueEvaluator};
 
 /// Limits as written by the user (task-file `[limits]` table), in the task's angle unit.
 ///
@@ -57,15 +32,21 @@ impl AngleUnit {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(from = "LimitsFile", into = "LimitsFile")]
 pub struct LimitsSpec {
+    /// |θ̇| limits (angle unit / s), eq. 5.
     pub velocity: Vec<f64>,
+    /// |θ̈| limits (angle unit / s²), eq. 6.
     pub acceleration: Vec<f64>,
+    /// |θ⃛| limits (angle unit / s³), eq. 7.
     pub jerk: Vec<f64>,
+    /// `[lower, upper]` per joint (angle unit), eq. 4.
     pub position: Option<Vec<[f64; 2]>>,
     /// N·m (or N for a prismatic joint); needs a robot.
     pub torque: Option<Vec<f64>>,
     /// `[lower, upper]` per joint instead of `velocity` (asymmetric limits).
     pub velocity_range: Option<Vec<[f64; 2]>>,
+    /// `[lower, upper]` per joint instead of `acceleration` (asymmetric limits).
     pub acceleration_range: Option<Vec<[f64; 2]>>,
+    /// `[lower, upper]` per joint instead of `jerk` (asymmetric limits).
     pub jerk_range: Option<Vec<[f64; 2]>>,
 }
 
@@ -183,8 +164,8 @@ impl LimitsSpec {
     }
 }
 
-/// Timing of a plan (task-file `[timing]` table, and [`crate::plan::PlanOptions::timing`]); every
-/// field optional. In a plan the options given to [`crate::plan::plan`] win over the task file's,
+/// Timing of a plan (task-file `[timing]` table, and [`crate::PlanOptions::timing`]); every
+/// field optional. In a plan the options given to [`crate::plan()`] win over the task file's,
 /// field by field ([`Timing::or`]). Seconds; scaling factors are plain numbers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -202,11 +183,13 @@ pub struct Timing {
     /// Control cycle: the total (and on a constrained path every via instant) a multiple of it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cycle: Option<f64>,
-    /// Factors in (0, 1] on the velocity, acceleration and jerk limits (MoveIt's convention).
+    /// Factor in (0, 1] on the velocity limits (MoveIt's convention, as the two below).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_scaling: Option<f64>,
+    /// Factor in (0, 1] on the acceleration limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub acceleration_scaling: Option<f64>,
+    /// Factor in (0, 1] on the jerk limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub jerk_scaling: Option<f64>,
 }
@@ -338,20 +321,47 @@ impl Timing {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySpec {
+    /// Joint velocities at t = 0 (angle unit / s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_velocity: Option<Vec<f64>>,
+    /// Joint velocities at the end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_velocity: Option<Vec<f64>>,
+    /// Joint accelerations at t = 0 (angle unit / s²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_acceleration: Option<Vec<f64>>,
+    /// Joint accelerations at the end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_acceleration: Option<Vec<f64>>,
 }
 
-/// A task as the user writes it: the one schema of task files (TOML) and of the Python constructor.
+/// The `[robot]` table of a task file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A built-in model: `"puma600"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// For `puma600`: carry the loaded link 6 of Appendix D (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loaded: Option<bool>,
+    /// Path of a URDF file (relative to the task file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// For `urdf`: the link the chain starts from (default: the URDF's unique root).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_link: Option<String>,
+    /// For `urdf`: the link whose frame is the end effector (default: the end of the unique chain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_link: Option<String>,
+}
+
+/// A task as the user writes it: the one schema of task files (TOML) and of the Python constructor.
+/// `TaskSpec::default()` is the empty task in radians (as a file without `angle_unit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TaskSpec {
+    /// `"rad"` (default) or `"deg"`: the unit of every angle of the task.
     #[serde(default = "default_unit")]
     pub angle_unit: String,
     /// Rows are via points, columns joints (eq. 1).
@@ -359,9 +369,12 @@ pub struct TaskSpec {
     /// h_i of eq. 2, seconds; `None` lets the planner choose them by global scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub intervals: Option<Vec<f64>>,
+    /// The `[limits]` table.
     pub limits: LimitsSpec,
+    /// The `[boundary]` table (zero velocities and accelerations when absent).
     #[serde(default)]
     pub boundary: BoundarySpec,
+    /// The `[robot]` table: the robot whose torques the `torque` limits bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RobotSpec>,
     /// Optional `[timing]` table: duration, cycle, scaling factors … ([`Timing`]).
@@ -373,7 +386,37 @@ fn default_unit() -> String {
     "rad".to_string()
 }
 
+impl Default for TaskSpec {
+    fn default() -> Self {
+        TaskSpec {
+            angle_unit: default_unit(),
+            via_points: Vec::new(),
+            intervals: None,
+            limits: LimitsSpec::default(),
+            boundary: BoundarySpec::default(),
+            robot: None,
+            timing: Timing::default(),
+        }
+    }
+}
+
 impl TaskSpec {
+    /// Read a TOML task file. Errors name the file, and the line and key (toml's own message).
+    pub fn from_toml_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                format!("cannot read task file: {e}"),
+            )
+        })?;
+        toml::from_str::<TaskSpec>(&text).map_err(|e| {
+            Error::task(
+                Location::field(path.display().to_string()),
+                explain_toml_error(e.to_string().trim_end()),
+            )
+        })
+    }
+
     /// Parse a TOML task file's text. Errors name the line and key (toml's own message).
     pub fn from_toml_str(text: &str) -> Result<Self> {
         toml::from_str(text).map_err(|e| {
@@ -426,21 +469,28 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// Validated limits in SI units (radians).
 ///
 /// Velocity, acceleration and jerk come twice. `*_range` is the exact `[lower, upper]` of each
-/// joint (`[-m, m]` when a magnitude was given): what the verifier, [`crate::strict::check`] and
-/// the floors use. `velocity`, `acceleration`, `jerk` are the largest symmetric magnitudes inside
+/// joint (`[-m, m]` when a magnitude was given): what the verifier, the strict planner's own
+/// check and the floors use. `velocity`, `acceleration`, `jerk` are the largest symmetric magnitudes inside
 /// those ranges, `min(-lower, upper)`: what the run-based planners (paper, lin1983, strict)
 /// plan with, so their trajectories honour the ranges but do not use the extra room of an
 /// asymmetric one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
+    /// |θ̇| limits the planners use (rad/s), eq. 5: `min(-lower, upper)` of `velocity_range`.
     pub velocity: Vec<f64>,
+    /// |θ̈| limits the planners use (rad/s²), eq. 6: `min(-lower, upper)` of `acceleration_range`.
     pub acceleration: Vec<f64>,
+    /// |θ⃛| limits the planners use (rad/s³), eq. 7: `min(-lower, upper)` of `jerk_range`.
     pub jerk: Vec<f64>,
     /// `[lower, upper]` per joint, eq. 4.
     pub position: Option<Vec<[f64; 2]>>,
+    /// |τ| limits (N·m, N for a prismatic joint), eq. 8.
     pub torque: Option<Vec<f64>>,
+    /// The exact velocity `[lower, upper]` per joint (rad/s).
     pub velocity_range: Vec<[f64; 2]>,
+    /// The exact acceleration `[lower, upper]` per joint (rad/s²).
     pub acceleration_range: Vec<[f64; 2]>,
+    /// The exact jerk `[lower, upper]` per joint (rad/s³).
     pub jerk_range: Vec<[f64; 2]>,
 }
 
@@ -531,7 +581,8 @@ fn limit_ranges(
     Ok(ranges.clone())
 }
 
-/// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::new`].
+/// A validated task in SI units (radians, seconds, N·m). Built only by [`Task::with_model`]
+/// (which [`Task::new`] and the other constructors call).
 #[derive(Debug, Clone)]
 pub struct Task {
     via_points: Vec<Vec<f64>>,
@@ -542,7 +593,8 @@ pub struct Task {
     start_acceleration: Vec<f64>,
     end_acceleration: Vec<f64>,
     angle_unit: AngleUnit,
-    robot: Option<Robot>,
+    /// The robot's inverse dynamics (shared by the copies of [`Task::with_intervals`]).
+    model: Option<Arc<dyn InverseDynamics>>,
     spec: TaskSpec,
 }
 
@@ -574,22 +626,11 @@ fn check_vector(field: &str, v: &[f64], n_joints: usize, positive: bool) -> Resu
 }
 
 impl Task {
-    /// Validate a [`TaskSpec`] and convert it to SI units. `base_dir` resolves a relative URDF path.
-    pub fn new(spec: TaskSpec) -> Result<Task> {
-        Self::with_base_dir(spec, None)
-    }
-
-    /// As [`Task::new`], resolving a relative `robot.urdf` path against `base_dir`.
-    pub fn with_base_dir(spec: TaskSpec, base_dir: Option<&Path>) -> Result<Task> {
-        let robot = match &spec.robot {
-            Some(r) => Some(Robot::from_spec(r, base_dir)?),
-            None => None,
-        };
-        Self::with_robot(spec, robot)
-    }
-
-    /// As [`Task::new`], with an already built robot (which overrides `spec.robot`).
-    pub fn with_robot(spec: TaskSpec, robot: Option<Robot>) -> Result<Task> {
+    /// Validate a [`TaskSpec`] and convert it to SI units, with `model` as the robot's inverse
+    /// dynamics (it overrides `spec.robot`, which is kept as given). `Error::Task` naming the
+    /// field, joint and via point of the first invalid value; torque limits without a model, or a
+    /// model with another number of joints, are errors on `torque` and `robot`.
+    pub fn with_model(spec: TaskSpec, model: Option<Arc<dyn InverseDynamics>>) -> Result<Task> {
         let unit = AngleUnit::parse(&spec.angle_unit)?;
         let k = unit.to_rad();
         let n = spec.via_points.len();
@@ -666,14 +707,14 @@ impl Task {
         }
         if let Some(tau) = &l.torque {
             check_vector("torque", tau, n_joints, true)?;
-            if robot.is_none() {
+            if model.is_none() {
                 return Err(Error::task(
                     Location::field("torque"),
                     "torque limits need a robot to compute torques with (give `robot`)",
                 ));
             }
         }
-        if let Some(r) = &robot {
+        if let Some(r) = &model {
             if r.n_joints() != n_joints {
                 return Err(Error::task(
                     Location::field("robot"),
@@ -785,26 +826,9 @@ impl Task {
             start_acceleration: it.next().unwrap_or_default(),
             end_acceleration: it.next().unwrap_or_default(),
             angle_unit: unit,
-            robot,
+            model,
             spec,
         })
-    }
-
-    /// Read and validate a TOML task file; a relative URDF path is taken from the file's folder.
-    pub fn from_toml_file(path: &Path) -> Result<Task> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::task(
-                Location::field(path.display().to_string()),
-                format!("cannot read task file: {e}"),
-            )
-        })?;
-        let spec = toml::from_str::<TaskSpec>(&text).map_err(|e| {
-            Error::task(
-                Location::field(path.display().to_string()),
-                explain_toml_error(e.to_string().trim_end()),
-            )
-        })?;
-        Self::with_base_dir(spec, path.parent())
     }
 
     /// Number of via points n.
@@ -823,29 +847,48 @@ impl Task {
     pub fn joint_via(&self, j: usize) -> Vec<f64> {
         self.via_points.iter().map(|r| r[j]).collect()
     }
+    /// h_i of eq. 2 (seconds), when the task gave them.
     pub fn intervals(&self) -> Option<&[f64]> {
         self.intervals.as_deref()
     }
+    /// The limits, in radians.
     pub fn limits(&self) -> &Limits {
         &self.limits
     }
+    /// Joint `j`'s velocity, acceleration and jerk limits (radians) as the profiles take them:
+    /// the largest symmetric magnitudes inside its ranges (`Limits::velocity` …), so a run
+    /// planned with them honours an asymmetric range too ([`Limits::range`] is the exact one).
+    pub fn kin_limits(&self, j: usize) -> KinLimits {
+        let l = &self.limits;
+        KinLimits {
+            velocity: l.velocity[j],
+            acceleration: l.acceleration[j],
+            jerk: l.jerk[j],
+        }
+    }
+    /// Boundary velocities at t = 0 (rad/s).
     pub fn start_velocity(&self) -> &[f64] {
         &self.start_velocity
     }
+    /// Boundary velocities at the end (rad/s).
     pub fn end_velocity(&self) -> &[f64] {
         &self.end_velocity
     }
+    /// Boundary accelerations at t = 0 (rad/s²).
     pub fn start_acceleration(&self) -> &[f64] {
         &self.start_acceleration
     }
+    /// Boundary accelerations at the end (rad/s²).
     pub fn end_acceleration(&self) -> &[f64] {
         &self.end_acceleration
     }
+    /// The unit the user wrote the task in (results come back in it).
     pub fn angle_unit(&self) -> AngleUnit {
         self.angle_unit
     }
-    pub fn robot(&self) -> Option<&Robot> {
-        self.robot.as_ref()
+    /// The robot's inverse dynamics, when the task has a robot.
+    pub fn inverse_dynamics(&self) -> Option<&dyn InverseDynamics> {
+        self.model.as_deref()
     }
     /// What the user gave, in their unit.
     pub fn spec(&self) -> &TaskSpec {
@@ -855,7 +898,7 @@ impl Task {
     pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
         let mut spec = self.spec.clone();
         spec.intervals = intervals;
-        Task::with_robot(spec, self.robot.clone())
+        Task::with_model(spec, self.model.clone())
     }
 
     /// A copy whose velocity, acceleration and jerk limits (magnitudes or both ends of each
@@ -881,7 +924,7 @@ impl Task {
                 });
             }
         }
-        Task::with_robot(spec, self.robot.clone()).map_err(|e| match e {
+        Task::with_model(spec, self.model.clone()).map_err(|e| match e {
             Error::Task { at, message } => Error::task(
                 at,
                 format!(

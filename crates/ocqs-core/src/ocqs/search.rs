@@ -11,7 +11,7 @@
 use super::contraction::{contract, TwoCubicSegment, ViaPlace};
 use super::scaling::{scale_segment, CubicPiece};
 use crate::error::Result;
-use crate::plan::SearchRecord;
+use crate::report::SearchRecord;
 use crate::spline::{clamped_cubic_spline, ClampedBoundary};
 
 /// At most this many phases (θ_div/10^7 is far below any useful step).
@@ -84,6 +84,7 @@ pub fn joint_time(segments: &[TwoCubicSegment], acceleration: f64) -> f64 {
 pub struct SearchOutcome {
     pub segments: Vec<TwoCubicSegment>,
     /// The accepted end point positions (same order as `movable`).
+    #[cfg_attr(not(test), allow(dead_code))] // read by the tests
     pub end_points: Vec<f64>,
     pub phases: usize,
     pub searched_paths: usize,

@@ -13,12 +13,12 @@
 //! Gravity that alone exceeds a limit is [`Error::Infeasible`]. Every reading of the paper is in
 //! `docs/paper-notes.md`, section "§III.7 torque scaling".
 
-use crate::dynamics::Robot;
+use super::{assemble_trajectory_places, compensation, JointPlan, Place};
 use crate::error::{Error, Location, Result};
-use crate::ocqs::{assemble_trajectory_places, compensation, JointPlan, Place};
-use crate::plan::{PathMode, PlanOptions};
-use crate::task::Task;
+use crate::options::PlanOptions;
+use crate::task::{InverseDynamics, Task};
 use crate::trajectory::Trajectory;
+use crate::units::PathMode;
 use crate::verify::{verify, Quantity, Verification, VerifyOptions};
 
 /// Fraction of the dynamic headroom |τlimit| − c left unused by each K*: eq. 56 aims exactly at
@@ -142,8 +142,8 @@ fn stretched_segments(place: Place) -> std::ops::RangeInclusive<usize> {
 /// Why the floor: eqs. 58–61 keep a neighbour's acceleration, so a lower junction velocity
 /// shortens it. For an exact quadratic that keeps its torque; but the paper's quadratic is the
 /// §III.5 approximation, which must still cover the same position gap, and its accelerations grow
-/// like gap/h², so a shortened neighbour is the next, worse, violation (measured on the PUMA case:
-/// the worst torque ratio went from 1.0e3 to 7.1e3 in one pass, the time from 5.5 s to 86 s).
+/// like gap/h², so a shortened neighbour is the next, worse, violation (on the PUMA case, see
+/// `docs/paper-notes.md`, "§III.7 torque scaling").
 /// Eq. 57 (K* ≥ 1: scaling never speeds anything up) is read as holding for the neighbours too.
 fn scale_place(plan: &mut JointPlan, place: Place, k_star: f64) {
     let before: Vec<f64> = plan.quads.iter().map(|q| q.h_quad).collect();
@@ -167,12 +167,17 @@ fn via_point_before(traj: &Trajectory, j: usize, t: f64) -> usize {
 /// "Gravity that alone exceeds a limit anywhere on the path": |c_j(θ(t))| > |τlimit_j| at one of
 /// the torque check's instants (`rate` Hz plus every break) is infeasible — c(θ) depends on the
 /// path only, which time scaling never changes, so no K* can fix it.
-fn check_gravity(traj: &Trajectory, robot: &Robot, limits: &[f64], rate: f64) -> Result<()> {
+fn check_gravity(
+    traj: &Trajectory,
+    robot: &dyn InverseDynamics,
+    limits: &[f64],
+    rate: f64,
+) -> Result<()> {
     let times = traj.check_times(rate)?;
     let n = traj.n_joints();
     let q = traj.eval_many(&times, 0)?;
     for (s, row) in q.chunks_exact(n).enumerate() {
-        let c = robot.try_gravity(row)?;
+        let c = robot.gravity(row)?;
         for (j, (&cj, &lim)) in c.iter().zip(limits).enumerate() {
             if cj.is_nan() || cj.abs() > lim.abs() {
                 let t = times[s];
@@ -211,7 +216,7 @@ fn recompensate(plans: &mut [JointPlan], path: PathMode) -> Result<()> {
 fn requests_of(
     traj: &Trajectory,
     v: &Verification,
-    robot: &Robot,
+    robot: &dyn InverseDynamics,
     limits: &[f64],
 ) -> Result<Vec<Request>> {
     let mut requests = Vec::new();
@@ -221,7 +226,7 @@ fn requests_of(
         .filter(|x| x.quantity == Quantity::Torque)
     {
         let q = traj.eval(x.time, 0)?;
-        let c = robot.try_gravity(&q)?;
+        let c = robot.gravity(&q)?;
         let k = local_scaling_factor(x.value, c[x.joint], limits[x.joint]).ok_or_else(|| {
             let i = via_point_before(traj, x.joint, x.time);
             Error::infeasible(
@@ -293,7 +298,8 @@ pub fn torque_scaling(
     options: &PlanOptions,
     plans: &mut [JointPlan],
 ) -> Result<Option<(Trajectory, TorqueScalingReport)>> {
-    let (Some(robot), Some(limits)) = (task.robot(), task.limits().torque.as_ref()) else {
+    let (Some(robot), Some(limits)) = (task.inverse_dynamics(), task.limits().torque.as_ref())
+    else {
         return Ok(None);
     };
     let total = |plans: &[JointPlan]| plans.iter().map(|p| p.total_time()).fold(0.0, f64::max);
@@ -404,7 +410,7 @@ mod tests {
     use super::*;
     use crate::examples::{puma600_kinematic_spec, puma600_spec};
     use crate::plan::{plan, PlanResult};
-    use crate::task::AngleUnit;
+    use crate::units::AngleUnit;
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * (1.0 + b.abs())
@@ -515,8 +521,8 @@ mod tests {
         let task = puma_with_torque(0, LIMIT);
         let kinematic = Task::new(puma600_kinematic_spec()).unwrap();
         for path in [PathMode::Unconstrained, PathMode::Constrained] {
-            // the stage's checks at 200 Hz plus every break (debug builds are slow; the
-            // trajectory ends up ~100× longer than the unscaled one, so this is still dense)
+            // the stage's checks at 200 Hz plus every break (debug builds are slow; the scaled
+            // trajectory is far longer than the unscaled one, so this is still dense)
             let o = PlanOptions {
                 torque_rate: 200.0,
                 ..options(path)
@@ -607,8 +613,9 @@ mod tests {
 
     #[test]
     fn generous_torque_limits_leave_the_plan_unchanged() {
-        // Table 2's limits are NOT generous for this plan (its §III.5 quadratics break them up to
-        // ~1000×), so "generous" is 10× the peak |τ_j| of the kinematic plan, sampled densely
+        // Table 2's limits are NOT generous for this plan (its §III.5 quadratics break them by
+        // orders of magnitude, docs/results.md), so "generous" is 10× the peak |τ_j| of the
+        // kinematic plan, sampled densely
         for path in [PathMode::Unconstrained, PathMode::Constrained] {
             let o = options(path);
             let without = plan(&Task::new(puma600_kinematic_spec()).unwrap(), &o).unwrap();
