@@ -58,9 +58,11 @@ fn asking_field(timing: &Timing) -> &'static str {
 }
 
 /// The smallest multiple of `cycle` that is ≥ `t` (computed as an integer times `cycle`, so
-/// exports can sample on the grid `i · cycle`).
+/// exports can sample on the grid `i · cycle`). A `t` that is itself `k · cycle` comes back
+/// unchanged (from the nearest integer up: `t / cycle` can round above `k`, and its ceiling would
+/// add a cycle).
 pub fn round_up_to_cycle(t: f64, cycle: f64) -> f64 {
-    let mut k = (t / cycle).ceil().max(1.0);
+    let mut k = (t / cycle).round().max(1.0);
     while k * cycle < t {
         k += 1.0;
     }
@@ -241,8 +243,10 @@ pub fn plan_at_via_times(
 
 /// The via instants `instants` (increasing, the first 0) each rounded up to a multiple of
 /// `cycle`, kept strictly increasing (a multiple later than the previous one); the last becomes
-/// at least `total` (itself a multiple).
-fn instants_on_cycle(instants: &[f64], cycle: f64, total: f64) -> Vec<f64> {
+/// at least `total` (itself a multiple). With `fixed_total` the last is `total` exactly: where
+/// keeping them apart pushed the instants past it (a repeated via point near the end: its two
+/// instants one cycle apart), the last ones are moved back, each one cycle before the next.
+fn instants_on_cycle(instants: &[f64], cycle: f64, total: f64, fixed_total: bool) -> Vec<f64> {
     let mut out = Vec::with_capacity(instants.len());
     out.push(0.0);
     for &t in &instants[1..] {
@@ -255,6 +259,24 @@ fn instants_on_cycle(instants: &[f64], cycle: f64, total: f64) -> Vec<f64> {
     }
     if let Some(last) = out.last_mut() {
         *last = last.max(total);
+    }
+    let n = out.len();
+    if fixed_total && out[n - 1] > total {
+        // in whole cycles, so that every instant stays a multiple
+        let steps = |t: f64| (t / cycle).round();
+        let mut back = out.clone();
+        back[n - 1] = total;
+        for i in (1..n - 1).rev() {
+            let before_next = steps(back[i + 1]) - 1.0;
+            if steps(back[i]) > before_next {
+                back[i] = before_next * cycle;
+            }
+        }
+        // fewer cycles in the total than segments: the instants as they were (the caller says
+        // the total cannot hold them)
+        if back[1] > 0.0 {
+            return back;
+        }
     }
     out
 }
@@ -351,7 +373,7 @@ fn on_the_cycle(
             break;
         }
         let grown: Vec<f64> = instants.iter().map(|t| t * g).collect();
-        let rounded = instants_on_cycle(&grown, dt, round_up_to_cycle(target * g, dt));
+        let rounded = instants_on_cycle(&grown, dt, round_up_to_cycle(target * g, dt), fixed_total);
         let mut tries = vec![(rounded, "each via instant rounded up")];
         if !fixed_total {
             // a segment the rounding shortened may be too short: round every segment up

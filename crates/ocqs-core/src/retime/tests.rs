@@ -686,3 +686,120 @@ impl PlanOptions {
         self
     }
 }
+
+/// Two joints through four via points, the pair `repeat, repeat + 1` equal (every joint), at rest
+/// at both ends or moving at the start.
+fn with_repeated_via_point(repeat: usize, moving: bool) -> Task {
+    let mut via = vec![vec![0.0, 0.0], vec![1.0, -0.5], vec![0.2, 0.3]];
+    via.insert(repeat + 1, via[repeat].clone());
+    let mut spec = TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: via,
+        ..Default::default()
+    };
+    spec.limits.velocity = vec![1.0, 1.5];
+    spec.limits.acceleration = vec![2.0, 2.0];
+    spec.limits.jerk = vec![5.0, 8.0];
+    if moving {
+        spec.boundary.start_velocity = Some(vec![0.3, -0.2]);
+    }
+    Task::new(spec).unwrap()
+}
+
+/// A repeated via point on a control cycle: the constrained planner passes the pair at one
+/// instant (at the first and the last via point here) or rests briefly between them, a cycle
+/// gives their segment at least one cycle, and the fixed-durations solve plans it (every joint at
+/// rest there when the whole-path solve fails: at the first and the last via point it did, with
+/// a jerk 4.5 times the limit from the re-integration of the one-cycle segment). With a fixed
+/// total a pair at the end is held one cycle before it (rounding up pushed it one cycle past).
+#[test]
+fn a_repeated_via_point_on_a_cycle_rests_one_cycle() {
+    let dt = 0.004;
+    for (repeat, moving) in [(0, false), (1, false), (2, false), (1, true), (2, true)] {
+        let task = with_repeated_via_point(repeat, moving);
+        let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+        let res = plan(
+            &task,
+            &strict_constrained(Timing {
+                cycle: Some(dt),
+                ..Default::default()
+            }),
+        )
+        .unwrap_or_else(|e| panic!("repeat {repeat}, moving {moving}: {e}"));
+        assert!(res.verification.ok, "{}", res.verification);
+        let t = instants(&res);
+        for &x in &t {
+            assert!(((x / dt) - (x / dt).round()).abs() < 1e-9, "{x}");
+        }
+        let held = t[repeat + 1] - t[repeat];
+        assert!(held >= dt * (1.0 - 1e-9), "{repeat}: {t:?}");
+        assert!(res.duration >= fastest.duration);
+        // a fixed total on the cycle: a pair at the end held one cycle before it
+        let total = round_up_to_cycle(1.3 * fastest.duration, dt);
+        let res = plan(
+            &task,
+            &strict_constrained(Timing {
+                cycle: Some(dt),
+                duration: Some(total),
+                ..Default::default()
+            }),
+        )
+        .unwrap_or_else(|e| panic!("repeat {repeat}, moving {moving}, {total} s: {e}"));
+        assert!(res.verification.ok, "{}", res.verification);
+        assert_eq!(res.duration, total);
+        let t = instants(&res);
+        assert!(t[repeat + 1] - t[repeat] >= dt * (1.0 - 1e-9), "{t:?}");
+    }
+}
+
+/// The fixed-durations solve takes a zero segment between equal via points (both passed at one
+/// instant, as the constrained planner does) and rejects it anywhere else.
+#[test]
+fn a_zero_segment_is_allowed_between_equal_via_points_only() {
+    let task = with_repeated_via_point(1, true);
+    let h = [1.8, 0.0, 1.7];
+    let out = crate::strict::constrained::plan_at_durations(&task, &h).unwrap();
+    let t: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
+    assert_eq!(t.len(), 4);
+    assert!(
+        (t[1] - 1.8).abs() < 1e-9 && (t[2] - t[1]).abs() < 1e-12,
+        "{t:?}"
+    );
+    assert!((out.trajectory.duration() - 3.5).abs() < 1e-9);
+    let v = verify(
+        &out.trajectory,
+        &task,
+        &VerifyOptions {
+            path: PathMode::Constrained,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(v.ok, "{v}");
+    let e = crate::strict::constrained::plan_at_durations(&task, &[0.0, 1.0, 1.7]).unwrap_err();
+    assert!(matches!(e, Error::Task { .. }), "{e:?}");
+    assert_eq!(
+        (field_of(&e), e.location().via_point),
+        ("via_times", Some(1))
+    );
+}
+
+/// A multiple of the cycle rounds to itself, also where `t / cycle` rounds above the integer
+/// (1009 · 0.004 / 0.004 = 1009.0000000000001 in floating point), and anything above it to the
+/// next multiple.
+#[test]
+fn a_multiple_of_the_cycle_rounds_to_itself() {
+    for dt in [0.001, 0.004, 0.02, 1.0 / 3.0] {
+        for k in 1..5000u32 {
+            let t = f64::from(k) * dt;
+            assert_eq!(round_up_to_cycle(t, dt), t, "{k} · {dt}");
+            let above = t * (1.0 + 1e-12);
+            assert_eq!(
+                round_up_to_cycle(above, dt),
+                f64::from(k + 1) * dt,
+                "{k} · {dt}"
+            );
+        }
+    }
+    assert_eq!(round_up_to_cycle(0.0, 0.004), 0.004);
+}

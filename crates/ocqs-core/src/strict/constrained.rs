@@ -456,6 +456,9 @@ pub fn plan_full_space(
 /// segment between consecutive via points): what `via_times`, a control `cycle` and a stretched
 /// `duration` with moving boundaries need. Every joint is planned for the given durations (the
 /// LP design at fixed durations), re-integrated exactly and checked like every strict output.
+/// Between two equal via points (every joint the same value) a segment may last 0, or rest any
+/// positive time when the solve of the whole path fails there (`repeated.rs`: a cycle gives such
+/// a segment one cycle).
 /// `TaskError` on `via_times` when `h` is malformed; `Infeasible` naming the joint when no motion
 /// of it fits the durations.
 pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
@@ -466,19 +469,25 @@ pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
             format!("needs {nseg} segment durations, got {}", h.len()),
         ));
     }
-    if let Some(i) = h.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+    let repeated = super::repeated::repeated_segments(task);
+    let allowed = |i: usize| h[i].is_finite() && (h[i] > 0.0 || (h[i] == 0.0 && repeated[i]));
+    if let Some(i) = (0..nseg).position(|i| !allowed(i)) {
         return Err(Error::task(
             Location::field("via_times").via_point(i + 1),
             format!(
-                "via times must increase strictly; segment {i} lasts {} s",
+                "via times must increase strictly (or stay, between two equal via points); \
+                 segment {i} lasts {} s",
                 h[i]
             ),
         ));
     }
-    let mut out = super::constrained_lp::plan_lp_at(task, h)?;
-    out.trajectory = super::polish::exact_continuity(&out.trajectory, task)?;
-    check(&out.trajectory, task, true)?;
-    Ok(out)
+    let solve = |task: &Task, h: &[f64]| -> Result<MethodOutput> {
+        let mut out = super::constrained_lp::plan_lp_at(task, h)?;
+        out.trajectory = super::polish::exact_continuity(&out.trajectory, task)?;
+        check(&out.trajectory, task, true)?;
+        Ok(out)
+    };
+    super::repeated::plan_at_durations_with(task, h, &solve)
 }
 
 /// [`plan`] with the LP design's options (sub-pieces per segment, budget of LP solves).

@@ -29,6 +29,7 @@ mod lp_ipm;
 #[allow(dead_code, clippy::style, clippy::complexity)]
 pub mod nlp;
 mod polish;
+mod repeated;
 pub mod torque;
 pub mod unconstrained;
 
