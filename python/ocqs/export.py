@@ -143,9 +143,10 @@ def joint_trajectory_yaml(msg: Dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_joint_trajectory_yaml(trajectory, path, joint_names=None, rate: Optional[float] = None, frame_id: str = "",
+def write_joint_trajectory_yaml(trajectory, path, rate: Optional[float] = None, joint_names=None, frame_id: str = "",
                                 robot: Any = None) -> None:
-    """:func:`joint_trajectory_yaml` of ``trajectory.to_joint_trajectory(...)`` into ``path``."""
+    """:func:`joint_trajectory_yaml` of ``trajectory.to_joint_trajectory(...)`` into ``path`` (``rate``
+    third, as before the message gained its header and effort)."""
     if robot is None:
         robot = trajectory.robot
     msg = to_joint_trajectory(trajectory, joint_names=joint_names, rate=rate, frame_id=frame_id, robot=robot)

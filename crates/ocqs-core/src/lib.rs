@@ -64,7 +64,7 @@
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | 0 | `error` | the error type |
+//! | 0 | `error`, [`interrupt`], [`budget`] | the error type, the stop request, the memory budget |
 //! | 1 | `units` | [`AngleUnit`], [`PathMode`] |
 //! | 2 | `profile`, [`spline`], [`trajectory`] | curves: jerk-limited runs, splines, piecewise cubics |
 //! | 3 | [`task`], `options`, `report` | the problem (and the robot as the [`InverseDynamics`] trait), the options, the planners' reports |
@@ -76,7 +76,9 @@
 #![warn(missing_docs)]
 
 // layer 0
+pub mod budget;
 pub(crate) mod error;
+pub mod interrupt;
 // layer 1
 pub(crate) mod units;
 // layer 2

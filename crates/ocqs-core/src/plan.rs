@@ -2,7 +2,7 @@
 //! [`PlanResult`] whose verification is always computed, by [`crate::verify()`], on what is returned.
 
 use crate::bounds::{lower_bound, LowerBound};
-use crate::error::Result;
+use crate::error::{Location, Result};
 use crate::retime;
 use crate::task::Task;
 use crate::trajectory::Trajectory;
@@ -46,24 +46,37 @@ pub struct PlanResult {
 /// its verification and its floors are those of the scaled task; the method plans its fastest
 /// trajectory; `retime::apply` then stretches it to the duration asked for and rounds it to
 /// the control cycle.
+///
+/// A stop requested through [`crate::interrupt::request`] ends it with [`crate::Error::Interrupted`]
+/// (whatever error an interrupted stage reported on its way out).
 pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     options.validate()?;
+    if options.method == Method::Paper {
+        check_quad_budget(task, options.quad_divisions)?;
+    }
     let timing = options.timing.or(&task.spec().timing);
     timing.validate()?;
     let scaled = task.scaled(timing.scaling())?;
     let task = &scaled;
     retime::check_boundary_in_planner_box(task)?;
     retime::check_against_task(task, options, &timing)?;
+    crate::interrupt::check()?;
     let out = match (&timing.via_times, options.method) {
         // strict, constrained (`check_against_task`): the given instants, not the fastest plan
-        (Some(t), _) => retime::plan_at_via_times(task, options, t)?,
-        (None, Method::Paper) => crate::ocqs::plan_paper(task, options)?,
-        (None, Method::Strict) => crate::strict::plan_strict(task, options)?,
+        (Some(t), _) => retime::plan_at_via_times(task, options, t),
+        (None, Method::Paper) => crate::ocqs::plan_paper(task, options),
+        (None, Method::Strict) => crate::strict::plan_strict(task, options),
         // Lin et al. plan one knot time per via point for all joints: always a constrained path
-        (None, Method::Lin1983) => crate::lin1983::plan_lin1983(task)?,
+        (None, Method::Lin1983) => crate::lin1983::plan_lin1983(task),
     };
+    // an interrupted stage may have failed in its own words (a search cut short finds nothing)
+    crate::interrupt::check()?;
+    let out = out?;
     let bounds = lower_bound(task);
-    let mut out = retime::apply(task, options, &timing, &bounds, out)?;
+    // the retiming may re-plan (fixed durations, synchronised joints): interruptible the same way
+    let out = retime::apply(task, options, &timing, &bounds, out);
+    crate::interrupt::check()?;
+    let mut out = out?;
     if timing.scaling() != [1.0; 3] {
         let [v, a, j] = timing.scaling();
         out.notes.push(format!(
@@ -95,7 +108,24 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     })
 }
 
-/// Plan many tasks in parallel (rayon); result i is exactly `plan(&tasks[i], options)`.
+/// Plan many tasks in parallel (rayon); result i is exactly `plan(&tasks[i], options)`. After a
+/// stop request every task not yet finished is [`crate::Error::Interrupted`] (checked per task).
 pub fn plan_many(tasks: &[Task], options: &PlanOptions) -> Vec<Result<PlanResult>> {
     tasks.par_iter().map(|t| plan(t, options)).collect()
+}
+
+/// Bytes per piece of the paper planner's output: 4 coefficients and a break, in the radian
+/// trajectory, its copy in the task's unit and the verifier's working copies.
+const PIECE_BYTES: f64 = 4.0 * 5.0 * crate::budget::F64_BYTES;
+
+/// The paper planner splits every quadratic of eq. 29 into `l` pieces (eq. 36): refuse an `l`
+/// whose pieces would not fit the memory budget, before planning.
+fn check_quad_budget(task: &Task, l: usize) -> Result<()> {
+    // per joint at most one quadratic before, between and after the two-cubic segments
+    let quadratics = task.n_joints() as f64 * (2.0 * task.n_via() as f64 + 1.0);
+    crate::budget::check(
+        Location::field("quad_divisions"),
+        || format!("l = {l} pieces for each of up to {quadratics} quadratics"),
+        quadratics * l as f64 * PIECE_BYTES,
+    )
 }

@@ -187,6 +187,8 @@ fn at_instants(
     instants: &[f64],
     field: &str,
 ) -> Result<MethodOutput> {
+    // each retry of the cycle rounding is one of these: a stop request ends the search here
+    crate::interrupt::check()?;
     let h: Vec<f64> = instants.windows(2).map(|w| w[1] - w[0]).collect();
     // the solve names `via_times` or the limit it could not meet; the user asked for `field`
     let rename = |e: Error| match e {
@@ -521,6 +523,8 @@ fn replan_unconstrained_on(
 /// The strict unconstrained planner with every joint synchronised to `target`, then its torque
 /// stage (which returns the trajectory unchanged when it meets the torque limits).
 fn replan_unconstrained(task: &Task, options: &PlanOptions, target: f64) -> Result<MethodOutput> {
+    // each retry of the cycle search is one of these: a stop request ends the search here
+    crate::interrupt::check()?;
     let out = crate::strict::unconstrained::plan_to(task, Some(target))?;
     crate::strict::torque::apply(task, PathMode::Unconstrained, options.torque_rate, out)
 }

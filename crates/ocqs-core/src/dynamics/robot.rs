@@ -129,6 +129,10 @@ pub struct Robot {
     /// `kin` in joint frames when every joint is revolute (the planner's torque scans).
     pub(crate) revolute: Option<RevoluteChain>,
     pub(crate) puma: Option<PumaGeometry>,
+    /// The `[robot]` table that rebuilds this robot (a built-in model, or a URDF file by its
+    /// absolute path), when it has one: a robot from a DH table or URDF text, or one whose
+    /// gravity or limits were changed, has none.
+    origin: Option<RobotSpec>,
 }
 
 /// Standard gravity of the paper's case (m/s²).
@@ -305,6 +309,7 @@ impl Robot {
             kin,
             revolute: None,
             puma: None,
+            origin: None,
         };
         robot.revolute = RevoluteChain::of(&robot);
         Ok(robot)
@@ -337,9 +342,15 @@ impl Robot {
                 let full = resolve_urdf(Path::new(path), base_dir);
                 Robot::from_urdf(&full, spec.base_link.as_deref(), spec.tip_link.as_deref())
             }
-            (other, None) => Err(Error::task(
+            (Some(other), None) => Err(Error::task(
                 Location::field("robot.model"),
-                format!("unknown robot {other:?}; expected \"puma600\" or a `urdf` path"),
+                format!(
+                    "unknown robot model \"{other}\"; expected \"puma600\" (or give a `urdf` path)"
+                ),
+            )),
+            (None, None) => Err(Error::task(
+                Location::field("robot"),
+                "needs `model = \"puma600\"` or `urdf = \"path/to/robot.urdf\"`",
             )),
         }
     }
@@ -349,10 +360,22 @@ impl Robot {
         self.name = name.into();
         self
     }
+    /// The `[robot]` table that rebuilds this robot, if it has one (see the field's notes).
+    pub fn origin(&self) -> Option<&RobotSpec> {
+        self.origin.as_ref()
+    }
+    /// The same robot, recorded as built from `origin` (which must rebuild it).
+    pub(crate) fn with_origin(mut self, origin: RobotSpec) -> Robot {
+        self.origin = Some(origin);
+        self
+    }
     /// The same robot under another gravity vector (base frame, m/s²).
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Robot> {
         if !gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::task(Location::field("gravity"), "must be finite"));
+        }
+        if gravity != self.gravity {
+            self.origin = None; // a task file cannot say this gravity
         }
         self.gravity = gravity;
         Ok(self)
