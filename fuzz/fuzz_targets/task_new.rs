@@ -29,6 +29,11 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         jerk: take(nj),
         position: (flags & 1 != 0).then(|| take(2 * nj).chunks(2).map(|c| [c[0], c[1]]).collect()),
         torque: None,
+        // asymmetric limits: velocity as [lower, upper] ranges (which replace the magnitudes)
+        velocity_range: (flags & 128 != 0)
+            .then(|| take(2 * nj).chunks(2).map(|c| [c[0], c[1]]).collect()),
+        acceleration_range: None,
+        jerk_range: None,
     };
     let intervals = (flags & 2 != 0).then(|| take(nv.saturating_sub(1)));
     let boundary = BoundarySpec {
@@ -44,6 +49,7 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         limits,
         boundary,
         robot: None,
+        timing: Default::default(),
     };
     hostile::task_from_spec(spec);
 });
