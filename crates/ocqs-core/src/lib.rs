@@ -32,12 +32,14 @@
 //!
 //! ## The façade
 //!
-//! - Plan: [`plan()`], [`plan_many`] with [`PlanOptions`] ([`Method`], [`PathMode`]), returning a
-//!   [`PlanResult`] that is always verified.
+//! - Plan: [`plan()`], [`plan_many`] with [`PlanOptions`] ([`Method`], [`PathMode`], [`Timing`]:
+//!   a duration, via instants, a control cycle, limit scaling), returning a [`PlanResult`] that
+//!   is always verified.
 //! - Check: [`verify()`] ([`VerifyOptions`], [`Verification`], [`Violation`]) and [`lower_bound`]
 //!   ([`LowerBound`]).
-//! - The problem: [`TaskSpec`] (the task-file schema) and [`Task`] (validated, SI units), with a
-//!   [`Robot`] or any [`InverseDynamics`] model for torque limits.
+//! - The problem: [`TaskSpec`] (the task-file schema) and [`Task`] (validated, SI units, its
+//!   [`Limits`] symmetric or per direction, [`LimitEntry`]), with a [`Robot`] or any
+//!   [`InverseDynamics`] model for torque limits.
 //! - The result: [`Trajectory`], one [`Piecewise`] cubic per joint.
 //! - Errors: [`Error`] with a [`Location`] (field, joint, via point).
 //!
@@ -68,7 +70,7 @@
 //! | 3 | [`task`], `options`, `report` | the problem (and the robot as the [`InverseDynamics`] trait), the options, the planners' reports |
 //! | 4 | [`dynamics`], [`mod@verify`], `bounds`, [`examples`] | the robot model (implements the trait, builds a task's robot), the verifier, the floors, the paper's tasks |
 //! | 5 | `lin1983`, `ocqs`, `strict` | the planners |
-//! | 6 | [`mod@plan`] | dispatch, and the verification of every result |
+//! | 6 | [`mod@plan`], `retime` | dispatch, the timing options (stretch to a duration, via instants, the control cycle; calls the planners), and the verification of every result |
 //! | 7 | this façade | re-exports |
 
 #![warn(missing_docs)]
@@ -98,6 +100,7 @@ pub(crate) mod ocqs;
 pub(crate) mod strict;
 // layer 6
 pub mod plan;
+pub(crate) mod retime;
 
 pub use bounds::{lower_bound, LowerBound};
 pub use dynamics::{Robot, RobotSpec};
@@ -121,7 +124,7 @@ pub use plan::{plan, plan_many, PlanResult};
 #[doc = include_str!("../../../README.md")]
 struct ReadmeSnippets;
 pub use report::{JointRow, SearchRecord};
-pub use task::{InverseDynamics, Limits, Task, TaskSpec, TorqueEvaluator};
+pub use task::{InverseDynamics, LimitEntry, Limits, Task, TaskSpec, Timing, TorqueEvaluator};
 pub use trajectory::{Piecewise, Trajectory};
 pub use units::{AngleUnit, PathMode};
 pub use verify::{verify, Quantity, Verification, VerifyOptions, Violation};

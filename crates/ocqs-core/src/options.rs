@@ -2,6 +2,7 @@
 //! Below the planners, which all take them; above [`crate::units`].
 
 use crate::error::{Error, Location, Result};
+use crate::task::Timing;
 use crate::units::PathMode;
 use serde::{Deserialize, Serialize};
 
@@ -60,6 +61,9 @@ pub struct PlanOptions {
     pub corridor: Option<Vec<Vec<[f64; 2]>>>,
     /// Rate (Hz) at which torque is checked along the trajectory, with refinement around peaks.
     pub torque_rate: f64,
+    /// Total duration, via instants, control cycle and limit scaling factors ([`Timing`]); a
+    /// field not given here is taken from the task's `[timing]` table. Empty: the fastest plan.
+    pub timing: Timing,
 }
 
 impl Default for PlanOptions {
@@ -73,6 +77,7 @@ impl Default for PlanOptions {
             search: true,
             corridor: None,
             torque_rate: 1000.0,
+            timing: Timing::default(),
         }
     }
 }
@@ -104,7 +109,7 @@ impl PlanOptions {
                 format!("must be > 0 Hz, got {}", self.torque_rate),
             ));
         }
-        Ok(())
+        self.timing.validate()
     }
 }
 
@@ -160,6 +165,11 @@ impl PlanOptions {
         self.torque_rate = torque_rate;
         self
     }
+    /// Sets [`PlanOptions::timing`] (seconds; the scaling factors in (0, 1]).
+    pub fn timing(mut self, timing: Timing) -> Self {
+        self.timing = timing;
+        self
+    }
 }
 
 #[cfg(test)]
@@ -179,6 +189,11 @@ mod tests {
             }
         );
         let corridor = Some(vec![vec![[-1.0, 1.0]]]);
+        let timing = Timing {
+            min_duration: Some(3.0),
+            cycle: Some(0.004),
+            ..Timing::default()
+        };
         let o = d
             .clone()
             .method(Method::Lin1983)
@@ -188,7 +203,8 @@ mod tests {
             .quad_divisions(3)
             .search(false)
             .corridor(corridor.clone())
-            .torque_rate(250.0);
+            .torque_rate(250.0)
+            .timing(timing.clone());
         assert_eq!(
             o,
             PlanOptions {
@@ -200,6 +216,7 @@ mod tests {
                 search: false,
                 corridor,
                 torque_rate: 250.0,
+                timing,
             }
         );
         // the builder does not validate; plan() does, naming the field

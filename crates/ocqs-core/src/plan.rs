@@ -3,6 +3,7 @@
 
 use crate::bounds::{lower_bound, LowerBound};
 use crate::error::{Location, Result};
+use crate::retime;
 use crate::task::Task;
 use crate::trajectory::Trajectory;
 use crate::verify::{verify, Verification, VerifyOptions};
@@ -40,6 +41,12 @@ pub struct PlanResult {
 
 /// Plan `task` with `options`. The trajectory comes back in the task's angle unit, verified.
 ///
+/// The timing options (`options.timing`, else the task's `[timing]` table) act in three
+/// places: the scaling factors multiply the task's limits before anything else, so the plan,
+/// its verification and its floors are those of the scaled task; the method plans its fastest
+/// trajectory; `retime::apply` then stretches it to the duration asked for and rounds it to
+/// the control cycle.
+///
 /// A stop requested through [`crate::interrupt::request`] ends it with [`crate::Error::Interrupted`]
 /// (whatever error an interrupted stage reported on its way out).
 pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
@@ -47,16 +54,36 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     if options.method == Method::Paper {
         check_quad_budget(task, options.quad_divisions)?;
     }
+    let timing = options.timing.or(&task.spec().timing);
+    timing.validate()?;
+    let scaled = task.scaled(timing.scaling())?;
+    let task = &scaled;
+    retime::check_boundary_in_planner_box(task)?;
+    retime::check_against_task(task, options, &timing)?;
     crate::interrupt::check()?;
-    let out = match options.method {
-        Method::Paper => crate::ocqs::plan_paper(task, options),
-        Method::Strict => crate::strict::plan_strict(task, options),
+    let out = match (&timing.via_times, options.method) {
+        // strict, constrained (`check_against_task`): the given instants, not the fastest plan
+        (Some(t), _) => retime::plan_at_via_times(task, options, t),
+        (None, Method::Paper) => crate::ocqs::plan_paper(task, options),
+        (None, Method::Strict) => crate::strict::plan_strict(task, options),
         // Lin et al. plan one knot time per via point for all joints: always a constrained path
-        Method::Lin1983 => crate::lin1983::plan_lin1983(task),
+        (None, Method::Lin1983) => crate::lin1983::plan_lin1983(task),
     };
     // an interrupted stage may have failed in its own words (a search cut short finds nothing)
     crate::interrupt::check()?;
     let out = out?;
+    let bounds = lower_bound(task);
+    // the retiming may re-plan (fixed durations, synchronised joints): interruptible the same way
+    let out = retime::apply(task, options, &timing, &bounds, out);
+    crate::interrupt::check()?;
+    let mut out = out?;
+    if timing.scaling() != [1.0; 3] {
+        let [v, a, j] = timing.scaling();
+        out.notes.push(format!(
+            "limits scaled by velocity_scaling {v}, acceleration_scaling {a}, jerk_scaling {j} \
+             before planning: the verification and the floors are those of the scaled limits"
+        ));
+    }
     let trajectory = out.trajectory.to_unit(task.angle_unit());
     let verification = verify(
         &trajectory,
@@ -76,7 +103,7 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
         stages: out.stages,
         search_history: out.search_history,
         verification,
-        bounds: lower_bound(task),
+        bounds,
         notes: out.notes,
     })
 }

@@ -18,7 +18,7 @@ const LAYERS: &[&[&str]] = &[
     &["options", "report", "task"],
     &["dynamics", "verify", "bounds", "examples"],
     &["lin1983", "ocqs", "strict"],
-    &["plan"],
+    &["plan", "retime"],
 ];
 
 /// The module name of the façade, for the messages.

@@ -29,6 +29,7 @@ mod lp_ipm;
 #[allow(dead_code, clippy::style, clippy::complexity)]
 pub mod nlp;
 mod polish;
+mod repeated;
 pub mod torque;
 pub mod unconstrained;
 
@@ -57,6 +58,8 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     }
 }
 
+/// The symmetric limits the runs of joint `j` are planned with ([`Task::kin_limits`]: the
+/// largest magnitudes inside its ranges, so a run honours an asymmetric range too).
 pub(crate) fn joint_limits(task: &Task, j: usize) -> KinLimits {
     task.kin_limits(j)
 }
@@ -129,18 +132,17 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let rt = 1e-9;
     for (j, p) in traj.joints().iter().enumerate() {
         for k in 0..p.n_pieces() {
-            for (order, limit, name) in [
-                (1usize, lim.velocity[j], "velocity"),
-                (2, lim.acceleration[j], "acceleration"),
-                (3, lim.jerk[j], "jerk"),
-            ] {
+            for (order, name) in [(1usize, "velocity"), (2, "acceleration"), (3, "jerk")] {
+                // the exact range (asymmetric limits), not the symmetric part the runs use
+                let [lo, hi] = lim.range(order, j);
                 let e = p.extremum(k, order);
-                if e.max_abs > limit * (1.0 + rt) {
+                if e.max > hi * (1.0 + rt) || e.min < lo * (1.0 + rt) {
                     return Err(Error::infeasible(
                         Location::field(name).joint(j),
                         format!(
-                            "internal: strict output reaches {} > {limit} at t = {}",
-                            e.max_abs, e.time
+                            "internal: strict output reaches [{}, {}] outside [{lo}, {hi}] \
+                             at t = {}",
+                            e.min, e.max, e.time
                         ),
                     ));
                 }
