@@ -34,18 +34,13 @@ fn advance(s: Vector3<f64>, u: f64, tau: f64) -> Vector3<f64> {
     )
 }
 
-/// The least weight of a jerk in the drift correction, relative to the jerk limit: a saturated
-/// jerk still takes a thousandth of the share of a free one (so the correction exists when every
-/// jerk of a segment is saturated).
-const ROOM_FLOOR: f64 = 1e-3;
-
 /// Re-integrate one joint (radians) through its segments `[seg[i], seg[i+1])` (break indices).
 fn polish_joint(
     p: &Piecewise,
     seg: &[usize],
     via: &[f64],
     start: Vector3<f64>,
-    (end_va, jerk): ((f64, f64), f64),
+    end_va: (f64, f64),
 ) -> Result<Piecewise> {
     let (b, c) = (p.breaks(), p.coeffs());
     let mut coeffs = Vec::with_capacity(c.len());
@@ -73,9 +68,6 @@ fn polish_joint(
                 .fold(s, |st, (&uk, &t)| advance(st, uk, t))
         };
         let err = target - reach(&u);
-        if std::env::var_os("OCQS_POLISH_TRACE").is_some() {
-            eprintln!("polish segment {i}: err {:?}", err.as_slice());
-        }
         if u.len() >= 3 {
             let mut rest = 0.0;
             let mut cols = vec![Vector3::zeros(); u.len()];
@@ -83,25 +75,15 @@ fn polish_joint(
                 cols[k] = influence(tau[k], rest);
                 rest += tau[k];
             }
-            // weighted by each jerk's room below the limit, so that a saturated jerk (most of
-            // them, in a time-optimal motion) takes almost none of the correction
-            let w: Vec<f64> = u
-                .iter()
-                .map(|uk| (jerk - uk.abs()).max(0.0) + ROOM_FLOOR * jerk)
-                .collect();
-            let gram: Matrix3<f64> = cols
-                .iter()
-                .zip(&w)
-                .map(|(m, wk)| m * m.transpose() * *wk)
-                .sum();
+            let gram: Matrix3<f64> = cols.iter().map(|m| m * m.transpose()).sum();
             let y = gram.lu().solve(&err).ok_or_else(|| {
                 Error::infeasible(
                     Location::field("via_points").via_point(i + 1),
                     "internal: singular correction of the LP's jerks",
                 )
             })?;
-            for ((uk, m), wk) in u.iter_mut().zip(&cols).zip(&w) {
-                *uk += wk * m.dot(&y);
+            for (uk, m) in u.iter_mut().zip(&cols) {
+                *uk += m.dot(&y);
             }
         }
         for (&uk, &t) in u.iter().zip(&tau) {
@@ -141,8 +123,7 @@ pub(crate) fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Traject
             task.start_acceleration()[j],
         );
         let end = (task.end_velocity()[j], task.end_acceleration()[j]);
-        let jerk = task.limits().jerk[j];
-        joints.push(polish_joint(p, &seg, &via, start, (end, jerk))?);
+        joints.push(polish_joint(p, &seg, &via, start, end)?);
     }
     Trajectory::new(joints, traj.via_times().to_vec(), traj.angle_unit())
 }

@@ -371,6 +371,15 @@ struct Direction {
     dyd: Vec<f64>,
 }
 
+impl Direction {
+    /// Whether every component is finite (a failed linear solve gives NaN).
+    fn finite(&self) -> bool {
+        [&self.dx, &self.dzl, &self.dzu, &self.dyc, &self.dyd]
+            .iter()
+            .all(|v| v.iter().all(|x| x.is_finite()))
+    }
+}
+
 /// The solver's state over the iterations.
 struct Solver<'a> {
     p: &'a Problem,
@@ -1015,6 +1024,9 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 }
                 history.push(kkt);
                 saved = Some(it.clone());
+                if !dir.finite() {
+                    return failed(it, iter);
+                }
                 take_step(&mut it, &dir, ap, ad);
             }
             Mode::Monotone { mu, filter, entry } => {
@@ -1048,9 +1060,10 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 }
                 sv.direction(&it, &ml, &mu_t, &mut dir);
                 let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - m));
-                let cur = sv
-                    .theta_phi(&it.x, m, &mut scratch)
-                    .expect("the iterate is interior");
+                // a point outside its bounds (a non-finite step) ends the solve as failed
+                let Some(cur) = sv.theta_phi(&it.x, m, &mut scratch) else {
+                    return failed(it, iter);
+                };
                 let gphi = sv.barrier_slope(&it, &dir, m);
                 let mut alpha = ap;
                 for _ in 0..MAX_BACKTRACK {
@@ -1067,6 +1080,9 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 }
                 if trace {
                     eprintln!("      monotone mu {m:.2e}: step {alpha:.2e} of {ap:.2e}");
+                }
+                if !dir.finite() {
+                    return failed(it, iter);
                 }
                 take_step(&mut it, &dir, alpha, ad);
             }

@@ -383,6 +383,46 @@ mod tests {
     use super::*;
     use crate::examples::puma600_kinematic_spec;
 
+    /// A task on which the monotone mode once met a point outside its bounds and panicked
+    /// (found by a hypothesis property): now a plan that verifies, or a typed error.
+    #[test]
+    fn no_panic_on_a_point_outside_the_bounds() {
+        let via = [
+            -0.6872399350276301,
+            2.0,
+            1.8540179304663305,
+            1.2004938023603158,
+            -0.7289581837756545,
+            -4.242664049340544e-12,
+            1.8540179304663305,
+            1.7523535322330694,
+        ];
+        let (v, a, j) = (1.5642242459059774, 2.7983722765546197, 1.8540179304663305);
+        let spec = crate::task::TaskSpec {
+            via_points: via.iter().map(|&x| vec![x, -0.5 * x]).collect(),
+            limits: crate::task::LimitsSpec {
+                velocity: vec![v, 2.0 * v],
+                acceleration: vec![a, a],
+                jerk: vec![j, 0.5 * j],
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let task = Task::new(spec).unwrap();
+        if let Ok(out) = plan_nlp(&task, None, &NlpOptions::default()) {
+            let v = crate::verify(
+                &out.trajectory,
+                &task,
+                &crate::VerifyOptions {
+                    path: crate::PathMode::Constrained,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert!(v.ok, "{v}");
+        }
+    }
+
     #[test]
     fn puma_full_space_design_verifies() {
         let task = Task::new(puma600_kinematic_spec()).unwrap();
