@@ -4,8 +4,19 @@ use ocqs_core::internals::{plan_nlp, NlpOptions};
 use ocqs_core::Task;
 use std::time::Instant;
 
+#[path = "support/tasks.rs"]
+mod tasks;
+
 fn main() {
-    let task = Task::new(puma600_kinematic_spec()).unwrap();
+    // VIA=n: a random 6-joint task with n via points (seed 100, as the 100-via task of
+    // bench_strict_stats); otherwise the paper's PUMA case
+    let task = match std::env::var("VIA")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        Some(n) => Task::new(tasks::random_task(&mut tasks::Rng(100), 6, n, false)).unwrap(),
+        None => Task::new(puma600_kinematic_spec()).unwrap(),
+    };
     let k: usize = std::env::args().nth(1).map_or(8, |s| s.parse().unwrap());
     let rounds: usize = std::env::args().nth(2).map_or(3, |s| s.parse().unwrap());
     let opts = NlpOptions {

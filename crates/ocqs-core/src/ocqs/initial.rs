@@ -84,6 +84,7 @@ pub fn assumed_intervals(task: &Task) -> Result<(Vec<f64>, usize)> {
         }
     }
     let mut passes = 0;
+    let mut last_gap = f64::INFINITY;
     for _ in 0..MAX_GLOBAL_PASSES {
         let k = global_scaling_factor(task, &h)?;
         passes += 1;
@@ -94,10 +95,19 @@ pub fn assumed_intervals(task: &Task) -> Result<(Vec<f64>, usize)> {
                  there is nothing to plan",
             ));
         }
+        // Boundary values that do not scale with time can make the passes diverge (a fixed start
+        // acceleration overshoots further the longer the first interval): stop at the first pass
+        // that does not bring K closer to 1. These are only the assumed intervals; §III.2 scales
+        // every segment onto its limits afterwards.
+        let gap = (k - 1.0).abs();
+        if passes > 1 && gap >= last_gap {
+            break;
+        }
+        last_gap = gap;
         for x in h.iter_mut() {
             *x *= k;
         }
-        if (k - 1.0).abs() < 1e-12 {
+        if gap < 1e-12 {
             break;
         }
     }

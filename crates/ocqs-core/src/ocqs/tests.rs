@@ -718,3 +718,32 @@ proptest! {
         }
     }
 }
+
+/// Regression (CI): one joint resting at the same value over four via points, with a start
+/// acceleration and an end velocity — the paper's interval guesses must not make the clamped
+/// spline system singular.
+#[test]
+fn repeated_via_points_with_moving_boundaries_plan() {
+    let mut seed = vec![0.0; 64];
+    for (i, v) in [
+        (0, 0.7531450626086148),
+        (9, 0.3068356897266829),
+        (13, -0.9423395687898843),
+        (35, -0.7610645670401806),
+        (42, -0.7667427465249093),
+    ] {
+        seed[i] = v;
+    }
+    let task = random_task(7, 1, &seed, false, true);
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let o = PlanOptions {
+            search: false,
+            ..opts(path)
+        };
+        match plan_paper(&task, &o) {
+            Ok(out) => check_trajectory(&task, &o, &out).unwrap(),
+            Err(Error::Infeasible { at, .. }) => assert!(at.joint.is_some(), "{at:?}"),
+            Err(e) => panic!("{path:?}: unexpected error {e}"),
+        }
+    }
+}

@@ -324,15 +324,14 @@ impl BlockWork {
             // Σ_d g gᵀ and the curvature y ∇²d (only its ĥ row and column are nonzero)
             let y = yd[r];
             let ghw = &self.gh_w[lo..hi];
+            // the lower triangle only (the support is sorted, ĥ is the last index)
             for (ia, &a) in sup.iter().enumerate() {
                 let ga = sr * g[ia];
-                let rowa = &mut self.hm[a * n..(a + 1) * n];
-                for (ic, &c) in sup.iter().enumerate() {
-                    rowa[c] += ga * g[ic];
+                let rowa = &mut self.hm[a * n..a * n + a + 1];
+                for (&c, &gc) in sup[..=ia].iter().zip(&g[..=ia]) {
+                    rowa[c] += ga * gc;
                 }
-                let cross = ga * gh + y * ghw[ia];
-                rowa[hl] += cross;
-                self.hm[hl * n + a] += cross;
+                self.hm[hl * n + a] += ga * gh + y * ghw[ia];
             }
             self.hm[hl * n + hl] += sr * gh * gh + y * self.ghh[r];
         }
@@ -341,6 +340,11 @@ impl BlockWork {
         }
         for m in 0..k {
             self.hm[(U0 + m) * n + U0 + m] += sig_u[m];
+        }
+        for i in 0..n {
+            for j in 0..i {
+                self.hm[j * n + i] = self.hm[i * n + j];
+            }
         }
         let mut schur = [0.0; 25];
         self.factor
@@ -391,6 +395,9 @@ struct Solver<'a> {
     band0: Band,
     band: Band,
     sig: Vec<f64>,
+    /// reciprocal gaps to the lower and upper bounds (zero without a bound)
+    rl: Vec<f64>,
+    ru: Vec<f64>,
     bterm: Vec<f64>,
     rhs: Vec<f64>,
 }
@@ -410,6 +417,8 @@ impl<'a> Solver<'a> {
             band0: Band::new(m, bw),
             band: Band::new(m, bw),
             sig: vec![0.0; lay.n],
+            rl: vec![0.0; lay.n],
+            ru: vec![0.0; lay.n],
             bterm: vec![0.0; lay.n],
             rhs: vec![0.0; m],
         }
@@ -457,15 +466,19 @@ impl<'a> Solver<'a> {
     /// regularisation used, `None` on failure.
     fn factorise(&mut self, it: &Iterate, delta_prev: f64) -> Option<f64> {
         let (p, lay) = (self.p, self.lay);
+        // reciprocal gaps (zero where there is no bound), shared by everything this iteration
         for i in 0..lay.n {
-            let mut s = 0.0;
-            if self.lo[i].is_finite() {
-                s += it.zl[i] / (it.x[i] - self.lo[i]);
-            }
-            if self.hi[i].is_finite() {
-                s += it.zu[i] / (self.hi[i] - it.x[i]);
-            }
-            self.sig[i] = s;
+            self.rl[i] = if self.lo[i].is_finite() {
+                1.0 / (it.x[i] - self.lo[i])
+            } else {
+                0.0
+            };
+            self.ru[i] = if self.hi[i].is_finite() {
+                1.0 / (self.hi[i] - it.x[i])
+            } else {
+                0.0
+            };
+            self.sig[i] = it.zl[i] * self.rl[i] + it.zu[i] * self.ru[i];
         }
         self.band0.clear();
         for (bi, b) in p.blocks.iter().enumerate() {
@@ -534,14 +547,7 @@ impl<'a> Solver<'a> {
         let (p, lay) = (self.p, self.lay);
         let nx = lay.n;
         for i in 0..nx {
-            let mut t = 0.0;
-            if self.lo[i].is_finite() {
-                t -= ml[i] / (it.x[i] - self.lo[i]);
-            }
-            if self.hi[i].is_finite() {
-                t += mu[i] / (self.hi[i] - it.x[i]);
-            }
-            self.bterm[i] = t;
+            self.bterm[i] = mu[i] * self.ru[i] - ml[i] * self.rl[i];
         }
         self.rhs.iter_mut().for_each(|r| *r = 0.0);
         for (bi, b) in p.blocks.iter().enumerate() {
@@ -551,12 +557,18 @@ impl<'a> Solver<'a> {
             let hl = n - 1;
             wk.gl.clear();
             wk.gl.resize(n, 0.0);
-            for r in 0..b.rows.rows.len() {
-                let q = lay.s + b.row_off + r;
-                let yt = self.sig[q] * (wk.d[r] - it.x[q]) + self.bterm[q];
+            let nr = b.rows.rows.len();
+            let q0 = lay.s + b.row_off;
+            let (sig, bterm, xs) = (
+                &self.sig[q0..q0 + nr],
+                &self.bterm[q0..q0 + nr],
+                &it.x[q0..q0 + nr],
+            );
+            for r in 0..nr {
+                let yt = sig[r] * (wk.d[r] - xs[r]) + bterm[r];
                 let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
-                    wk.gl[a] += yt * wk.g[lo + ia];
+                for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
+                    wk.gl[a] += yt * g;
                 }
                 wk.gl[hl] += yt * wk.gh[r];
             }
@@ -624,31 +636,26 @@ impl<'a> Solver<'a> {
                 dl[bd[a]] = db[a];
             }
             dl[U0..U0 + k].copy_from_slice(&wk.ri[..k]);
-            for r in 0..b.rows.rows.len() {
-                let q = lay.s + b.row_off + r;
+            let nr = b.rows.rows.len();
+            let q0 = lay.s + b.row_off;
+            for r in 0..nr {
+                let q = q0 + r;
                 let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
                 let mut dd = wk.gh[r] * dl[n - 1];
-                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
-                    dd += wk.g[lo + ia] * dl[a];
+                for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
+                    dd += g * dl[a];
                 }
                 let ds = dd + wk.d[r] - it.x[q];
                 d.dx[q] = ds;
                 d.dyd[b.row_off + r] = self.sig[q] * ds - it.yd[b.row_off + r] + self.bterm[q];
             }
         }
-        d.dzl.clear();
         d.dzl.resize(nx, 0.0);
-        d.dzu.clear();
         d.dzu.resize(nx, 0.0);
         for i in 0..nx {
-            if self.lo[i].is_finite() {
-                let g = it.x[i] - self.lo[i];
-                d.dzl[i] = ml[i] / g - it.zl[i] - it.zl[i] / g * d.dx[i];
-            }
-            if self.hi[i].is_finite() {
-                let g = self.hi[i] - it.x[i];
-                d.dzu[i] = mu[i] / g - it.zu[i] + it.zu[i] / g * d.dx[i];
-            }
+            // no bound: rl = zl = 0 (ru = zu = 0), so the step is zero
+            d.dzl[i] = self.rl[i] * (ml[i] - it.zl[i] * d.dx[i]) - it.zl[i];
+            d.dzu[i] = self.ru[i] * (mu[i] + it.zu[i] * d.dx[i]) - it.zu[i];
         }
     }
 
