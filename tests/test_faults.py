@@ -482,7 +482,7 @@ def test_keyboard_interrupt_stops_plan_and_plan_many(tmp_path, call):
         except KeyboardInterrupt:
             print("KeyboardInterrupt at", time.time(), flush=True)
         # the flag was withdrawn: the next plan runs to the end
-        r = ocqs.plan(ocqs.examples.puma600(), method="paper")
+        r = ocqs.plan(ocqs.examples.puma600(), method="paper", path="unconstrained")
         print("after", r.verification.ok is not None)
     """)
     rc, out, err, latency, sent = _interrupt([sys.executable, "-c", code], "go", tmp_path)

@@ -97,7 +97,7 @@ def test_puma_joint1_limit_3nm_through_python(path):
 def test_gravity_beyond_a_limit_raises_infeasible_naming_the_joint():
     task = _with_torque(ocqs.examples.puma600(), 1, 1.0)
     with pytest.raises(ocqs.InfeasibleError) as e:
-        ocqs.plan(task, method="paper")
+        ocqs.plan(task, method="paper", path="unconstrained")
     assert e.value.field == "torque"
     assert e.value.joint == 1
     assert "gravity" in str(e.value)

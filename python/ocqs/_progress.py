@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import threading
 import time
 from typing import Iterable, Iterator, Optional, Sequence, TypeVar
 
@@ -26,3 +28,40 @@ def progress(items: Sequence[T], desc: str = "", stream=None) -> Iterator[T]:
     if drawn:
         stream.write("\n")
         stream.flush()
+
+
+@contextlib.contextmanager
+def elapsed(desc: str, stream=None, after: float = 1.0, every: float = 0.25) -> Iterator[None]:
+    """Show ``desc… 3.2 s`` on ``stream`` (stderr, when a tty) while the block runs longer than
+    ``after`` seconds; the line is cleared when it ends. For one long call (a plan), which has no
+    items to count: a thread redraws the clock while the engine works with the GIL released."""
+    stream = sys.stderr if stream is None else stream
+    if not (hasattr(stream, "isatty") and stream.isatty()):
+        yield
+        return
+    start = time.monotonic()
+    done = threading.Event()
+
+    def draw() -> None:
+        if done.wait(after):
+            return
+        while not done.is_set():
+            try:
+                stream.write(f"\r{desc}… {time.monotonic() - start:.1f} s")
+                stream.flush()
+            except (OSError, ValueError):  # the terminal went away: stop drawing, keep planning
+                return
+            done.wait(every)
+        try:
+            stream.write("\r\033[K")
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+
+    t = threading.Thread(target=draw, name="ocqs-progress", daemon=True)
+    t.start()
+    try:
+        yield
+    finally:
+        done.set()
+        t.join()

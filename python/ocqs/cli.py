@@ -46,7 +46,9 @@ def _parser() -> argparse.ArgumentParser:
         "fraction of a second (exit 130). Exit 0 success, 1 a verification failed, 2 bad input."))
     pl.add_argument("task", metavar="TASK.toml")
     pl.add_argument("--method", default="strict", choices=["paper", "strict", "lin1983"])
-    pl.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])
+    pl.add_argument("--path", default="constrained", choices=["constrained", "unconstrained"])
+    pl.add_argument("--time-limit", type=float, metavar="S",
+                    help="stop searching after S seconds and keep the best verified plan so far (noted)")
     pl.add_argument("--out", metavar="traj.json", help="write the trajectory (lossless JSON)")
     pl.add_argument("--csv", metavar="samples.csv", help="write samples at --rate")
     pl.add_argument("--rate", type=float, default=None,
@@ -67,7 +69,8 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="verify a trajectory against a task", description="Check traj.json against every limit of TASK.toml.")
     v.add_argument("trajectory", metavar="traj.json")
     v.add_argument("task", metavar="TASK.toml")
-    v.add_argument("--path", default="unconstrained", choices=["constrained", "unconstrained"])
+    v.add_argument("--path", default="constrained", choices=["constrained", "unconstrained"],
+                   help="the path mode the trajectory was planned in (default constrained, as ocqs plan)")
 
     b = sub.add_parser("bound", help="lower bounds on the time of a task", description="Print the proven floors of TASK.toml.")
     b.add_argument("task", metavar="TASK.toml")
@@ -193,6 +196,7 @@ def _fig(fig):
 
 def _plan(args) -> int:
     from . import load_task, plan
+    from ._progress import elapsed
 
     task = load_task(args.task)
     via_times = None
@@ -202,9 +206,11 @@ def _plan(args) -> int:
         except ValueError:
             raise TaskError(f"via_times: expected comma-separated seconds, got {args.via_times!r}",
                             field="via_times") from None
-    res = plan(task, method=args.method, path=args.path, duration=args.duration, min_duration=args.min_duration,
-               via_times=via_times, cycle=args.cycle, velocity_scaling=args.velocity_scaling,
-               acceleration_scaling=args.acceleration_scaling, jerk_scaling=args.jerk_scaling)
+    with elapsed("planning"):
+        res = plan(task, method=args.method, path=args.path, duration=args.duration, min_duration=args.min_duration,
+                   via_times=via_times, cycle=args.cycle, velocity_scaling=args.velocity_scaling,
+                   acceleration_scaling=args.acceleration_scaling, jerk_scaling=args.jerk_scaling,
+                   time_limit=args.time_limit)
     print(res)
     if args.out:
         res.trajectory.save(args.out)

@@ -143,14 +143,17 @@ def _timing(values: Dict[str, Any]) -> Dict[str, Any]:
     return out
 
 
-def _options(task: Task, method: str, path: str, theta_div, tol, quad_divisions, search, corridor, torque_rate,
-             timing: Optional[Dict[str, Any]] = None) -> dict:
-    if method not in METHODS:
+def _options(task: Task, method: Optional[str], path: Optional[str], theta_div, tol, quad_divisions, search,
+             corridor, torque_rate, timing: Optional[Dict[str, Any]] = None, time_limit=None) -> dict:
+    # None leaves the choice to the engine, whose defaults are the only ones (strict, constrained)
+    if method is not None and method not in METHODS:
         raise TaskError(f"method: unknown method {method!r}; expected one of {', '.join(METHODS)}", field="method")
-    if path not in PATHS:
+    if path is not None and path not in PATHS:
         raise TaskError(f"path: unknown path mode {path!r}; expected one of {', '.join(PATHS)}", field="path")
     k = math.pi / 180.0 if task.angle_unit == "deg" else 1.0
-    out: Dict[str, Any] = dict(method=method, path=path)
+    out: Dict[str, Any] = {key: v for key, v in (("method", method), ("path", path)) if v is not None}
+    if time_limit is not None:
+        out["time_limit"] = _number("time_limit", time_limit)
     if theta_div is not None:
         out["theta_div"] = _number("theta_div", theta_div) * k
     if tol is not None:
@@ -197,8 +200,8 @@ def _number(name: str, value: Any) -> float:
 
 def plan(
     task: Task,
-    method: str = "paper",
-    path: str = "unconstrained",
+    method: Optional[str] = None,
+    path: Optional[str] = None,
     *,
     theta_div: Optional[float] = None,
     tol: Optional[float] = None,
@@ -213,18 +216,21 @@ def plan(
     velocity_scaling: Optional[float] = None,
     acceleration_scaling: Optional[float] = None,
     jerk_scaling: Optional[float] = None,
+    time_limit: Optional[float] = None,
 ) -> PlanResult:
     """Plan the fastest trajectory of ``task`` (or one of a given duration, on a control cycle, with
     scaled limits).
 
     Parameters
     ----------
-    method : "paper" | "strict" | "lin1983"
-        ``"paper"``: the OCQS procedure as published; ``"strict"``: every limit honoured;
-        ``"lin1983"``: the cubic-spline interval scheduling the paper starts from.
-    path : "constrained" | "unconstrained"
-        Constrained: every joint passes via point i at the same instant. Unconstrained: each joint
-        passes its own via values in order; only start and end coincide.
+    method : "strict" (default) | "paper" | "lin1983"
+        ``"strict"``: every limit honoured; ``"paper"``: the OCQS procedure as published (its output
+        can break the limits, which its ``verification`` then says); ``"lin1983"``: the cubic-spline
+        interval scheduling the paper starts from.
+    path : "constrained" (default) | "unconstrained"
+        Constrained: every joint passes via point i at the same instant (the arm passes the via
+        configurations themselves). Unconstrained: each joint passes its own via values in order;
+        only start and end coincide.
     theta_div : float, optional
         First search step of §III.6 in the task's angle unit (default 10°).
     tol : float, optional
@@ -237,6 +243,10 @@ def plan(
         Per joint and per searched segment end point, a ``[lower, upper]`` band the search keeps to.
     torque_rate : float, optional
         Rate (Hz) of the torque checks (default 1000).
+    time_limit : float, optional
+        Seconds after which the searches stop and the best plan found so far is returned, verified,
+        with a note in ``notes`` (stages without a valid partial result, such as a torque slow-down,
+        still finish, so a plan can end a little after the limit). Must be > 0.
 
     Timing options (keyword-only; each one not given is taken from the task's ``timing``, i.e. a task
     file's ``[timing]`` table):
@@ -271,14 +281,15 @@ def plan(
         raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
     timing = dict(duration=duration, min_duration=min_duration, via_times=via_times, cycle=cycle,
                   velocity_scaling=velocity_scaling, acceleration_scaling=acceleration_scaling, jerk_scaling=jerk_scaling)
-    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate, timing)
+    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate, timing,
+                    time_limit)
     return PlanResult._from_dict(_ocqs.plan(task._core, **opts), task.angle_unit, task.robot)
 
 
 def plan_many(
     tasks: Sequence[Task],
-    method: str = "paper",
-    path: str = "unconstrained",
+    method: Optional[str] = None,
+    path: Optional[str] = None,
     *,
     errors: str = "raise",
     executor: Any = None,
@@ -334,7 +345,7 @@ def plan_many(
 
 
 def _opt_args(options: Dict[str, Any]) -> Dict[str, Any]:
-    known = ("theta_div", "tol", "quad_divisions", "search", "corridor", "torque_rate") + TIMING_OPTIONS
+    known = ("theta_div", "tol", "quad_divisions", "search", "corridor", "torque_rate", "time_limit") + TIMING_OPTIONS
     for k in options:
         if k not in known:
             raise TaskError(f"{k}: unknown option; expected one of {', '.join(known)}", field=k)

@@ -64,13 +64,20 @@ pub struct PlanOptions {
     /// Total duration, via instants, control cycle and limit scaling factors ([`Timing`]); a
     /// field not given here is taken from the task's `[timing]` table. Empty: the fastest plan.
     pub timing: Timing,
+    /// Seconds after which the searches stop and the best plan found so far is returned (with a
+    /// note saying so); `None` searches to the end. Stages that have no valid partial result
+    /// (a torque slow-down, the verification) still run to completion, so a plan can end a
+    /// little after its limit.
+    pub time_limit: Option<f64>,
 }
 
+/// The safe default: method strict, path constrained (every limit honoured, every joint at via
+/// point i at the same instant); the paper's own procedure is `Method::Paper`.
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            method: Method::Paper,
-            path: PathMode::Unconstrained,
+            method: Method::Strict,
+            path: PathMode::Constrained,
             theta_div: 10f64.to_radians(),
             tol: 0.01,
             quad_divisions: 8,
@@ -78,6 +85,7 @@ impl Default for PlanOptions {
             corridor: None,
             torque_rate: 1000.0,
             timing: Timing::default(),
+            time_limit: None,
         }
     }
 }
@@ -108,6 +116,14 @@ impl PlanOptions {
                 Location::field("torque_rate"),
                 format!("must be > 0 Hz, got {}", self.torque_rate),
             ));
+        }
+        if let Some(s) = self.time_limit {
+            if !(s > 0.0) {
+                return Err(Error::task(
+                    Location::field("time_limit"),
+                    format!("must be > 0 seconds, got {s}"),
+                ));
+            }
         }
         self.timing.validate()
     }
@@ -170,6 +186,11 @@ impl PlanOptions {
         self.timing = timing;
         self
     }
+    /// Sets [`PlanOptions::time_limit`] (seconds).
+    pub fn time_limit(mut self, seconds: Option<f64>) -> Self {
+        self.time_limit = seconds;
+        self
+    }
 }
 
 #[cfg(test)]
@@ -204,7 +225,8 @@ mod tests {
             .search(false)
             .corridor(corridor.clone())
             .torque_rate(250.0)
-            .timing(timing.clone());
+            .timing(timing.clone())
+            .time_limit(Some(0.5));
         assert_eq!(
             o,
             PlanOptions {
@@ -217,9 +239,12 @@ mod tests {
                 corridor,
                 torque_rate: 250.0,
                 timing,
+                time_limit: Some(0.5),
             }
         );
         // the builder does not validate; plan() does, naming the field
+        let late = d.clone().time_limit(Some(0.0));
+        assert_eq!(late.validate().unwrap_err().location().field, "time_limit");
         let bad = d.quad_divisions(1);
         assert_eq!(
             bad.validate().unwrap_err().location().field,

@@ -47,10 +47,15 @@ pub struct PlanResult {
 /// trajectory; `retime::apply` then stretches it to the duration asked for and rounds it to
 /// the control cycle.
 ///
+/// With `options.time_limit`, the searches stop at the limit and the best plan found so far is
+/// returned, verified, with a note.
+///
 /// A stop requested through [`crate::interrupt::request`] ends it with [`crate::Error::Interrupted`]
 /// (whatever error an interrupted stage reported on its way out).
 pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
     options.validate()?;
+    let deadline = crate::interrupt::deadline_after(options.time_limit);
+    let _deadline = crate::interrupt::install(deadline.clone());
     if options.method == Method::Paper {
         check_quad_budget(task, options.quad_divisions)?;
     }
@@ -82,6 +87,13 @@ pub fn plan(task: &Task, options: &PlanOptions) -> Result<PlanResult> {
         out.notes.push(format!(
             "limits scaled by velocity_scaling {v}, acceleration_scaling {a}, jerk_scaling {j} \
              before planning: the verification and the floors are those of the scaled limits"
+        ));
+    }
+    if crate::interrupt::deadline_hit(&deadline) {
+        out.notes.push(format!(
+            "time_limit of {} s reached: the search stopped early and this is the best plan it \
+             had found (verified below like every plan)",
+            options.time_limit.unwrap_or(f64::NAN)
         ));
     }
     let trajectory = out.trajectory.to_unit(task.angle_unit());

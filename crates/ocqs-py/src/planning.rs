@@ -98,8 +98,8 @@ fn result_dict<'py>(py: Python<'py>, r: PlanResult) -> PyResult<Bound<'py, PyDic
 #[allow(clippy::too_many_arguments)]
 fn options(
     py: Python<'_>,
-    method: &str,
-    path: &str,
+    method: Option<&str>,
+    path: Option<&str>,
     theta_div: Option<f64>,
     tol: Option<f64>,
     quad_divisions: Option<usize>,
@@ -107,11 +107,12 @@ fn options(
     corridor: Option<Vec<Vec<[f64; 2]>>>,
     torque_rate: Option<f64>,
     timing: Timing,
+    time_limit: Option<f64>,
 ) -> PyResult<PlanOptions> {
     let d = PlanOptions::default();
     Ok(PlanOptions {
-        method: Method::parse(method).py_err(py)?,
-        path: PathMode::parse(path).py_err(py)?,
+        method: method.map_or(Ok(d.method), Method::parse).py_err(py)?,
+        path: path.map_or(Ok(d.path), PathMode::parse).py_err(py)?,
         theta_div: theta_div.unwrap_or(d.theta_div),
         tol: tol.unwrap_or(d.tol),
         quad_divisions: quad_divisions.unwrap_or(d.quad_divisions),
@@ -119,6 +120,7 @@ fn options(
         corridor,
         torque_rate: torque_rate.unwrap_or(d.torque_rate),
         timing,
+        time_limit,
     })
 }
 
@@ -146,16 +148,16 @@ fn timing(
 
 /// Plan one task; angles in options are radians.
 #[pyfunction]
-#[pyo3(signature = (task, method="paper", path="unconstrained", theta_div=None, tol=None,
+#[pyo3(signature = (task, method=None, path=None, theta_div=None, tol=None,
     quad_divisions=None, search=None, corridor=None, torque_rate=None, duration=None,
     min_duration=None, via_times=None, cycle=None, velocity_scaling=None,
-    acceleration_scaling=None, jerk_scaling=None))]
+    acceleration_scaling=None, jerk_scaling=None, time_limit=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
     task: PyRef<'py, PyTask>,
-    method: &str,
-    path: &str,
+    method: Option<&str>,
+    path: Option<&str>,
     theta_div: Option<f64>,
     tol: Option<f64>,
     quad_divisions: Option<usize>,
@@ -169,6 +171,7 @@ pub fn plan<'py>(
     velocity_scaling: Option<f64>,
     acceleration_scaling: Option<f64>,
     jerk_scaling: Option<f64>,
+    time_limit: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(
         py,
@@ -189,6 +192,7 @@ pub fn plan<'py>(
             acceleration_scaling,
             jerk_scaling,
         ),
+        time_limit,
     )?;
     let t: &Task = &task.inner;
     let r = crate::interruptible::run(py, || ocqs_core::plan(t, &opts))?;
@@ -197,16 +201,16 @@ pub fn plan<'py>(
 
 /// Plan many tasks in parallel; each entry is a result dict or the exception it raised.
 #[pyfunction]
-#[pyo3(signature = (tasks, method="paper", path="unconstrained", theta_div=None, tol=None,
+#[pyo3(signature = (tasks, method=None, path=None, theta_div=None, tol=None,
     quad_divisions=None, search=None, corridor=None, torque_rate=None, duration=None,
     min_duration=None, via_times=None, cycle=None, velocity_scaling=None,
-    acceleration_scaling=None, jerk_scaling=None))]
+    acceleration_scaling=None, jerk_scaling=None, time_limit=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_many<'py>(
     py: Python<'py>,
     tasks: Vec<PyRef<'py, PyTask>>,
-    method: &str,
-    path: &str,
+    method: Option<&str>,
+    path: Option<&str>,
     theta_div: Option<f64>,
     tol: Option<f64>,
     quad_divisions: Option<usize>,
@@ -220,6 +224,7 @@ pub fn plan_many<'py>(
     velocity_scaling: Option<f64>,
     acceleration_scaling: Option<f64>,
     jerk_scaling: Option<f64>,
+    time_limit: Option<f64>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let opts = options(
         py,
@@ -240,6 +245,7 @@ pub fn plan_many<'py>(
             acceleration_scaling,
             jerk_scaling,
         ),
+        time_limit,
     )?;
     let owned: Vec<Task> = tasks.iter().map(|t| t.inner.clone()).collect();
     let results = crate::interruptible::run(py, || Ok(ocqs_core::plan_many(&owned, &opts)))?;

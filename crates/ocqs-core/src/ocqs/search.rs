@@ -125,12 +125,16 @@ pub fn search_joint(
     let mut trial_positions = ctx.positions.to_vec();
     let mut trial_ends = end_points.clone();
     let mut step = theta_div;
-    for phase in 1..=MAX_PHASES {
+    'phases: for phase in 1..=MAX_PHASES {
         phases = phase;
         let before_phase = total;
         let base = end_points.clone();
         for u in 1..=MAX_STEPS {
             crate::interrupt::check()?;
+            // every exchange keeps the accepted path valid: a time limit ends the search here
+            if crate::interrupt::stop_at_deadline() {
+                break 'phases;
+            }
             let mut exchanged_at_u = 0;
             for sign in [1.0, -1.0] {
                 let theta_add = sign * u as f64 * step;

@@ -15,7 +15,7 @@ fn puma() -> Task {
 fn opts(path: PathMode) -> PlanOptions {
     PlanOptions {
         path,
-        ..PlanOptions::default()
+        ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
     }
 }
 
@@ -378,35 +378,35 @@ fn options_are_validated() {
             "theta_div",
             PlanOptions {
                 theta_div: 0.0,
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             },
         ),
         (
             "theta_div",
             PlanOptions {
                 theta_div: -1.0,
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             },
         ),
         (
             "tol",
             PlanOptions {
                 tol: 0.0,
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             },
         ),
         (
             "tol",
             PlanOptions {
                 tol: -0.1,
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             },
         ),
         (
             "quad_divisions",
             PlanOptions {
                 quad_divisions: 1,
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             },
         ),
     ];
@@ -435,10 +435,14 @@ fn corridor_is_validated_and_honoured() {
         .collect();
     let o = PlanOptions {
         corridor: Some(corridor.clone()),
-        ..PlanOptions::default()
+        ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
     };
     let p = plan_stages(&task, &o).unwrap();
-    let free = plan_stages(&task, &PlanOptions::default()).unwrap();
+    let free = plan_stages(
+        &task,
+        &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
+    )
+    .unwrap();
     // the corridor can only cost time
     for (a, b) in p.table.iter().zip(&free.table) {
         assert!(
@@ -457,7 +461,7 @@ fn corridor_is_validated_and_honoured() {
         &task,
         &PlanOptions {
             corridor: Some(bad),
-            ..PlanOptions::default()
+            ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
         },
     ) {
         Err(Error::Task { at, .. }) => {
@@ -476,7 +480,7 @@ fn corridor_is_validated_and_honoured() {
             &task,
             &PlanOptions {
                 corridor: Some(short),
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             }
         ),
         Err(Error::Task { .. })
@@ -486,7 +490,7 @@ fn corridor_is_validated_and_honoured() {
             &task,
             &PlanOptions {
                 corridor: Some(corridor[..3].to_vec()),
-                ..PlanOptions::default()
+                ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
             }
         ),
         Err(Error::Task { .. })
@@ -507,7 +511,11 @@ fn search_keeps_end_points_in_the_position_bounds() {
     ]);
     let task = Task::new(spec).unwrap();
     let lim = task.limits().position.clone().unwrap();
-    let bounds = search_bounds(&task, &PlanOptions::default()).unwrap();
+    let bounds = search_bounds(
+        &task,
+        &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
+    )
+    .unwrap();
     let n = task.n_via();
     let times = subdivide::knot_times(&initial::assumed_intervals(&task).unwrap().0);
     let movable = subdivide::movable_knots(n);
@@ -582,7 +590,7 @@ fn plan_dispatches_to_the_paper_method() {
         &task,
         &PlanOptions {
             method: Method::Paper,
-            ..PlanOptions::default()
+            ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
         },
     )
     .unwrap();

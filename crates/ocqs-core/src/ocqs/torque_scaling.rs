@@ -411,6 +411,7 @@ pub fn torque_scaling(
 mod tests {
     use super::*;
     use crate::examples::{puma600_kinematic_spec, puma600_spec};
+    use crate::options::Method;
     use crate::plan::{plan, PlanResult};
     use crate::units::AngleUnit;
 
@@ -428,7 +429,7 @@ mod tests {
     fn options(path: PathMode) -> PlanOptions {
         PlanOptions {
             path,
-            ..PlanOptions::default()
+            ..PlanOptions::new(Method::Paper, PathMode::Unconstrained)
         }
     }
 
@@ -599,7 +600,11 @@ mod tests {
     fn gravity_beyond_a_limit_is_infeasible_naming_the_joint() {
         // joint 2 (index 1) carries the upper arm: far more than 1 N·m of gravity anywhere
         let task = puma_with_torque(1, 1.0);
-        let err = plan(&task, &PlanOptions::default()).unwrap_err();
+        let err = plan(
+            &task,
+            &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
+        )
+        .unwrap_err();
         let Error::Infeasible { at, message } = &err else {
             panic!("expected Infeasible, got {err}");
         };
@@ -656,13 +661,20 @@ mod tests {
     #[test]
     fn no_robot_or_no_torque_limits_is_a_no_op() {
         let task = Task::new(puma600_kinematic_spec()).unwrap();
-        let mut plans = crate::ocqs::plan_stages(&task, &PlanOptions::default())
-            .unwrap()
-            .joints;
+        let mut plans = crate::ocqs::plan_stages(
+            &task,
+            &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
+        )
+        .unwrap()
+        .joints;
         let before = plans.clone();
-        assert!(torque_scaling(&task, &PlanOptions::default(), &mut plans)
-            .unwrap()
-            .is_none());
+        assert!(torque_scaling(
+            &task,
+            &PlanOptions::new(Method::Paper, PathMode::Unconstrained),
+            &mut plans
+        )
+        .unwrap()
+        .is_none());
         assert_eq!(plans, before);
     }
 }

@@ -424,7 +424,8 @@ pub fn plan_full_space(
         (Err(_), Some(Ok(b))) => Ok(b),
         (Err(e), _) => Err(e),
     };
-    if slowed {
+    // past a time limit, a full-space design in hand is the answer
+    if slowed && !(best.is_ok() && crate::interrupt::stop_at_deadline()) {
         let reason = match &best {
             Ok(_) => "the torque stage slowed the full-space design".to_string(),
             Err(e) => format!("full-space design failed ({e})"),

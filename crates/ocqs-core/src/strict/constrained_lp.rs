@@ -619,7 +619,10 @@ impl Outer {
         ev
     }
     fn out(&self) -> bool {
-        self.work >= self.max_work || crate::interrupt::requested()
+        // a time limit ends the outer steps like the work budget: with the best design so far
+        self.work >= self.max_work
+            || crate::interrupt::requested()
+            || crate::interrupt::stop_at_deadline()
     }
     fn margin(ev: &[JointEval]) -> f64 {
         ev.iter().map(|e| e.mu).fold(f64::INFINITY, f64::min)

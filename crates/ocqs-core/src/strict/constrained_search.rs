@@ -267,8 +267,9 @@ impl<'a> Planner<'a> {
                 (1..n - 1).rev().collect()
             };
             for i in order {
-                if crate::interrupt::requested() {
-                    return; // `plan` reports the interruption
+                // every block move keeps the motion valid, so a time limit can stop here too
+                if crate::interrupt::requested() || crate::interrupt::stop_at_deadline() {
+                    return; // `plan` reports an interruption
                 }
                 self.block_move(i);
             }

@@ -673,8 +673,9 @@ impl JointMotion {
         // nothing else, so with the same neighbours it would return the same value again
         let mut seen: Vec<Option<(u64, u64)>> = vec![None; n];
         for _sweep in 0..4 {
-            if crate::interrupt::requested() {
-                return; // `prepare` reports the interruption
+            // each sweep keeps what it gained, so a time limit can stop between sweeps
+            if crate::interrupt::requested() || crate::interrupt::stop_at_deadline() {
+                return; // `prepare` reports an interruption
             }
             let before = total;
             for k in 1..n {
@@ -1149,7 +1150,10 @@ pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
     let stop_all = joints.iter().map(|m| m.duration()).fold(0.0f64, f64::max);
     // the joints are independent until they are synchronised: one per rayon task (the result
     // does not depend on the thread count)
-    joints.par_iter_mut().for_each(JointMotion::optimise_turns);
+    let deadline = crate::interrupt::current();
+    joints.par_iter_mut().for_each(|m| {
+        crate::interrupt::within(deadline.clone(), || m.optimise_turns());
+    });
     crate::interrupt::check()?;
     Ok((joints, stop_all))
 }

@@ -932,8 +932,9 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         converged: false,
     };
     for iter in 0..set.max_iter {
-        if crate::interrupt::requested() {
-            return failed(it, iter); // `plan` reports the interruption
+        // a time limit fails this solve: the rounds keep the last clean solution
+        if crate::interrupt::requested() || crate::interrupt::stop_at_deadline() {
+            return failed(it, iter); // `plan` reports an interruption
         }
         let pinf = sv.evaluate(&it.x);
         let (csum, ccnt) = sv.complementarity(&it, None);
