@@ -60,6 +60,10 @@ const HULL_ROUNDS: usize = 4;
 /// bounds; it is moved this far inside them and its multipliers set to this complementarity).
 const WARM_MU: f64 = 1e-4;
 const WARM_PUSH: f64 = 1e-3;
+/// Iteration cap of a warm round: a refined grid started next to the last solution converges in
+/// a few tens of iterations or not at all (then the last clean solution is kept), so a failing
+/// round should not run to the cold solve's cap.
+const WARM_MAX_ITER: usize = 80;
 
 /// What the design found.
 #[derive(Debug, Clone)]
@@ -190,6 +194,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         ..Default::default()
     };
     let warm = ipm::Settings {
+        max_iter: opts.max_iter.min(WARM_MAX_ITER),
         mu0: WARM_MU,
         push: WARM_PUSH,
         monotone_start: false,
