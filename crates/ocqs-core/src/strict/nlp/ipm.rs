@@ -49,12 +49,9 @@ impl Default for Settings {
             max_iter: 200,
             tol: 1e-9,
             dual_tol: 1e-6,
-            mu0: std::env::var("MU0")
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(0.1),
+            mu0: 0.1,
             push: 1e-2,
-            monotone_start: std::env::var_os("FREE_START").is_none(),
+            monotone_start: true,
         }
     }
 }
@@ -428,35 +425,11 @@ impl<'a> Solver<'a> {
     fn evaluate(&mut self, x: &[f64]) -> f64 {
         let (p, lay) = (self.p, self.lay);
         let mut inf: f64 = 0.0;
-        let mut worst = (0.0, 0, 0, false);
-        for (bi, (b, wk)) in p.blocks.iter().zip(&mut self.works).enumerate() {
+        for (b, wk) in p.blocks.iter().zip(&mut self.works) {
             wk.evaluate(p, &lay, b, x);
-            for (e, c) in wk.c.iter().enumerate() {
-                inf = inf.max(c.abs());
-                if c.abs() > worst.0 {
-                    worst = (c.abs(), bi, e, true);
-                }
-            }
-            for (r, d) in wk.d.iter().enumerate() {
-                let v = (d - x[lay.s + b.row_off + r]).abs();
-                inf = inf.max(v);
-                if v > worst.0 {
-                    worst = (v, bi, r, false);
-                }
-            }
-        }
-        if std::env::var_os("OCQS_NLP_TRACE_PRIMAL").is_some() {
-            let b = &p.blocks[worst.1];
-            eprintln!(
-                "   primal worst {:.2e} block {} (seg {} joint {} k {}) {} {}",
-                worst.0,
-                worst.1,
-                b.seg,
-                b.joint,
-                b.k(),
-                if worst.3 { "end" } else { "row" },
-                worst.2
-            );
+            let row = |r: usize, d: &f64| (d - x[lay.s + b.row_off + r]).abs();
+            inf = wk.c.iter().fold(inf, |m, c| m.max(c.abs()));
+            inf = wk.d.iter().enumerate().fold(inf, |m, (r, d)| m.max(row(r, d)));
         }
         inf
     }
@@ -664,10 +637,7 @@ impl<'a> Solver<'a> {
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         // the durations are the only nonlinearity: a step that changes one by more than a
         // fraction of itself leaves the region where the linearisation holds
-        let h_step: f64 = std::env::var("H_STEP")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(H_STEP);
+        let h_step = H_STEP;
         for s in 0..self.p.nseg {
             let (h, dh) = (it.x[self.lay.h + s], d.dx[self.lay.h + s]);
             if dh.abs() > h_step * h {
@@ -754,9 +724,6 @@ impl<'a> Solver<'a> {
             let fixed_z = i >= lay.z && i < lay.u && !self.lo[i].is_finite();
             if !fixed_z {
                 let e = (r[i] - it.zl[i] + it.zu[i]).abs();
-                if e > err && std::env::var_os("OCQS_NLP_TRACE_DUAL").is_some() {
-                    eprintln!("   dual worst at {i} (h {} z {} u {} s {}): {e:.3e} x {:.6e} lo {:.3e} hi {:.3e} zl {:.3e} zu {:.3e} r {:.3e}", lay.h, lay.z, lay.u, lay.s, it.x[i], self.lo[i], self.hi[i], it.zl[i], it.zu[i], r[i]);
-                }
                 err = err.max(e);
                 ysum += it.zl[i] + it.zu[i];
             }
@@ -1003,14 +970,10 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 sv.direction(&it, &zero, &zero, &mut aff);
                 let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
                 let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
-                let smin: f64 = std::env::var("SIGMA_MIN")
-                    .ok()
-                    .and_then(|s| s.parse().ok())
-                    .unwrap_or(0.0);
+                // Mehrotra's centring: (affine complementarity / current)^3
                 let sigma = (caff / csum.max(f64::MIN_POSITIVE))
                     .clamp(0.0, 1.0)
-                    .powi(3)
-                    .max(smin);
+                    .powi(3);
                 let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
                 // corrector: target μ less the affine step's second-order term
                 for i in 0..lay.n {

@@ -124,12 +124,6 @@ impl BlockFactor {
                 sd[e * 3 + e] += delta;
             }
             if cholesky(&mut sd, 3) {
-                if std::env::var_os("OCQS_NLP_TRACE_S").is_some() && delta > DELTA_C * scale * 2.0 {
-                    eprintln!(
-                        "   S bumped: diag {:.2e} {:.2e} {:.2e} delta {delta:.2e}",
-                        s[0], s[4], s[8]
-                    );
-                }
                 self.ls = sd;
                 self.delta_c = delta;
                 ok = true;

@@ -299,22 +299,6 @@ fn joint_pieces(p: &Problem, lay: &Layout, x: &[f64], task: &Task, j: usize) -> 
             v += a * tau + u * tau * tau / 2.0;
             a += u * tau;
         }
-        if std::env::var_os("OCQS_POLISH_TRACE").is_some() {
-            let z1 = lay.z + p.z_index(s + 1, j);
-            let w: Vec<f64> = [x[z], x[z + 1]]
-                .into_iter()
-                .chain((0..b.k()).map(|m| x[lay.u + b.u_off + m]))
-                .chain([x[z1], x[z1 + 1]])
-                .collect();
-            let hh = x[lay.h + s];
-            let hp = [1.0, hh, hh * hh, hh * hh * hh];
-            eprintln!(
-                "block s{s} j{j}: integrated end p err {:.3e}, model c0 {:.3e} (x P = {:.3e})",
-                pp - q[s + 1][j],
-                b.rows.ends[0].value(&hp, &w),
-                b.rows.ends[0].value(&hp, &w) * sc.p
-            );
-        }
     }
     out
 }
