@@ -16,6 +16,11 @@ use std::time::Instant;
 use tasks::strict_suite;
 
 fn main() {
+    // ROUNDS=r: refinement rounds of the design (default NlpOptions's)
+    let mut opts = NlpOptions::default();
+    if let Some(r) = std::env::var("ROUNDS").ok().and_then(|s| s.parse().ok()) {
+        opts.rounds = r;
+    }
     let n: usize = std::env::args().nth(1).map_or(300, |s| s.parse().unwrap());
     let file = std::env::args()
         .nth(2)
@@ -64,7 +69,7 @@ fn main() {
         .iter()
         .map(|(t, _)| {
             let t1 = Instant::now();
-            let r = plan_nlp(t, None, &NlpOptions::default());
+            let r = plan_nlp(t, None, &opts);
             let dt = t1.elapsed().as_secs_f64();
             match r {
                 Ok(o) => {
