@@ -50,11 +50,7 @@ fn plans(c: &mut Criterion) {
         (Method::Strict, PathMode::Constrained),
         (Method::Lin1983, PathMode::Constrained),
     ] {
-        let opts = PlanOptions {
-            method,
-            path,
-            ..PlanOptions::default()
-        };
+        let opts = PlanOptions::new(method, path);
         if plan(&task, &opts).is_err() {
             continue;
         }
@@ -66,11 +62,7 @@ fn plans(c: &mut Criterion) {
 }
 
 fn strict_unconstrained(c: &mut Criterion) {
-    let opts = PlanOptions {
-        method: Method::Strict,
-        path: PathMode::Unconstrained,
-        ..PlanOptions::default()
-    };
+    let opts = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
     let mut g = c.benchmark_group("strict_unconstrained");
     g.sample_size(20);
     for (name, spec) in [
@@ -91,16 +83,9 @@ fn strict_unconstrained(c: &mut Criterion) {
 
 fn verifier(c: &mut Criterion) {
     let task = Task::new(puma600_kinematic_spec()).unwrap();
-    let opts = PlanOptions {
-        method: Method::Lin1983,
-        path: PathMode::Constrained,
-        ..PlanOptions::default()
-    };
+    let opts = PlanOptions::new(Method::Lin1983, PathMode::Constrained);
     let traj = plan(&task, &opts).unwrap().trajectory;
-    let vo = VerifyOptions {
-        path: PathMode::Constrained,
-        ..VerifyOptions::default()
-    };
+    let vo = VerifyOptions::new(PathMode::Constrained);
     c.bench_function("verify_puma600_no_torque", |b| {
         b.iter(|| verify(black_box(&traj), &task, &vo).unwrap())
     });

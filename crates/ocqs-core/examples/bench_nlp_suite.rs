@@ -60,10 +60,7 @@ fn main() {
             b
         }
     };
-    let vopts = VerifyOptions {
-        path: PathMode::Constrained,
-        ..Default::default()
-    };
+    let vopts = VerifyOptions::new(PathMode::Constrained);
     let t0 = Instant::now();
     let res: Vec<(Result<f64, String>, f64, usize)> = cases
         .iter()

@@ -46,15 +46,8 @@ fn random_task(g: &mut Lcg, nj: usize, nv: usize) -> Task {
 }
 
 fn main() {
-    let opts = PlanOptions {
-        method: ocqs_core::Method::Strict,
-        path: PathMode::Constrained,
-        ..Default::default()
-    };
-    let vopts = VerifyOptions {
-        path: PathMode::Constrained,
-        ..Default::default()
-    };
+    let opts = PlanOptions::new(ocqs_core::Method::Strict, PathMode::Constrained);
+    let vopts = VerifyOptions::new(PathMode::Constrained);
     let task = Task::new(puma600_kinematic_spec()).unwrap();
     let t0 = Instant::now();
     let out = plan_strict(&task, &opts).unwrap();

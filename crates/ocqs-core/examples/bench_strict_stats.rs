@@ -39,11 +39,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 fn opts(path: PathMode) -> PlanOptions {
-    PlanOptions {
-        method: Method::Strict,
-        path,
-        ..Default::default()
-    }
+    PlanOptions::new(Method::Strict, path)
 }
 
 /// Median wall time of `reps` calls (seconds).

@@ -41,8 +41,16 @@ impl Method {
     }
 }
 
+/// The rate (Hz) at which torque is checked along a trajectory unless told otherwise: the default
+/// of [`PlanOptions::torque_rate`] and [`crate::VerifyOptions::torque_rate`].
+pub const DEFAULT_TORQUE_RATE: f64 = 1000.0;
+
 /// Options of [`crate::plan()`]. Angles here are in radians (the engine's unit); the Python layer converts.
+///
+/// Built with [`PlanOptions::new`] and the setters, so code keeps compiling when options are
+/// added (`#[non_exhaustive]`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PlanOptions {
     /// Which planner.
     pub method: Method,
@@ -83,7 +91,7 @@ impl Default for PlanOptions {
             quad_divisions: 8,
             search: true,
             corridor: None,
-            torque_rate: 1000.0,
+            torque_rate: DEFAULT_TORQUE_RATE,
             timing: Timing::default(),
             time_limit: None,
         }

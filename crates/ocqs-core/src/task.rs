@@ -167,8 +167,12 @@ impl LimitsSpec {
 /// Timing of a plan (task-file `[timing]` table, and [`crate::PlanOptions::timing`]); every
 /// field optional. In a plan the options given to [`crate::plan()`] win over the task file's,
 /// field by field ([`Timing::or`]). Seconds; scaling factors are plain numbers.
+///
+/// Built with its setters (`Timing::default().duration(20.0).cycle(0.004)`), so code keeps
+/// compiling when a field is added (`#[non_exhaustive]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive]
 pub struct Timing {
     /// Exactly this total time, every limit still honoured (the fastest plan stretched).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -192,6 +196,47 @@ pub struct Timing {
     /// Factor in (0, 1] on the jerk limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub jerk_scaling: Option<f64>,
+}
+
+/// A builder: each setter takes a value or `None` (`Timing::default().duration(20.0)`,
+/// `.cycle(None)`) and keeps the other fields; [`Timing::validate`] (and [`crate::plan()`])
+/// checks the whole.
+impl Timing {
+    /// Sets [`Timing::duration`] (seconds).
+    pub fn duration(mut self, seconds: impl Into<Option<f64>>) -> Self {
+        self.duration = seconds.into();
+        self
+    }
+    /// Sets [`Timing::min_duration`] (seconds).
+    pub fn min_duration(mut self, seconds: impl Into<Option<f64>>) -> Self {
+        self.min_duration = seconds.into();
+        self
+    }
+    /// Sets [`Timing::via_times`] (seconds, one per via point).
+    pub fn via_times(mut self, instants: impl Into<Option<Vec<f64>>>) -> Self {
+        self.via_times = instants.into();
+        self
+    }
+    /// Sets [`Timing::cycle`] (seconds).
+    pub fn cycle(mut self, seconds: impl Into<Option<f64>>) -> Self {
+        self.cycle = seconds.into();
+        self
+    }
+    /// Sets [`Timing::velocity_scaling`] (in (0, 1]).
+    pub fn velocity_scaling(mut self, factor: impl Into<Option<f64>>) -> Self {
+        self.velocity_scaling = factor.into();
+        self
+    }
+    /// Sets [`Timing::acceleration_scaling`] (in (0, 1]).
+    pub fn acceleration_scaling(mut self, factor: impl Into<Option<f64>>) -> Self {
+        self.acceleration_scaling = factor.into();
+        self
+    }
+    /// Sets [`Timing::jerk_scaling`] (in (0, 1]).
+    pub fn jerk_scaling(mut self, factor: impl Into<Option<f64>>) -> Self {
+        self.jerk_scaling = factor.into();
+        self
+    }
 }
 
 impl Timing {

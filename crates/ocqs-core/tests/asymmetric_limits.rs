@@ -107,10 +107,7 @@ fn the_verifier_checks_each_end_of_a_range() {
         verify(
             &cruise(v),
             &task,
-            &VerifyOptions {
-                path: PathMode::Unconstrained,
-                ..Default::default()
-            },
+            &VerifyOptions::new(PathMode::Unconstrained),
         )
         .unwrap()
     };
@@ -138,11 +135,7 @@ fn the_verifier_checks_each_end_of_a_range() {
 }
 
 fn strict(path: PathMode) -> PlanOptions {
-    PlanOptions {
-        method: Method::Strict,
-        path,
-        ..Default::default()
-    }
+    PlanOptions::new(Method::Strict, path)
 }
 
 #[test]

@@ -41,11 +41,7 @@ fn long_task(n_via: usize) -> Task {
 }
 
 fn options(method: Method, path: PathMode) -> PlanOptions {
-    PlanOptions {
-        method,
-        path,
-        ..PlanOptions::default()
-    }
+    PlanOptions::new(method, path)
 }
 
 #[test]

@@ -176,15 +176,7 @@ fn task(unit: &str, via: &[Vec<f64>]) -> Task {
 }
 
 fn run(traj: &Trajectory, task: &Task, path: PathMode) -> Verification {
-    verify(
-        traj,
-        task,
-        &VerifyOptions {
-            path,
-            ..VerifyOptions::default()
-        },
-    )
-    .unwrap()
+    verify(traj, task, &VerifyOptions::new(path)).unwrap()
 }
 
 const KINEMATIC: [Quantity; 3] = [Quantity::Velocity, Quantity::Acceleration, Quantity::Jerk];
@@ -567,10 +559,7 @@ fn errors_name_the_mismatch() {
     )
     .unwrap_err();
     assert_eq!(e.location().field, "via_times");
-    let bad = VerifyOptions {
-        rtol: f64::NAN,
-        ..VerifyOptions::default()
-    };
+    let bad = VerifyOptions::default().rtol(f64::NAN);
     assert!(verify(&m.traj, &task("deg", &m.via), &bad).is_err());
 }
 

@@ -61,8 +61,25 @@ fn wait<T: Send>(py: Python<'_>, rx: Receiver<T>) -> (Option<T>, bool, Receiver<
     })
 }
 
+/// A panic of the engine (a bug) as `ocqs.OcqsError("internal error: …")`: an `Exception` a
+/// caller can catch, where pyo3's `PanicException` is a `BaseException` that `except Exception`
+/// lets through.
+fn internal_error(py: Python<'_>, payload: &(dyn std::any::Any + Send)) -> PyErr {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into());
+    let message = format!("internal error (a bug in ocqs; please report it with the task): {what}");
+    let build = || -> PyResult<PyErr> {
+        let cls = py.import("ocqs.errors")?.getattr("OcqsError")?;
+        Ok(PyErr::from_value(cls.call1((message.clone(),))?))
+    };
+    build().unwrap_or_else(|err| err)
+}
+
 /// Run `f` (an engine call) so that Ctrl-C stops it: see the module notes. Errors convert as
-/// everywhere else; a panic on the worker is re-raised here (pyo3 makes it a `PanicException`).
+/// everywhere else; a panic on the worker (a bug) becomes `ocqs.OcqsError("internal error: …")`.
 pub fn run<T, F>(py: Python<'_>, f: F) -> PyResult<T>
 where
     T: Send,
@@ -90,7 +107,7 @@ where
             if gone {
                 // the worker ended without a result: it panicked
                 return match worker.join() {
-                    Err(payload) => std::panic::resume_unwind(payload),
+                    Err(payload) => Err(internal_error(py, payload.as_ref())),
                     Ok(()) => Err(pyo3::exceptions::PyRuntimeError::new_err(
                         "internal: the engine thread ended without a result",
                     )),

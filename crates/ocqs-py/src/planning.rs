@@ -110,18 +110,18 @@ fn options(
     time_limit: Option<f64>,
 ) -> PyResult<PlanOptions> {
     let d = PlanOptions::default();
-    Ok(PlanOptions {
-        method: method.map_or(Ok(d.method), Method::parse).py_err(py)?,
-        path: path.map_or(Ok(d.path), PathMode::parse).py_err(py)?,
-        theta_div: theta_div.unwrap_or(d.theta_div),
-        tol: tol.unwrap_or(d.tol),
-        quad_divisions: quad_divisions.unwrap_or(d.quad_divisions),
-        search: search.unwrap_or(d.search),
-        corridor,
-        torque_rate: torque_rate.unwrap_or(d.torque_rate),
-        timing,
-        time_limit,
-    })
+    Ok(PlanOptions::new(
+        method.map_or(Ok(d.method), Method::parse).py_err(py)?,
+        path.map_or(Ok(d.path), PathMode::parse).py_err(py)?,
+    )
+    .theta_div(theta_div.unwrap_or(d.theta_div))
+    .tol(tol.unwrap_or(d.tol))
+    .quad_divisions(quad_divisions.unwrap_or(d.quad_divisions))
+    .search(search.unwrap_or(d.search))
+    .corridor(corridor)
+    .torque_rate(torque_rate.unwrap_or(d.torque_rate))
+    .timing(timing)
+    .time_limit(time_limit))
 }
 
 /// The timing options as the engine's [`Timing`] (validated there).
@@ -135,15 +135,14 @@ fn timing(
     acceleration_scaling: Option<f64>,
     jerk_scaling: Option<f64>,
 ) -> Timing {
-    Timing {
-        duration,
-        min_duration,
-        via_times,
-        cycle,
-        velocity_scaling,
-        acceleration_scaling,
-        jerk_scaling,
-    }
+    Timing::default()
+        .duration(duration)
+        .min_duration(min_duration)
+        .via_times(via_times)
+        .cycle(cycle)
+        .velocity_scaling(velocity_scaling)
+        .acceleration_scaling(acceleration_scaling)
+        .jerk_scaling(jerk_scaling)
 }
 
 /// Plan one task; angles in options are radians.
@@ -277,11 +276,10 @@ pub fn verify<'py>(
     rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mode = PathMode::parse(path).py_err(py)?;
-    let opts = VerifyOptions {
-        path: mode,
-        torque_rate,
-        rtol: rtol.unwrap_or(VerifyOptions::default().rtol),
-    };
+    let mut opts = VerifyOptions::new(mode).torque_rate(torque_rate);
+    if let Some(r) = rtol {
+        opts = opts.rtol(r);
+    }
     let (tr, t) = (&trajectory.inner, &task.inner);
     let v = crate::interruptible::run(py, || ocqs_core::verify(tr, t, &opts))?;
     verification_dict(py, &v)

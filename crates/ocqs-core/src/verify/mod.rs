@@ -165,7 +165,11 @@ impl Violation {
 }
 
 /// Options of [`verify`].
+///
+/// Built with [`VerifyOptions::new`] and the setters, so code keeps compiling when options are
+/// added (`#[non_exhaustive]`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct VerifyOptions {
     /// Which via-point rule applies (§III.4).
     pub path: PathMode,
@@ -180,7 +184,7 @@ impl Default for VerifyOptions {
     fn default() -> Self {
         VerifyOptions {
             path: PathMode::Unconstrained,
-            torque_rate: 1000.0,
+            torque_rate: crate::options::DEFAULT_TORQUE_RATE,
             rtol: 1e-9,
         }
     }

@@ -91,11 +91,7 @@ pub enum PlanOutcome {
 /// Plan `task` with `method` in `path`: a result whose verification is the verifier's own
 /// verdict on the returned trajectory, or a typed error.
 pub fn plan_checked(task: &Task, method: Method, path: PathMode) -> PlanOutcome {
-    let opts = PlanOptions {
-        method,
-        path,
-        ..PlanOptions::default()
-    };
+    let opts = PlanOptions::new(method, path);
     match plan(task, &opts) {
         Err(e) => {
             must_be_allowed("plan", &e);
@@ -111,11 +107,7 @@ pub fn plan_checked(task: &Task, method: Method, path: PathMode) -> PlanOutcome 
             let again = verify(
                 &r.trajectory,
                 task,
-                &VerifyOptions {
-                    path,
-                    torque_rate: opts.torque_rate,
-                    ..VerifyOptions::default()
-                },
+                &VerifyOptions::new(path).torque_rate(opts.torque_rate),
             )
             .expect("a returned trajectory verifies without error");
             assert_eq!(again.ok, r.verification.ok, "reported verification differs");

@@ -429,7 +429,10 @@ impl<'a> Solver<'a> {
             wk.evaluate(p, &lay, b, x);
             let row = |r: usize, d: &f64| (d - x[lay.s + b.row_off + r]).abs();
             inf = wk.c.iter().fold(inf, |m, c| m.max(c.abs()));
-            inf = wk.d.iter().enumerate().fold(inf, |m, (r, d)| m.max(row(r, d)));
+            inf =
+                wk.d.iter()
+                    .enumerate()
+                    .fold(inf, |m, (r, d)| m.max(row(r, d)));
         }
         inf
     }
@@ -971,9 +974,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
                 let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
                 // Mehrotra's centring: (affine complementarity / current)^3
-                let sigma = (caff / csum.max(f64::MIN_POSITIVE))
-                    .clamp(0.0, 1.0)
-                    .powi(3);
+                let sigma = (caff / csum.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0).powi(3);
                 let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
                 // corrector: target μ less the affine step's second-order term
                 for i in 0..lay.n {

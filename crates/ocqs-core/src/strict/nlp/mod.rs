@@ -136,6 +136,10 @@ fn phase_grid(task: &Task, j: usize, s: usize, min_pieces: usize) -> (Vec<f64>, 
         .map(|ph| ph.duration / total)
         .filter(|f| *f > PHASE_MIN)
         .collect();
+    if frac.is_empty() {
+        // limits so far from the move that every phase is negligible (or not finite): equal pieces
+        return (vec![1.0 / min_pieces as f64; min_pieces], fast);
+    }
     while frac.len() < min_pieces {
         let (i, f) = frac
             .iter()
@@ -406,6 +410,36 @@ mod tests {
                     path: crate::PathMode::Constrained,
                     ..Default::default()
                 },
+            )
+            .unwrap();
+            assert!(v.ok, "{v}");
+        }
+    }
+
+    /// Limits 150 orders of magnitude above the move (issue 17's probe): every phase of the
+    /// first grid's run is negligible; once an index panic, now a grid of equal pieces and a
+    /// plan or a typed error.
+    #[test]
+    fn huge_velocity_limits_do_not_panic() {
+        let spec = crate::task::TaskSpec {
+            via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
+            limits: crate::task::LimitsSpec {
+                velocity: vec![1e150, 1e150],
+                acceleration: vec![1.0, 1.0],
+                jerk: vec![1.0, 1.0],
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let task = Task::new(spec).unwrap();
+        let (frac, _) = phase_grid(&task, 0, 0, 6);
+        assert_eq!(frac.len(), 6);
+        assert!((frac.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        if let Ok(out) = plan_nlp(&task, None, &NlpOptions::default()) {
+            let v = crate::verify(
+                &out.trajectory,
+                &task,
+                &crate::VerifyOptions::new(crate::PathMode::Constrained),
             )
             .unwrap();
             assert!(v.ok, "{v}");
