@@ -776,3 +776,46 @@ fn measure_speed() {
         );
     }
 }
+
+/// Limits many orders of magnitude apart (jerk 10⁸ against acceleration 2.5, issue 17): an
+/// acceleration step that the jerk limit ramps within the time axis' floating-point resolution
+/// at the break is rounding, not an infinite jerk; a step a hundred times larger still is.
+#[test]
+fn a_step_below_the_time_resolution_of_a_huge_jerk_limit_is_not_a_jump() {
+    let jerk = 1e8;
+    let build = |da: f64| {
+        let mut b = Builder::new(0.0);
+        b.push(jerk, 2e-8); // a = 2
+        b.push(0.0, 1.0);
+        b.a += da;
+        let a = b.a;
+        b.push(-jerk, a / jerk);
+        // brake at −2: ramp down, hold, ramp back to zero, ending at rest
+        let ramp = 2.0 / jerk;
+        let hold = (b.v - 2.0 * ramp) / 2.0;
+        b.push(-jerk, ramp);
+        b.push(0.0, hold);
+        b.push(jerk, ramp);
+        let end = b.q;
+        let traj = Trajectory::new(vec![b.finish()], vec![], AngleUnit::Rad).unwrap();
+        let spec = TaskSpec {
+            angle_unit: "rad".into(),
+            via_points: vec![vec![0.0], vec![end]],
+            limits: LimitsSpec {
+                velocity: vec![10.0],
+                acceleration: vec![2.5],
+                jerk: vec![jerk],
+                ..LimitsSpec::default()
+            },
+            ..TaskSpec::default()
+        };
+        run(&traj, &Task::new(spec).unwrap(), PathMode::Unconstrained)
+    };
+    // rtol·A = 2.5e-9 < 1e-8 < J · 4ε · t ≈ 9e-8 at t ≈ 1 s
+    let small = build(1e-8);
+    assert!(small.ok, "{small}");
+    let large = build(1e-6);
+    assert!(!large.ok);
+    assert_eq!(large.violations[0].quantity, Quantity::Jerk);
+    assert_eq!(large.violations[0].of, Some(Quantity::Acceleration));
+}

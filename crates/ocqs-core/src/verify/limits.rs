@@ -79,11 +79,35 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
     }
 }
 
+/// Floating-point resolution of an instant `t`, seconds: a few ulps of it (and of the piece's
+/// length, for pieces that start at 0).
+fn time_resolution(t: f64) -> f64 {
+    TIME_ULPS * f64::EPSILON * t.abs()
+}
+
+/// Ulps of the time axis within which a step of derivative d is indistinguishable from a ramp at
+/// the limit of derivative d + 1 (see [`check_continuity`]).
+const TIME_ULPS: f64 = 4.0;
+
+/// The step of derivative `order` that the limit of derivative `order + 1` covers within the
+/// time resolution at `t`: a jump smaller than this is a ramp shorter than the instant can be
+/// told apart from its neighbours in floating point (a jerk limit of 10⁸ ramps 2 rad/s² in
+/// 2·10⁻⁸ s, and at t = 2 s one ulp of time is 4.4·10⁻¹⁶ s). Nothing for a position step.
+fn resolvable_step(ctx: &Context, order: usize, j: usize, t: f64) -> f64 {
+    if order == 0 {
+        return 0.0;
+    }
+    ctx.limit(order + 1, j) * time_resolution(t)
+}
+
 /// Continuity of θ, θ̇ and θ̈ at every interior break of every joint: a step in derivative d is
 /// an infinite derivative d + 1 (an acceleration jump is a jerk violation of value inf). The
 /// tolerance is `rtol` relative to the larger of the quantity's scale (limit, or the joint's
 /// range for θ) and the values themselves, which covers the rounding of `c0 + c1 h + c2 h² +
-/// c3 h³` at the left end of a piece.
+/// c3 h³` at the left end of a piece, plus for θ̇ and θ̈ the step that the next derivative's
+/// limit covers within the time axis' resolution at the break ([`resolvable_step`]): with limits
+/// many orders of magnitude apart (jerk 10⁸ against acceleration 2), the pieces' rounding
+/// otherwise reads as an infinite jerk.
 pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
     for (j, p) in ctx.traj.joints().iter().enumerate() {
         let (b, c) = (p.breaks(), p.coeffs());
@@ -97,7 +121,8 @@ pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
                 } else {
                     ctx.limit(order, j)
                 };
-                let tol = ctx.opts.rtol * scale.max(left.abs()).max(right.abs());
+                let tol = ctx.opts.rtol * scale.max(left.abs()).max(right.abs())
+                    + resolvable_step(ctx, order, j, b[k]);
                 if (right - left).abs() > tol || !(right - left).is_finite() {
                     let q = Quantity::of_order(order + 1).unwrap_or(Quantity::Jerk);
                     let limit = ctx.reported_limit(order + 1, j, right - left);
@@ -112,8 +137,9 @@ pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
 }
 
 /// θ̇ and θ̈ at t = 0 and t = duration equal the task's start and end values (Appendix A presets
-/// them; zero by default). Tolerance `rtol` relative to the velocity or acceleration limit; the
-/// ratio recorded is |error| / limit.
+/// them; zero by default). Tolerance `rtol` relative to the velocity or acceleration limit, plus
+/// at the end the step the next derivative's limit covers within the time resolution of the
+/// duration (as for continuity); the ratio recorded is |error| / limit.
 pub(super) fn check_boundary(ctx: &Context, col: &mut Collector) {
     col.checked(Quantity::Boundary);
     let spec = &ctx.task.spec().boundary;
@@ -132,8 +158,11 @@ pub(super) fn check_boundary(ctx: &Context, col: &mut Collector) {
             let value = poly_eval(coeffs, s, order);
             let required = given(wanted, j);
             // the user's number in the trajectory's unit (`to_task` is exactly 1 when they agree)
-            let ratio = (value - required / ctx.to_task).abs() / ctx.limit(order, j);
-            if ratio > ctx.opts.rtol || ratio.is_nan() {
+            let error = (value - required / ctx.to_task).abs();
+            let ratio = error / ctx.limit(order, j);
+            let allowed =
+                ctx.opts.rtol + resolvable_step(ctx, order, j, time) / ctx.limit(order, j);
+            if ratio > allowed || ratio.is_nan() {
                 let mut v =
                     Violation::new(j, Quantity::Boundary, time, value * ctx.to_task, required);
                 v.of = Quantity::of_order(order);
