@@ -81,3 +81,18 @@ def test_progress_shows_a_clock_only_past_its_delay_and_clears_it():
     with elapsed("planning", stream=silent, after=0.0, every=0.01):
         time.sleep(0.05)
     assert silent.getvalue() == ""
+
+
+def test_binding_says_what_sets_each_segment(puma):
+    res = ocqs.plan(puma)
+    b = res.binding
+    assert len(b) == len(puma.via_points) - 1
+    assert [x.segment for x in b] == list(range(len(b)))
+    assert all(x.quantity in ("velocity", "acceleration", "jerk", "torque") for x in b)
+    assert all(0 < x.ratio <= 1 + 1e-9 for x in b)  # verified: nothing above its limit
+    # a minimum-time plan has a limit reached in every segment it could otherwise shorten
+    assert sum(x.ratio > 0.999 for x in b) >= len(b) - 1, b
+    assert "binding per segment" in str(res)
+    # played twice as slowly, every velocity ratio halves (acceleration a quarter, jerk an eighth)
+    slow = ocqs.plan(puma, duration=2 * res.duration)
+    assert all(x.ratio < 0.51 for x in slow.binding), slow.binding

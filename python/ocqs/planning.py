@@ -118,12 +118,28 @@ class PlanResult:
         if self.stages:
             lines += ["", "stages: " + ", ".join(f"{n} {t:.3f} s" for n, t in self.stages)]
         lines += ["", "verification: " + self.verification.summary(), str(self.verification)]
+        if self.binding:
+            shown = self.binding[:_SHOWN_SEGMENTS]
+            more = len(self.binding) - len(shown)
+            lines += ["binding per segment (joint 0-based, ratio to its limit): " + "; ".join(
+                f"{b.segment}: J{b.joint} {b.quantity} {b.ratio:.3f}" for b in shown) + (f"; … {more} more" if more else "")]
         lines += [f"note: {n}" for n in self.notes]
         return "\n".join(lines)
+
+    @property
+    def binding(self):
+        """Per segment (via point i to i + 1), what sets its pace: a list of
+        :class:`ocqs.verification.Binding` (segment, joint, quantity, ratio), as the verifier found
+        it — the joint and quantity (velocity, acceleration, jerk, torque) with the largest ratio
+        to its limit there."""
+        return self.verification.binding
 
     def __repr__(self) -> str:
         return f"ocqs.PlanResult(method={self.method!r}, path={self.path!r}, duration={self.duration:.4f}, ok={self.verification.ok})"
 
+
+#: How many segments ``str(PlanResult)`` lists in its binding line.
+_SHOWN_SEGMENTS = 12
 
 #: The timing options of :func:`plan` (the task file's ``[timing]`` table has the same keys).
 TIMING_OPTIONS = ("duration", "min_duration", "via_times", "cycle", "velocity_scaling", "acceleration_scaling",

@@ -25,6 +25,17 @@ class Violation(NamedTuple):
     via_point: Optional[int] = None
 
 
+class Binding(NamedTuple):
+    """What sets the pace of one segment (via point ``segment`` to ``segment + 1``): the joint
+    (0-based) and quantity ("velocity", "acceleration", "jerk" or "torque") with the largest
+    |value| / limit there, and that ratio (1: the limit is reached)."""
+
+    segment: int
+    joint: int
+    quantity: str
+    ratio: float
+
+
 @dataclass(frozen=True)
 class Verification:
     """What a trajectory honours. ``ok`` is True when there is no violation; ``max_ratio`` maps each
@@ -37,12 +48,15 @@ class Verification:
     max_ratio: Dict[str, float] = field(default_factory=dict)
     #: (n, N) instants at which each joint was found passing each via point (NaN where it never did)
     passages: Optional[np.ndarray] = None
+    #: per segment, the limit closest to binding there (:class:`Binding`)
+    binding: List[Binding] = field(default_factory=list)
     _text: str = field(default="", repr=False)
 
     @classmethod
     def _from_dict(cls, d: dict) -> "Verification":
         return cls(ok=d["ok"], violations=[Violation(*v) for v in d["violations"]], max_ratio=dict(d["max_ratio"]),
-                   passages=np.array(d["passages"], dtype=float), _text=d.get("text", ""))
+                   passages=np.array(d["passages"], dtype=float),
+                   binding=[Binding(*b) for b in d.get("binding", [])], _text=d.get("text", ""))
 
     def __bool__(self) -> bool:  # pragma: no cover - explicit is better; kept for `if v:` readers
         return self.ok

@@ -819,3 +819,30 @@ fn a_step_below_the_time_resolution_of_a_huge_jerk_limit_is_not_a_jump() {
     assert_eq!(large.violations[0].quantity, Quantity::Jerk);
     assert_eq!(large.violations[0].of, Some(Quantity::Acceleration));
 }
+
+/// `binding`: per segment the joint and quantity with the largest ratio between its passages.
+/// Joint 1 cruises at its velocity limit in every segment while the others stay below 0.7 of
+/// every limit; a motion played slower moves every ratio down by the known powers.
+#[test]
+fn binding_names_the_joint_and_quantity_that_sets_each_segment() {
+    let fractions = [[0.6, 0.6, 0.6], [1.0, 0.7, 0.7], [0.5, 0.5, 0.5]];
+    let m = stop_and_go(&fractions, &three_segments(), true);
+    let t = task("deg", &m.via);
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let v = run(&m.traj, &t, path);
+        assert!(v.ok, "{v}");
+        assert_eq!(v.binding.len(), 3);
+        for (i, b) in v.binding.iter().enumerate() {
+            assert_eq!(b.segment, i);
+            assert_eq!((b.joint, b.quantity), (1, Quantity::Velocity), "{b:?}");
+            assert!((b.ratio - 1.0).abs() < 1e-12, "{b:?}");
+        }
+    }
+    // twice as slow: velocity ratios halve, acceleration quarter: joint 1's velocity still sets it
+    let slow = compress(&m.traj, 0.5);
+    let v = run(&slow, &t, PathMode::Constrained);
+    for b in &v.binding {
+        assert_eq!((b.joint, b.quantity), (1, Quantity::Velocity), "{b:?}");
+        assert!((b.ratio - 0.5).abs() < 1e-12, "{b:?}");
+    }
+}

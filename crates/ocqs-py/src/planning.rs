@@ -30,6 +30,11 @@ fn verification_dict<'py>(py: Python<'py>, v: &Verification) -> PyResult<Bound<'
     }
     d.set_item("max_ratio", ratios)?;
     d.set_item("passages", v.passages.clone())?;
+    let binding = PyList::empty(py);
+    for b in &v.binding {
+        binding.append((b.segment, b.joint, b.quantity.as_str(), b.ratio))?;
+    }
+    d.set_item("binding", binding)?;
     d.set_item("text", v.to_string())?;
     Ok(d)
 }

@@ -253,7 +253,34 @@ pub struct Verification {
     pub angle_unit: AngleUnit,
     /// Inverse-dynamics evaluations spent on the torque check (0 when there is none).
     pub torque_evaluations: usize,
+    /// `binding[i]`: what sets the pace of segment i (from via point i to i + 1, each joint
+    /// between its own passages): the joint and quantity with the largest ratio there.
+    pub binding: Vec<Binding>,
 }
+
+/// The limit closest to binding in one segment of a trajectory: the joint and the quantity
+/// (velocity, acceleration, jerk or torque) whose |value| / limit is largest between the
+/// segment's via passages. A ratio of 1 means the limit is reached there; well below 1, no limit
+/// sets the segment's duration alone (the via points, the other segments or the planner do).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Binding {
+    /// The segment: from via point `segment` to `segment + 1`.
+    pub segment: usize,
+    /// 0-based joint.
+    pub joint: usize,
+    /// Velocity, acceleration, jerk or torque.
+    pub quantity: Quantity,
+    /// Largest |value| / limit of that quantity in the segment.
+    pub ratio: f64,
+}
+
+/// The quantities a segment's binding is chosen among.
+const PACE: [Quantity; 4] = [
+    Quantity::Velocity,
+    Quantity::Acceleration,
+    Quantity::Jerk,
+    Quantity::Torque,
+];
 
 impl Verification {
     /// The verdict on one quantity: checked and without violations.
@@ -414,6 +441,10 @@ struct Collector {
     worst: BTreeMap<Quantity, Worst>,
     per_joint: Vec<BTreeMap<Quantity, f64>>,
     violations: BTreeMap<Key, (f64, Violation)>,
+    /// `cuts[j]`: joint j's passages of the interior via points, in order (set by [`Self::segments`]).
+    cuts: Vec<Vec<f64>>,
+    /// `pace[(i · joints + j) · 4 + q]`: the largest ratio of `PACE[q]` of joint j in segment i.
+    pace: Vec<f64>,
 }
 
 /// NaN (a broken model or input) counts as the worst possible ratio, never as fine.
@@ -431,7 +462,62 @@ impl Collector {
             worst: BTreeMap::new(),
             per_joint: vec![BTreeMap::new(); n_joints],
             violations: BTreeMap::new(),
+            cuts: vec![Vec::new(); n_joints],
+            pace: Vec::new(),
         }
+    }
+
+    /// Segment the time axis of every joint at its passages (`[i][j]`, via points in order), so
+    /// that each ratio recorded from now on also counts towards its segment's binding.
+    fn segments(&mut self, passages: &[Vec<f64>]) {
+        let (n, nj) = (passages.len(), self.per_joint.len());
+        if n < 2 {
+            return;
+        }
+        self.cuts = (0..nj)
+            .map(|j| passages[1..n - 1].iter().map(|row| row[j]).collect())
+            .collect();
+        self.pace = vec![0.0; (n - 1) * nj * PACE.len()];
+    }
+
+    /// Count `ratio` of `q` at `time` towards the binding of its segment (also called per
+    /// piece and per sample by the checks that hand the collector only a joint's worst).
+    fn pace_ratio(&mut self, q: Quantity, joint: usize, time: f64, ratio: f64) {
+        let (Some(k), false) = (PACE.iter().position(|p| *p == q), self.pace.is_empty()) else {
+            return;
+        };
+        let cuts = &self.cuts[joint];
+        let seg = cuts.partition_point(|c| *c <= time).min(cuts.len());
+        let at = (seg * self.per_joint.len() + joint) * PACE.len() + k;
+        if ratio > self.pace[at] {
+            self.pace[at] = ratio;
+        }
+    }
+
+    /// Per segment, the (joint, quantity) of the largest ratio.
+    fn binding(&self) -> Vec<Binding> {
+        let nj = self.per_joint.len();
+        let per_seg = nj * PACE.len();
+        if per_seg == 0 {
+            return Vec::new();
+        }
+        self.pace
+            .chunks(per_seg)
+            .enumerate()
+            .map(|(segment, c)| {
+                let (at, ratio) = c
+                    .iter()
+                    .copied()
+                    .enumerate()
+                    .fold((0, -1.0), |b, (i, r)| if r > b.1 { (i, r) } else { b });
+                Binding {
+                    segment,
+                    joint: at / PACE.len(),
+                    quantity: PACE[at % PACE.len()],
+                    ratio,
+                }
+            })
+            .collect()
     }
 
     /// Declare a quantity checked (ratio 0 until something larger is seen).
@@ -444,6 +530,7 @@ impl Collector {
 
     fn ratio(&mut self, q: Quantity, joint: usize, time: f64, ratio: f64) {
         let ratio = sane(ratio);
+        self.pace_ratio(q, joint, time, ratio);
         let w = self.worst.entry(q).or_default();
         if ratio > w.ratio {
             *w = Worst { ratio, joint, time };
@@ -477,6 +564,7 @@ impl Collector {
         unit: AngleUnit,
         torque_evaluations: usize,
     ) -> Verification {
+        let binding = self.binding();
         // One excursion over a limit usually spans adjacent pieces (a velocity peak across the
         // end of a ramp and the cruise): keep the worst of each run of adjacent pieces, so the
         // list has one line per excursion. Keys sort by (joint, quantity, piece).
@@ -505,6 +593,7 @@ impl Collector {
                 .then(a.via_point.cmp(&b.via_point))
         });
         Verification {
+            binding,
             ok: violations.is_empty(),
             violations,
             max_ratio: self.worst.iter().map(|(q, w)| (*q, w.ratio)).collect(),
@@ -524,10 +613,12 @@ impl Collector {
 pub fn verify(traj: &Trajectory, task: &Task, opts: &VerifyOptions) -> Result<Verification> {
     let ctx = Context::new(traj, task, opts)?;
     let mut col = Collector::new(ctx.n_joints);
+    // the passages first: they cut each joint's time axis into the segments of `binding`
+    let passages = via::check_via_points(&ctx, &mut col);
+    col.segments(&passages);
     limits::check_limits(&ctx, &mut col);
     limits::check_continuity(&ctx, &mut col);
     limits::check_boundary(&ctx, &mut col);
-    let passages = via::check_via_points(&ctx, &mut col);
     let evaluations = torque::check_torque(&ctx, &mut col)?;
     Ok(col.finish(passages, task.angle_unit(), evaluations))
 }

@@ -173,6 +173,7 @@ where
             _ => *pending = Some((rt, t)),
         };
         for (s, &rs) in r.iter().enumerate() {
+            col.pace_ratio(Quantity::Torque, j, times[s], super::sane(rs));
             let Some(&(_, &((rt, t, tau_j), evals))) = next.peek().filter(|x| *x.0 == (j, s))
             else {
                 note(rs, times[s], &mut pending);
@@ -180,6 +181,7 @@ where
             };
             next.next();
             evaluations += evals;
+            col.pace_ratio(Quantity::Torque, j, t, super::sane(rt));
             if ctx.over(rt) {
                 if let Some((best, tb)) = pending.take() {
                     col.ratio(Quantity::Torque, j, tb, best);
