@@ -505,11 +505,11 @@ impl Collector {
             .chunks(per_seg)
             .enumerate()
             .map(|(segment, c)| {
-                let (at, ratio) = c
-                    .iter()
-                    .copied()
-                    .enumerate()
-                    .fold((0, -1.0), |b, (i, r)| if r > b.1 { (i, r) } else { b });
+                let (at, ratio) =
+                    c.iter()
+                        .copied()
+                        .enumerate()
+                        .fold((0, -1.0), |b, (i, r)| if r > b.1 { (i, r) } else { b });
                 Binding {
                     segment,
                     joint: at / PACE.len(),
