@@ -846,3 +846,23 @@ fn binding_names_the_joint_and_quantity_that_sets_each_segment() {
         assert!((b.ratio - 0.5).abs() < 1e-12, "{b:?}");
     }
 }
+
+/// The `plan_small` fuzz artifact of docs/robustness.md (limits 10⁻¹ to 10⁹ on moves of 10⁻⁵ °):
+/// the strict unconstrained plan's "jerk jump" was the rounding of its pieces at a break, within
+/// the time axis' resolution; both strict plans verify.
+#[test]
+fn the_extreme_scale_fuzz_reproducer_verifies() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/reproducers/strict-unconstrained-1.toml"
+    );
+    let task = Task::from_toml_file(std::path::Path::new(file)).unwrap();
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let r = ocqs_core::plan(
+            &task,
+            &ocqs_core::PlanOptions::new(ocqs_core::Method::Strict, path),
+        )
+        .unwrap();
+        assert!(r.verification.ok, "{path:?}: {}", r.verification);
+    }
+}
