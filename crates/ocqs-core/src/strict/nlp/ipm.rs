@@ -63,6 +63,8 @@ const ACCEPTABLE_DUAL: f64 = 1e-4;
 /// relative 1e-6), and the polish re-integrates the motion exactly.
 const ACCEPTABLE_PRIMAL: f64 = 1e-7;
 const ACCEPTABLE_ITERATIONS: usize = 5;
+/// The barrier parameter of an acceptable point that no longer moves, relative to the tolerance.
+const ACCEPTABLE_MU: f64 = 10.0;
 /// Relative change of the total duration below which an iterate counts as still.
 const STILL: f64 = 1e-12;
 /// Largest relative change of a segment duration in one step.
@@ -955,8 +957,12 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         let total: f64 = it.x[lay.h..lay.h + p.nseg].iter().sum();
         let still = (total - last_total).abs() <= STILL * total;
         last_total = total;
-        let acceptable =
-            pinf <= ACCEPTABLE_PRIMAL && mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still);
+        // (and a still, dual-acceptable point whose barrier stalled just above the tolerance: the
+        // monotone mode's line search can no longer move it, and each such iteration costs tens
+        // of backtracking evaluations)
+        let acceptable = pinf <= ACCEPTABLE_PRIMAL
+            && ((mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still))
+                || (mu_avg <= ACCEPTABLE_MU * set.tol && dinf <= ACCEPTABLE_DUAL && still));
         acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
         if (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
             || acceptable_run >= ACCEPTABLE_ITERATIONS
