@@ -65,6 +65,9 @@ const ACCEPTABLE_PRIMAL: f64 = 1e-7;
 const ACCEPTABLE_ITERATIONS: usize = 5;
 /// The barrier parameter of an acceptable point that no longer moves, relative to the tolerance.
 const ACCEPTABLE_MU: f64 = 10.0;
+/// The scaled dual error such a stalled point must be below (tighter than [`ACCEPTABLE_DUAL`]:
+/// a line search that can no longer move makes any point "still").
+const STALLED_DUAL: f64 = 1e-6;
 /// Relative change of the total duration below which an iterate counts as still.
 const STILL: f64 = 1e-12;
 /// Largest relative change of a segment duration in one step.
@@ -962,7 +965,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         // of backtracking evaluations)
         let acceptable = pinf <= ACCEPTABLE_PRIMAL
             && ((mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still))
-                || (mu_avg <= ACCEPTABLE_MU * set.tol && dinf <= ACCEPTABLE_DUAL && still));
+                || (mu_avg <= ACCEPTABLE_MU * set.tol && dinf <= STALLED_DUAL && still));
         acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
         if (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
             || acceptable_run >= ACCEPTABLE_ITERATIONS
