@@ -56,12 +56,8 @@ _CHILD = """
 import json, resource, sys, time
 import numpy as np, ocqs
 sys.path.insert(0, {bench!r})
-from speed import random_task
-n = {n}
-task = ocqs.examples.puma600() if n == 0 else random_task(np.random.default_rng({seed}), n)
-if {kinematic} and n == 0:
-    task = ocqs.Task(task.via_points, velocity=task.limits.velocity, acceleration=task.limits.acceleration,
-                     jerk=task.limits.jerk, position=task.limits.position, angle_unit="deg")
+from speed import bench_task
+task = bench_task({n}, {seed}, {kinematic})
 times = []
 for _ in range({repeat}):
     t0 = time.perf_counter()
@@ -70,6 +66,20 @@ for _ in range({repeat}):
 print(json.dumps(dict(ms=1e3 * sorted(times)[len(times) // 2], duration=res.duration, ok=res.verification.ok,
                       notes=res.notes, peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)))
 """
+
+
+def puma_kinematic() -> ocqs.Task:
+    """The paper's PUMA 600 case without its robot: kinematic limits only."""
+    p = ocqs.examples.puma600()
+    return ocqs.Task(p.via_points, velocity=p.limits.velocity, acceleration=p.limits.acceleration,
+                     jerk=p.limits.jerk, position=p.limits.position, angle_unit="deg")
+
+
+def bench_task(n: int, seed: int, kinematic: bool) -> ocqs.Task:
+    """n = 0: the PUMA 600 case (kinematic or with its torque limits); else a seeded random task."""
+    if n == 0:
+        return puma_kinematic() if kinematic else ocqs.examples.puma600()
+    return random_task(np.random.default_rng(seed), n)
 
 
 def _ocqs_in_child(n: int, seed: int, repeat: int, kinematic: bool = False) -> dict:
@@ -93,10 +103,7 @@ def constrained_vs_peers(quick: bool) -> dict:
     for name, n, kin in cases:
         repeat = 5 if n <= 32 else (3 if n <= 100 else 1)
         o = _ocqs_in_child(n, 7, repeat, kin)
-        task = ocqs.examples.puma600() if n == 0 else random_task(np.random.default_rng(7), n)
-        if kin and n == 0:
-            task = ocqs.Task(task.via_points, velocity=task.limits.velocity, acceleration=task.limits.acceleration,
-                             jerk=task.limits.jerk, position=task.limits.position, angle_unit="deg")
+        task = bench_task(n, 7, kin)
         row = dict(case=name, n_via=task.n_via, ocqs_ms=o["ms"], ocqs_s=o["duration"], ocqs_ok=o["ok"],
                    peak_mb=o["peak_mb"], notes=o["notes"])
         for peer, fn in (("ruckig", peers.ruckig_plan), ("toppra", peers.toppra_plan)):
@@ -178,8 +185,7 @@ def main(argv=None) -> int:
     for m, p in [("paper", "unconstrained"), ("paper", "constrained"), ("strict", "unconstrained"),
                  ("strict", "constrained"), ("lin1983", "constrained")]:
         rows[f"plan {m} {p}, with verification + torque (ms)"] = 1e3 * timeit(lambda: ocqs.plan(puma, method=m, path=p), repeat=5)
-    kin = ocqs.Task(puma.via_points, velocity=puma.limits.velocity, acceleration=puma.limits.acceleration,
-                    jerk=puma.limits.jerk, position=puma.limits.position, angle_unit="deg")
+    kin = puma_kinematic()
     for m, p in [("paper", "unconstrained"), ("strict", "unconstrained"), ("strict", "constrained")]:
         rows[f"plan {m} {p}, kinematic task (ms)"] = 1e3 * timeit(lambda: ocqs.plan(kin, method=m, path=p), repeat=7)
     batch = [random_task(rng, int(rng.integers(5, 30))) for _ in range(40 if args.quick else 200)]

@@ -1294,16 +1294,11 @@ mod tests {
             for (a, b) in got.iter().zip(&hs) {
                 assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
             }
-            let v = crate::verify(
+            crate::strict::tests::assert_verified(
                 &out.trajectory,
                 &task,
-                &crate::VerifyOptions {
-                    path: crate::PathMode::Constrained,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            assert!(v.ok, "{v}");
+                crate::PathMode::Constrained,
+            );
         }
         let floor = crate::bounds::lower_bound(&task).constrained;
         let total: f64 = h.iter().sum();

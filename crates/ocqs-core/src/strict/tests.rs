@@ -30,18 +30,11 @@ fn light_lp() -> LpOptions {
     }
 }
 
-/// The independent verifier accepts `traj` for `task` in `path` mode.
-fn assert_verified(traj: &Trajectory, task: &Task, path: PathMode) {
-    let v = crate::verify::verify(
-        traj,
-        task,
-        &crate::verify::VerifyOptions {
-            path,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(v.ok, "{:?}", v.violations);
+/// The independent verifier accepts `traj` for `task` in `path` mode (shared by the strict
+/// planners' tests).
+pub(crate) fn assert_verified(traj: &Trajectory, task: &Task, path: PathMode) {
+    let v = crate::verify::verify(traj, task, &crate::verify::VerifyOptions::new(path)).unwrap();
+    assert!(v.ok, "{v}");
 }
 
 #[test]

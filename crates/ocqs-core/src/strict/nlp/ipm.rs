@@ -645,11 +645,10 @@ impl<'a> Solver<'a> {
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
         // the durations are the only nonlinearity: a step that changes one by more than a
         // fraction of itself leaves the region where the linearisation holds
-        let h_step = H_STEP;
         for s in 0..self.p.nseg {
             let (h, dh) = (it.x[self.lay.h + s], d.dx[self.lay.h + s]);
-            if dh.abs() > h_step * h {
-                ap = ap.min(h_step * h / dh.abs());
+            if dh.abs() > H_STEP * h {
+                ap = ap.min(H_STEP * h / dh.abs());
             }
         }
         for i in 0..it.x.len() {

@@ -375,6 +375,8 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
 mod tests {
     use super::*;
     use crate::examples::puma600_kinematic_spec;
+    use crate::strict::tests::assert_verified;
+    use crate::PathMode;
 
     /// A task on which the monotone mode once met a point outside its bounds and panicked
     /// (found by a hypothesis property): now a plan that verifies, or a typed error.
@@ -403,16 +405,7 @@ mod tests {
         };
         let task = Task::new(spec).unwrap();
         if let Ok(out) = plan_nlp(&task, None, &NlpOptions::default()) {
-            let v = crate::verify(
-                &out.trajectory,
-                &task,
-                &crate::VerifyOptions {
-                    path: crate::PathMode::Constrained,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            assert!(v.ok, "{v}");
+            assert_verified(&out.trajectory, &task, PathMode::Constrained);
         }
     }
 
@@ -436,13 +429,7 @@ mod tests {
         assert_eq!(frac.len(), 6);
         assert!((frac.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         if let Ok(out) = plan_nlp(&task, None, &NlpOptions::default()) {
-            let v = crate::verify(
-                &out.trajectory,
-                &task,
-                &crate::VerifyOptions::new(crate::PathMode::Constrained),
-            )
-            .unwrap();
-            assert!(v.ok, "{v}");
+            assert_verified(&out.trajectory, &task, PathMode::Constrained);
         }
     }
 
@@ -450,16 +437,6 @@ mod tests {
     fn puma_full_space_design_verifies() {
         let task = Task::new(puma600_kinematic_spec()).unwrap();
         let out = plan_nlp(&task, None, &NlpOptions::default()).unwrap();
-        let v = crate::verify(
-            &out.trajectory,
-            &task,
-            &crate::VerifyOptions {
-                path: crate::PathMode::Constrained,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        eprintln!("{:?} {}", out.notes, out.trajectory.duration());
-        assert!(v.ok, "{v}");
+        assert_verified(&out.trajectory, &task, PathMode::Constrained);
     }
 }
