@@ -184,12 +184,27 @@ impl Profile {
                 coeffs.push([s.p, s.v, 0.5 * s.a, ph.jerk / 6.0]);
                 breaks.push(t_end);
             }
+            let a0 = s.a;
             s = s.advance(ph.jerk, ph.duration);
+            // a ramp meant to end at zero acceleration ends there exactly: its rounding residual,
+            // held through a long cruise, integrates to a position drift (½·a·h²) that the next
+            // profile, starting at its exact position, shows as a jump
+            if s.a.abs()
+                <= ZERO_ACCELERATION_ULPS
+                    * f64::EPSILON
+                    * (a0.abs() + (ph.jerk * ph.duration).abs())
+            {
+                s.a = 0.0;
+            }
             t = t_end;
         }
         t
     }
 }
+
+/// An acceleration within this many ulps of the terms that made it is zero (see
+/// [`Profile::append_pieces`]).
+const ZERO_ACCELERATION_ULPS: f64 = 8.0;
 
 /// Real roots of `a t² + b t + c` (none, one or two).
 fn quad_roots(a: f64, b: f64, c: f64) -> Vec<f64> {

@@ -961,6 +961,33 @@ impl Task {
         })
     }
 
+    /// A copy whose velocity, acceleration and jerk limits of joint `j` (magnitudes or both ends
+    /// of each range) are multiplied by `factors[j]`, validated like the original. The strict
+    /// planner's working limits (`strict::working_limits`) are made this way.
+    pub(crate) fn scaled_per_joint(&self, factors: &[[f64; 3]]) -> Result<Task> {
+        let mut spec = self.spec.clone();
+        let l = &mut spec.limits;
+        for (q, (magnitudes, ranges)) in [
+            (&mut l.velocity, &mut l.velocity_range),
+            (&mut l.acceleration, &mut l.acceleration_range),
+            (&mut l.jerk, &mut l.jerk_range),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for (j, f) in factors.iter().enumerate() {
+                if let Some(m) = magnitudes.get_mut(j) {
+                    *m *= f[q];
+                }
+                if let Some([lo, hi]) = ranges.as_mut().and_then(|r| r.get_mut(j)) {
+                    *lo *= f[q];
+                    *hi *= f[q];
+                }
+            }
+        }
+        Task::with_model(spec, self.model.clone())
+    }
+
     /// A copy with other intervals (validated like the original).
     pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
         let mut spec = self.spec.clone();

@@ -447,10 +447,28 @@ pub fn plan_full_space(
                     .push(format!("{reason}: the older designs planned it"));
                 Ok(b)
             }
-            (Err(e), Err(_)) => Err(e),
+            (Err(e), Err(_)) => Err(nothing_found(e)),
         };
     }
     best
+}
+
+/// The error when no constrained design found a plan: the full-space design's own error, said
+/// for what it is (a failure to find one, not a proof that none exists — the boundary states
+/// no trajectory meets are refused before planning, by `strict::boundary`).
+fn nothing_found(e: Error) -> Error {
+    match e {
+        Error::Infeasible { at, message } => Error::infeasible(
+            at,
+            format!(
+                "no constrained strict plan found ({message}; the LP design, the profile design \
+                 and the Lin 1983 splines found none either): not a proof that none exists — \
+                 limits many orders of magnitude apart are beyond these designs' numerics \
+                 (docs/robustness.md)"
+            ),
+        ),
+        other => other,
+    }
 }
 
 /// The constrained strict motion whose segment durations are exactly `h` (seconds, one per
@@ -506,7 +524,12 @@ pub fn plan_with_post(
 ) -> Result<MethodOutput> {
     let checked =
         |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
-    let spline = checked(crate::lin1983::plan_lin1983(task));
+    // the splines' clamped solve meets the boundary values and continuity to its residual:
+    // re-integrated exactly like the LP design's output (cubic pieces have constant jerk)
+    let spline = checked(crate::lin1983::plan_lin1983(task).and_then(|mut o| {
+        o.trajectory = crate::strict::polish::exact_continuity(&o.trajectory, task)?;
+        Ok(o)
+    }));
     crate::interrupt::check()?;
     let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
     crate::interrupt::check()?;

@@ -2,7 +2,7 @@
 //!
 //! Every joint motion is a chain of jerk-limited [`crate::profile`] runs, so position, velocity,
 //! acceleration and jerk limits hold exactly by construction; [`check`] re-verifies every output
-//! with the exact per-piece extrema before it is returned.
+//! with the verifier's kinematic checks (exact per-piece extrema) before it is returned.
 //!
 //! - [`unconstrained`]: each joint stops exactly at its turns and passes its other via values
 //!   while moving monotonically; the turn accelerations are chosen per joint to minimise its time;
@@ -32,6 +32,7 @@ mod polish;
 mod repeated;
 pub mod torque;
 pub mod unconstrained;
+mod working_limits;
 
 use crate::error::{Error, Location, Result};
 use crate::options::PlanOptions;
@@ -40,6 +41,7 @@ use crate::report::MethodOutput;
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
 use crate::units::PathMode;
+use crate::verify::{Quantity, VerifyOptions};
 
 /// Plan with every limit honoured, in the path mode of `options`.
 ///
@@ -48,6 +50,34 @@ use crate::units::PathMode;
 /// does; without them the mode's output is returned as it is. In the constrained mode every
 /// portfolio member goes through it, and the fastest result wins.
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
+    // a boundary state no trajectory meets is the task's, whatever the mode (the constrained
+    // designs would only report that they found nothing), said in the task's own limits
+    if let Some(o) = boundary::obstruction(task) {
+        return Err(Error::infeasible(
+            Location::field(o.field).joint(o.joint),
+            o.reason,
+        ));
+    }
+    // planned with limits safe for floating point, tighter than the task's or equal to them
+    let working = working_limits::working_task(task);
+    let mut out = match &working {
+        Some((w, _)) => plan_with(w, options)?,
+        None => plan_with(task, options)?,
+    };
+    if let Some((_, w)) = &working {
+        out.notes
+            .extend(w.capped.iter().map(|(j, q, why, from, to)| {
+                format!(
+                    "joint {}'s {q} limit {from:.3e} (SI units) {why}: planned with {to:.3e}",
+                    j + 1
+                )
+            }));
+    }
+    Ok(out)
+}
+
+/// [`plan_strict`] with the limits as they are.
+fn plan_with(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     let torque = |out| torque::apply(task, options.path, options.torque_rate, out);
     match options.path {
         PathMode::Unconstrained => torque(unconstrained::plan(task)?),
@@ -125,112 +155,49 @@ pub(crate) fn dwell(p: f64, t: f64) -> Profile {
     }
 }
 
-/// Check a strict output exactly (per-piece extrema): limits, position range, via points, boundary
-/// conditions. A failure here is a bug, reported as [`Error::infeasible`] rather than returned.
+/// Check a strict output (radians) with the verifier's kinematic checks at its own tolerance
+/// (`verify::verify_kinematics`: per-piece extrema of v, a, j; the position range; continuity of
+/// θ, θ̇, θ̈ at every break within the time axis' resolution; via points in order, together on the
+/// constrained path; boundary values). A failure is a bug, reported as an internal
+/// [`Error::infeasible`] rather than returned — except a position range the motion must leave,
+/// which is the task's (a boundary velocity that cannot be brought to rest in time).
 pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
-    let lim = task.limits();
-    let rt = 1e-9;
-    for (j, p) in traj.joints().iter().enumerate() {
-        for k in 0..p.n_pieces() {
-            for (order, name) in [(1usize, "velocity"), (2, "acceleration"), (3, "jerk")] {
-                // the exact range (asymmetric limits), not the symmetric part the runs use
-                let [lo, hi] = lim.range(order, j);
-                let e = p.extremum(k, order);
-                if e.max > hi * (1.0 + rt) || e.min < lo * (1.0 + rt) {
-                    return Err(Error::infeasible(
-                        Location::field(name).joint(j),
-                        format!(
-                            "internal: strict output reaches [{}, {}] outside [{lo}, {hi}] \
-                             at t = {}",
-                            e.min, e.max, e.time
-                        ),
-                    ));
-                }
-            }
-            if let Some(pos) = &lim.position {
-                let e = p.extremum(k, 0);
-                let [lo, hi] = pos[j];
-                let tol = rt * (hi - lo);
-                if e.min < lo - tol || e.max > hi + tol {
-                    return Err(Error::infeasible(
-                        Location::field("position").joint(j),
-                        format!(
-                            "the motion needs [{}, {}], outside the range [{lo}, {hi}] \
-                             (a boundary velocity that cannot be brought to rest in time)",
-                            e.min, e.max
-                        ),
-                    ));
-                }
-            }
-        }
-        // acceleration continuity at the breaks (a jump would be an infinite jerk)
-        for k in 1..p.n_pieces() {
-            let t = p.breaks()[k];
-            let h = t - p.breaks()[k - 1];
-            let left = crate::trajectory::poly_eval(&p.coeffs()[k - 1], h, 2);
-            let right = crate::trajectory::poly_eval(&p.coeffs()[k], 0.0, 2);
-            let lv = crate::trajectory::poly_eval(&p.coeffs()[k - 1], h, 1);
-            let rv = crate::trajectory::poly_eval(&p.coeffs()[k], 0.0, 1);
-            if (left - right).abs() > 1e-7 * lim.acceleration[j]
-                || (lv - rv).abs() > 1e-7 * lim.velocity[j]
-            {
-                return Err(Error::infeasible(
-                    Location::field("acceleration").joint(j),
-                    format!("internal: discontinuity at t = {t}"),
-                ));
-            }
-        }
-        // via points passed at the recorded times
-        let q = task.joint_via(j);
-        let scale = q.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-        for (i, row) in traj.via_times().iter().enumerate() {
-            let t = row[j];
-            let x = p.eval(t.min(traj.duration()), 0);
-            if (x - q[i]).abs() > 1e-7 * scale {
-                return Err(Error::infeasible(
-                    Location::field("via_points").joint(j).via_point(i),
-                    format!("internal: passes {x} at t = {t}, not {}", q[i]),
-                ));
-            }
-            if i > 0 && t < traj.via_times()[i - 1][j] {
-                return Err(Error::infeasible(
-                    Location::field("via_times").joint(j).via_point(i),
-                    "internal: via points out of order",
-                ));
-            }
-            if constrained && (t - row[0]).abs() > 1e-9 * traj.duration().max(1.0) {
-                return Err(Error::infeasible(
-                    Location::field("via_times").joint(j).via_point(i),
-                    "internal: joints pass the via point at different times",
-                ));
-            }
-        }
-        let d = traj.duration();
-        let ends = [
-            (p.eval(0.0, 1), task.start_velocity()[j], "start_velocity"),
-            (p.eval(d, 1), task.end_velocity()[j], "end_velocity"),
-            (
-                p.eval(0.0, 2),
-                task.start_acceleration()[j],
-                "start_acceleration",
+    let path = if constrained {
+        PathMode::Constrained
+    } else {
+        PathMode::Unconstrained
+    };
+    let unit = task.angle_unit();
+    let in_unit = traj.to_unit(unit);
+    let mut opts = VerifyOptions::new(path);
+    opts.limit_slack = working_limits::limit_slack(task, traj.duration());
+    let v = crate::verify::verify_kinematics(&in_unit, task, &opts)?;
+    let Some(first) = v.violations.first() else {
+        return Ok(());
+    };
+    let at = Location::field(first.quantity.as_str()).joint(first.joint);
+    if first.quantity == Quantity::Position {
+        return Err(Error::infeasible(
+            at,
+            format!(
+                "the motion needs {} {}, outside the position range (a boundary velocity that \
+                 cannot be brought to rest in time)",
+                first.value,
+                unit.as_str()
             ),
-            (p.eval(d, 2), task.end_acceleration()[j], "end_acceleration"),
-        ];
-        for (i, (got, want, name)) in ends.into_iter().enumerate() {
-            let unit = if i < 2 {
-                lim.velocity[j]
-            } else {
-                lim.acceleration[j]
-            };
-            if (got - want).abs() > 1e-7 * unit {
-                return Err(Error::infeasible(
-                    Location::field(name).joint(j),
-                    format!("internal: boundary value {got}, wanted {want}"),
-                ));
-            }
-        }
+        ));
     }
-    Ok(())
+    let at = match first.via_point {
+        Some(i) => at.via_point(i),
+        None => at,
+    };
+    Err(Error::infeasible(
+        at,
+        format!(
+            "internal: strict output fails its check: {}",
+            first.describe(unit)
+        ),
+    ))
 }
 
 #[cfg(test)]

@@ -178,6 +178,10 @@ pub struct VerifyOptions {
     /// Relative tolerance: a value within `rtol` of its limit counts as on it. Via points and
     /// continuity use `rtol` relative to the joint's range (or to the limit of the quantity).
     pub rtol: f64,
+    /// Added to `rtol` for the limits of velocity, acceleration and jerk only: the strict
+    /// planner's own check of a plan made with working limits that keep this much margin
+    /// (`strict::working_limits`); 0 for every verification a user sees.
+    pub(crate) limit_slack: f64,
 }
 
 impl Default for VerifyOptions {
@@ -186,6 +190,7 @@ impl Default for VerifyOptions {
             path: PathMode::Unconstrained,
             torque_rate: crate::options::DEFAULT_TORQUE_RATE,
             rtol: 1e-9,
+            limit_slack: 0.0,
         }
     }
 }
@@ -431,6 +436,11 @@ impl<'a> Context<'a> {
     fn over(&self, ratio: f64) -> bool {
         !(ratio <= 1.0 + self.opts.rtol)
     }
+
+    /// Is a velocity, acceleration or jerk ratio over its limit of 1 (with the limit slack)?
+    fn over_limit(&self, ratio: f64) -> bool {
+        !(ratio <= 1.0 + self.opts.rtol + self.opts.limit_slack)
+    }
 }
 
 /// Key that keeps at most one violation per (joint, quantity, piece or via point).
@@ -611,6 +621,26 @@ impl Collector {
 /// has a robot and torque limits. The trajectory may be in either angle unit; violations are
 /// reported in the task's.
 pub fn verify(traj: &Trajectory, task: &Task, opts: &VerifyOptions) -> Result<Verification> {
+    verify_with(traj, task, opts, true)
+}
+
+/// [`verify`] without the torque check: the kinematic verdict (limits, continuity, via points,
+/// boundary values), as the strict planner checks its own outputs (`strict::check`) at every
+/// stage; `plan` then runs the whole [`verify`] on what it returns.
+pub(crate) fn verify_kinematics(
+    traj: &Trajectory,
+    task: &Task,
+    opts: &VerifyOptions,
+) -> Result<Verification> {
+    verify_with(traj, task, opts, false)
+}
+
+fn verify_with(
+    traj: &Trajectory,
+    task: &Task,
+    opts: &VerifyOptions,
+    with_torque: bool,
+) -> Result<Verification> {
     let ctx = Context::new(traj, task, opts)?;
     let mut col = Collector::new(ctx.n_joints);
     // the passages first: they cut each joint's time axis into the segments of `binding`
@@ -619,7 +649,11 @@ pub fn verify(traj: &Trajectory, task: &Task, opts: &VerifyOptions) -> Result<Ve
     limits::check_limits(&ctx, &mut col);
     limits::check_continuity(&ctx, &mut col);
     limits::check_boundary(&ctx, &mut col);
-    let evaluations = torque::check_torque(&ctx, &mut col)?;
+    let evaluations = if with_torque {
+        torque::check_torque(&ctx, &mut col)?
+    } else {
+        0
+    };
     Ok(col.finish(passages, task.angle_unit(), evaluations))
 }
 

@@ -1,0 +1,114 @@
+//! The strict planner at limits far from order one (issue 17, item 2): a verified plan or a
+//! typed error that is not an internal one, whatever the scales; equivalent limits give the same
+//! plan. The measurement over many more tasks is `examples/scale_sweep.rs` (docs/robustness.md).
+
+#[path = "support/hostile.rs"]
+mod hostile;
+
+use ocqs_core::task::LimitsSpec;
+use ocqs_core::{plan, Error, Method, PathMode, PlanOptions, Task, TaskSpec};
+use proptest::prelude::*;
+
+/// The issue's two-joint task with the given limits (rad).
+fn issue_task(v: f64, a: f64, j: f64) -> Task {
+    Task::new(TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
+        limits: LimitsSpec {
+            velocity: vec![v, v],
+            acceleration: vec![a, a],
+            jerk: vec![j, j],
+            ..LimitsSpec::default()
+        },
+        ..TaskSpec::default()
+    })
+    .expect("a valid task")
+}
+
+fn strict(task: &Task, path: PathMode) -> ocqs_core::PlanResult {
+    let r = plan(task, &PlanOptions::new(Method::Strict, path))
+        .unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    assert!(
+        r.verification.ok,
+        "{path:?}: {:?}",
+        r.verification.violations.first()
+    );
+    r
+}
+
+#[test]
+fn a_jerk_limit_far_above_the_acceleration_limit_plans_verified() {
+    // was "internal: strict output reaches 2.0000000056 > 2" (rounding of the ramps' breaks)
+    let r = strict(&issue_task(1.0, 2.0, 3e7), PathMode::Unconstrained);
+    // the jerk ramps last 7e-8 s: the acceleration-limited plan's time, to a few 1e-7
+    let trapezoid = strict(&issue_task(1.0, 2.0, 3e9), PathMode::Unconstrained);
+    assert!((r.duration - trapezoid.duration).abs() < 1e-5 * r.duration);
+}
+
+#[test]
+fn velocity_limits_that_cannot_bind_give_the_plan_of_any_other_such_limit() {
+    // 1e150 was "no joint moves" (unconstrained) and 1e50 lost 2x against 1e30, silently
+    for path in [PathMode::Unconstrained, PathMode::Constrained] {
+        let reference = strict(&issue_task(1e30, 2.0, 4.0), path).duration;
+        for v in [1e6, 1e50, 1e150, 1e300] {
+            let r = strict(&issue_task(v, 2.0, 4.0), path);
+            assert!(
+                (r.duration - reference).abs() <= 1e-9 * reference,
+                "{path:?} velocity {v:e}: {} s, {reference} s at 1e30",
+                r.duration
+            );
+            if v > 1e6 {
+                assert!(
+                    r.notes.iter().any(|n| n.contains("cannot bind")),
+                    "{path:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn ordinary_limits_are_untouched() {
+    let r = strict(&issue_task(1.0, 2.0, 4.0), PathMode::Unconstrained);
+    assert!(!r.notes.iter().any(|n| n.contains("cannot bind")));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Limits log-uniform over 12 decades around a base that spans 12 more, via points at a scale
+    /// of their own: a strict plan that is returned verifies (it reported violations on 18 of
+    /// 100 such tasks before the working limits), and whatever is not planned is a typed error;
+    /// a boundary state no trajectory meets is named the same way in both path modes.
+    #[test]
+    fn strict_plans_at_any_scale_verify(draws in proptest::collection::vec(0.0f64..1.0, 64)) {
+        let mut it = draws.into_iter().cycle();
+        let mut u = || it.next().unwrap_or(0.5);
+        let Some(task) = hostile::task_from_spec(hostile::small_task(&mut u)) else {
+            return Ok(());
+        };
+        let mut boundary_fields = Vec::new();
+        for path in [PathMode::Unconstrained, PathMode::Constrained] {
+            match plan(&task, &PlanOptions::new(Method::Strict, path)) {
+                Ok(r) => prop_assert!(
+                    r.verification.ok,
+                    "{path:?}: {:?}\n{}",
+                    r.verification.violations.first(),
+                    task.to_toml().unwrap_or_default()
+                ),
+                Err(e @ (Error::Task { .. } | Error::Infeasible { .. })) => {
+                    let f = e.location().field.clone();
+                    let internal = e.to_string().contains("internal");
+                    if !internal && (f.starts_with("start_") || f.starts_with("end_")) {
+                        boundary_fields.push((f, e.location().joint));
+                    }
+                }
+                Err(e) => prop_assert!(false, "{path:?}: {e}"),
+            }
+        }
+        if !boundary_fields.is_empty() {
+            prop_assert_eq!(boundary_fields.len(), 2, "{:?}", boundary_fields);
+            prop_assert_eq!(&boundary_fields[0], &boundary_fields[1]);
+        }
+    }
+}
