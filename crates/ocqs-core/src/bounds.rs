@@ -25,6 +25,7 @@
 use crate::profile::{least_stop, min_time_lower, KinLimits, Side, FLOOR_MARGIN};
 use crate::task::Task;
 use crate::units::PathMode;
+use serde::{Deserialize, Serialize};
 
 /// The symmetric limits a floor of joint `j` may assume for a motion in direction `dir` (±1):
 /// velocity the range's bound toward `dir`, acceleration and jerk the largest magnitude either
@@ -43,8 +44,11 @@ pub(crate) fn floor_limits(task: &Task, j: usize, dir: f64) -> KinLimits {
 
 pub mod constrained;
 
-/// Floors on the total time (seconds).
-#[derive(Debug, Clone, PartialEq, Default)]
+/// Floors on the total time (seconds). Serialisable both ways (a field left out reads as its
+/// default), so that a front end can hand a bound back for [`LowerBound::floor`] and
+/// [`LowerBound::gap`].
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct LowerBound {
     /// Floor from velocity and acceleration limits alone (exact for zero boundary velocities in
     /// the unconstrained mode).

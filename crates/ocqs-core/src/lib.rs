@@ -117,7 +117,7 @@ pub mod internals {
 }
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).
 pub use nalgebra;
-pub use options::{Method, PlanOptions};
+pub use options::{Method, OptionValues, PlanOptions, DEFAULT_TORQUE_RATE};
 pub use plan::{plan, plan_many, PlanResult};
 /// Check that the README's Rust snippet compiles and runs (`cargo test --doc`).
 #[cfg(doctest)]

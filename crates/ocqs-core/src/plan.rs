@@ -14,8 +14,8 @@ pub use crate::options::{Method, PlanOptions};
 pub use crate::report::{JointRow, SearchRecord};
 pub use crate::units::PathMode;
 
-/// What [`plan`] returns.
-#[derive(Debug, Clone)]
+/// What [`plan`] returns (serialisable: the Python glue converts it through serde).
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct PlanResult {
     /// The planner that made it.
     pub method: Method,

@@ -506,6 +506,27 @@ impl Trajectory {
         Ok(ts)
     }
 
+    /// The control-cycle grid `i · cycle`, `i = 0 ..= round(duration / cycle)`, its last point the
+    /// duration itself (a plan made on a cycle lasts a multiple of it, so only rounding moves it):
+    /// the times exports sample at when no rate is given. An [`Error::Task`] on `rate` when the
+    /// trajectory was not planned on a cycle (a rate is then needed).
+    pub fn cycle_times(&self) -> Result<Vec<f64>> {
+        let Some(dt) = self.cycle else {
+            return Err(Error::task(
+                Location::field("rate"),
+                "needed (the trajectory was not planned on a control cycle)",
+            ));
+        };
+        // as a sample at 1 / cycle Hz: the same memory budget before allocating
+        self.sample_count(1.0 / dt, "cycle", 1 + 4 * self.joints.len())?;
+        let steps = ((self.duration / dt).round() as usize).max(1);
+        let mut ts: Vec<f64> = (0..=steps).map(|i| i as f64 * dt).collect();
+        if let Some(last) = ts.last_mut() {
+            *last = self.duration;
+        }
+        Ok(ts)
+    }
+
     /// [`Trajectory::sample_times`] at `rate` Hz plus every break of every joint, sorted, without
     /// repeats, within [0, duration]: the instants a torque check evaluates (a peak of τ often
     /// sits at a break, where θ̈ may jump).
@@ -677,5 +698,23 @@ mod tests {
         let b = Piecewise::new(vec![0.0, 2.0], vec![[0.0; 4]]).unwrap();
         assert!(Trajectory::new(vec![a, b], vec![], AngleUnit::Rad).is_err());
         assert!(Piecewise::new(vec![0.0, 0.0], vec![[0.0; 4]]).is_err());
+    }
+
+    #[test]
+    fn the_cycle_grid_ends_on_the_duration_and_needs_a_cycle() {
+        // 0.3 s on a 0.1 s cycle: 0.1 · 3 is 0.30000000000000004, the grid ends on 0.3 itself
+        let p = Piecewise::new(vec![0.0, 0.3], vec![[0.0, 1.0, 0.0, 0.0]]).unwrap();
+        let t = Trajectory::new(vec![p], Vec::new(), AngleUnit::Rad).unwrap();
+        assert_eq!(
+            t.cycle_times().unwrap_err().location().field,
+            "rate",
+            "no cycle: a rate is needed"
+        );
+        let t = t.with_cycle(Some(0.1)).unwrap();
+        let grid = t.cycle_times().unwrap();
+        assert_eq!(grid.len(), 4);
+        assert_eq!(grid[0], 0.0);
+        assert_eq!(grid[1], 0.1);
+        assert_eq!(*grid.last().unwrap(), 0.3);
     }
 }

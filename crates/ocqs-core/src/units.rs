@@ -55,7 +55,12 @@ pub enum PathMode {
 }
 
 impl PathMode {
-    /// Parse `"constrained"` or `"unconstrained"`; anything else is an [`Error::Task`] on `path`.
+    /// Every path mode's name, as [`PathMode::parse`] reads them (the one list: the Python
+    /// package and the command line read it from here).
+    pub const NAMES: [&'static str; 2] = ["constrained", "unconstrained"];
+
+    /// Parse `"constrained"` or `"unconstrained"`; anything else is an [`Error::Task`] on `path`
+    /// listing [`PathMode::NAMES`].
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "constrained" => Ok(PathMode::Constrained),
@@ -63,7 +68,8 @@ impl PathMode {
             other => Err(Error::task(
                 Location::field("path"),
                 format!(
-                    "unknown path mode {other:?}; expected \"constrained\" or \"unconstrained\""
+                    "unknown path mode '{other}'; expected one of {}",
+                    PathMode::NAMES.join(", ")
                 ),
             )),
         }

@@ -190,6 +190,25 @@ impl Default for VerifyOptions {
     }
 }
 
+impl VerifyOptions {
+    /// The options a front end gives by name (`path` a name of [`PathMode::NAMES`]), `None`
+    /// keeping the default: the one place where the verifier's defaults apply for Python users
+    /// as for Rust ones. An unknown path is an [`Error::Task`] on `path`; the values are
+    /// checked by [`verify`].
+    pub fn from_names(
+        path: Option<&str>,
+        torque_rate: Option<f64>,
+        rtol: Option<f64>,
+    ) -> Result<VerifyOptions> {
+        let d = VerifyOptions::default();
+        Ok(VerifyOptions {
+            path: path.map_or(Ok(d.path), PathMode::parse)?,
+            torque_rate: torque_rate.unwrap_or(d.torque_rate),
+            rtol: rtol.unwrap_or(d.rtol),
+        })
+    }
+}
+
 /// A builder: `VerifyOptions::new(PathMode::Constrained).torque_rate(2000.0)`; each setter
 /// replaces one field and keeps the others.
 impl VerifyOptions {
@@ -218,7 +237,7 @@ impl VerifyOptions {
 }
 
 /// Where the largest ratio of one quantity is.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Worst {
     /// max |value| / limit.
     pub ratio: f64,
@@ -228,8 +247,9 @@ pub struct Worst {
     pub time: f64,
 }
 
-/// The verdict.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// The verdict (serialisable: the Python glue converts it through serde; quantities as their
+/// [`Quantity::as_str`] names).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Verification {
     /// Nothing violated.
     pub ok: bool,
@@ -262,7 +282,7 @@ pub struct Verification {
 /// (velocity, acceleration, jerk or torque) whose |value| / limit is largest between the
 /// segment's via passages. A ratio of 1 means the limit is reached there; well below 1, no limit
 /// sets the segment's duration alone (the via points, the other segments or the planner do).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Binding {
     /// The segment: from via point `segment` to `segment + 1`.
     pub segment: usize,
