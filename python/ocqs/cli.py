@@ -13,6 +13,7 @@ import os
 import sys
 from typing import List, Optional
 
+from . import _ocqs
 from .errors import InfeasibleError, OcqsError, TaskError
 
 
@@ -45,8 +46,9 @@ def _parser() -> argparse.ArgumentParser:
         "read-only file, a directory or a missing folder is an error. Ctrl-C stops the plan within a "
         "fraction of a second (exit 130). Exit 0 success, 1 a verification failed, 2 bad input."))
     pl.add_argument("task", metavar="TASK.toml")
-    pl.add_argument("--method", default="strict", choices=["paper", "strict", "lin1983"])
-    pl.add_argument("--path", default="constrained", choices=["constrained", "unconstrained"])
+    # the names are the engine's, and so is the default a missing option leaves (strict, constrained)
+    pl.add_argument("--method", default=None, choices=_ocqs.METHODS, help="the planner (default: strict)")
+    pl.add_argument("--path", default=None, choices=_ocqs.PATHS, help="the path mode (default: constrained)")
     pl.add_argument("--time-limit", type=float, metavar="S",
                     help="stop searching after S seconds and keep the best verified plan so far (noted)")
     pl.add_argument("--out", metavar="traj.json", help="write the trajectory (lossless JSON)")
@@ -69,7 +71,7 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="verify a trajectory against a task", description="Check traj.json against every limit of TASK.toml.")
     v.add_argument("trajectory", metavar="traj.json")
     v.add_argument("task", metavar="TASK.toml")
-    v.add_argument("--path", default="constrained", choices=["constrained", "unconstrained"],
+    v.add_argument("--path", default="constrained", choices=_ocqs.PATHS,
                    help="the path mode the trajectory was planned in (default constrained, as ocqs plan)")
 
     b = sub.add_parser("bound", help="lower bounds on the time of a task", description="Print the proven floors of TASK.toml.")

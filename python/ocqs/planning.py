@@ -17,10 +17,6 @@ from .task import Task
 from .trajectory import Trajectory
 from .verification import LowerBound, Verification
 
-METHODS = ("paper", "strict", "lin1983")
-PATHS = ("constrained", "unconstrained")
-
-
 @dataclass(frozen=True)
 class SearchStep:
     """One candidate path of the §III.6 search (the data of the paper's figure 7)."""
@@ -56,6 +52,7 @@ class PlanResult:
 
     @classmethod
     def _from_dict(cls, d: dict, angle_unit: str, robot: Any = None) -> "PlanResult":
+        # the engine's PlanResult through serde; θ_add comes in radians (the engine's unit)
         k = 180.0 / math.pi if angle_unit == "deg" else 1.0
         return cls(
             method=d["method"],
@@ -64,7 +61,8 @@ class PlanResult:
             trajectory=Trajectory(d["trajectory"], robot=robot),
             table=[dict(r) for r in d["table"]],
             stages=[tuple(s) for s in d["stages"]],
-            search_history=[SearchStep(j, p, th * k, c, a, e) for j, p, th, c, a, e in d["search_history"]],
+            search_history=[SearchStep(s["joint"], s["phase"], s["theta_add"] * k, s["candidate_time"],
+                                       s["accepted_time"], s["exchanged"]) for s in d["search_history"]],
             verification=Verification._from_dict(d["verification"]),
             bounds=LowerBound._from_dict(d["bounds"]),
             notes=list(d["notes"]),
@@ -159,30 +157,20 @@ def _timing(values: Dict[str, Any]) -> Dict[str, Any]:
     return out
 
 
-def _options(task: Task, method: Optional[str], path: Optional[str], theta_div, tol, quad_divisions, search,
-             corridor, torque_rate, timing: Optional[Dict[str, Any]] = None, time_limit=None) -> dict:
-    # None leaves the choice to the engine, whose defaults are the only ones (strict, constrained)
-    if method is not None and method not in METHODS:
-        raise TaskError(f"method: unknown method {method!r}; expected one of {', '.join(METHODS)}", field="method")
-    if path is not None and path not in PATHS:
-        raise TaskError(f"path: unknown path mode {path!r}; expected one of {', '.join(PATHS)}", field="path")
-    k = math.pi / 180.0 if task.angle_unit == "deg" else 1.0
+def _options(method: Optional[str], path: Optional[str], theta_div, tol, quad_divisions, search, corridor,
+             torque_rate, timing: Optional[Dict[str, Any]] = None, time_limit=None) -> dict:
+    """The options as the engine takes them: Python values converted to its types (numbers,
+    integers, bools, nested lists), ``None`` left out. Names, defaults, ranges and the angle unit
+    of ``theta_div`` and ``corridor`` (the task's) are the engine's (``OptionValues::resolve``)."""
     out: Dict[str, Any] = {key: v for key, v in (("method", method), ("path", path)) if v is not None}
-    if time_limit is not None:
-        out["time_limit"] = _number("time_limit", time_limit)
-    if theta_div is not None:
-        out["theta_div"] = _number("theta_div", theta_div) * k
-    if tol is not None:
-        out["tol"] = _number("tol", tol)
+    for key in ("method", "path"):
+        if key in out and not isinstance(out[key], str):
+            raise TaskError(f"{key}: must be a name (a string), got {out[key]!r}", field=key)
+    for key, v in (("time_limit", time_limit), ("theta_div", theta_div), ("tol", tol), ("torque_rate", torque_rate)):
+        if v is not None:
+            out[key] = _number(key, v)
     if quad_divisions is not None:
-        if isinstance(quad_divisions, (bool, np.bool_)) or not isinstance(quad_divisions, (int, np.integer, float)) \
-                or int(quad_divisions) != quad_divisions:
-            raise TaskError(f"quad_divisions: must be an integer >= 2, got {quad_divisions!r}", field="quad_divisions")
-        if quad_divisions < 2:
-            raise TaskError(f"quad_divisions: l must be at least 2, got {quad_divisions}", field="quad_divisions")
-        if quad_divisions > _MAX_USIZE:
-            raise TaskError(f"quad_divisions: {quad_divisions} is too large", field="quad_divisions")
-        out["quad_divisions"] = int(quad_divisions)
+        out["quad_divisions"] = _integer("quad_divisions", quad_divisions)
     if search is not None:
         # a bool, not anything truthy: search="no" must not mean yes
         if not isinstance(search, (bool, np.bool_)):
@@ -190,21 +178,28 @@ def _options(task: Task, method: Optional[str], path: Optional[str], theta_div, 
         out["search"] = bool(search)
     if corridor is not None:
         try:
-            c = np.asarray(corridor, dtype=float) * k
+            c = np.asarray(corridor, dtype=float)
         except (TypeError, ValueError):
             raise TaskError(f"corridor: must be an (N, points, 2) array of numbers, got {type(corridor).__name__}",
                             field="corridor") from None
         if c.ndim != 3 or c.shape[2] != 2:
             raise TaskError(f"corridor: expected shape (joints, end points, 2), got {c.shape}", field="corridor")
         out["corridor"] = c.tolist()
-    if torque_rate is not None:
-        out["torque_rate"] = _number("torque_rate", torque_rate)
     out.update(_timing(timing or {}))
     return out
 
 
-#: Largest ``quad_divisions`` the engine's integer type holds.
-_MAX_USIZE = 2**64 - 1
+#: The widest integer the glue passes on (i128): a larger one is saturated, and the engine
+#: rejects it as too large, naming the option.
+_INT_RANGE = (-(2**127), 2**127 - 1)
+
+
+def _integer(name: str, value: Any) -> int:
+    """An integer option (an integral float too), else a TaskError naming it; the engine checks its range."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)) \
+            or not math.isfinite(value) or int(value) != value:
+        raise TaskError(f"{name}: must be an integer >= 2, got {value!r}", field=name)
+    return min(max(int(value), _INT_RANGE[0]), _INT_RANGE[1])
 
 
 def _number(name: str, value: Any) -> float:
@@ -297,8 +292,7 @@ def plan(
         raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
     timing = dict(duration=duration, min_duration=min_duration, via_times=via_times, cycle=cycle,
                   velocity_scaling=velocity_scaling, acceleration_scaling=acceleration_scaling, jerk_scaling=jerk_scaling)
-    opts = _options(task, method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate, timing,
-                    time_limit)
+    opts = _options(method, path, theta_div, tol, quad_divisions, search, corridor, torque_rate, timing, time_limit)
     return PlanResult._from_dict(_ocqs.plan(task._core, **opts), task.angle_unit, task.robot)
 
 
@@ -342,10 +336,7 @@ def plan_many(
     else:
         args = _opt_args(options)
         timing = {k: args.pop(k) for k in TIMING_OPTIONS}
-        opts = _options(tasks[0], method, path, **args, timing=timing)
-        units = {t.angle_unit for t in tasks}
-        if len(units) > 1 and ("theta_div" in opts or "corridor" in opts):
-            raise TaskError("plan_many: angle options need tasks of one angle unit", field="theta_div")
+        opts = _options(method, path, **args, timing=timing)
         raw = _ocqs.plan_many([t._core for t in tasks], **opts)
         results = [r if isinstance(r, BaseException) else PlanResult._from_dict(r, t.angle_unit, t.robot)
                    for r, t in zip(raw, tasks)]

@@ -126,7 +126,7 @@ def plot_joint(traj, j: int, task=None, verification=None, path=None, title: Opt
     return fig
 
 
-def plot_torque(traj, robot, limits=None, joints: Optional[Iterable[int]] = None, rate: float = 1000.0,
+def plot_torque(traj, robot, limits=None, joints: Optional[Iterable[int]] = None, rate: Optional[float] = None,
                 path=None, title: Optional[str] = None):
     """Torque along the trajectory (paper figures 14–15), limits dashed red, excess shaded."""
     plt = _plt()

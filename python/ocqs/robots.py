@@ -70,14 +70,12 @@ class Robot:
                 s = False
             else:
                 raise TaskError(f"{name}: must be (N,) or (k, N), got shape {arr.shape}", field=name)
+            # the row width is the shape of the conversion; finiteness and equal row counts are the
+            # engine's checks (Robot::inverse_dynamics_many)
             if arr.shape[1] != n:
                 raise TaskError(f"{name}: needs {n} joints per row, got shape {np.shape(a)}", field=name)
-            if not np.all(np.isfinite(arr)):
-                raise TaskError(f"{name}: must be finite", field=name)
             single = s if single is None else single
             out.append(np.ascontiguousarray(arr))
-        if len({a.shape[0] for a in out}) != 1:
-            raise TaskError(f"{', '.join(n for n, _ in arrays)}: must have the same number of rows", field=arrays[0][0])
         return out, single
 
     def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
@@ -104,10 +102,11 @@ class Robot:
         """D(q) of eq. 52, (N, N)."""
         return self._core.mass_matrix(as_array("q", q, 1, (self.n_joints,)))
 
-    def torques(self, trajectory, rate: float = 1000.0):
-        """``(t, tau)``: torque (k, N) in N·m along ``trajectory`` sampled at ``rate`` Hz (the end
-        included; the trajectory's angles are read in its own unit)."""
-        t = trajectory._core.sample_times(float(rate))
+    def torques(self, trajectory, rate: Optional[float] = None):
+        """``(t, tau)``: torque (k, N) in N·m along ``trajectory`` sampled at ``rate`` Hz (default
+        the engine's torque-check rate, 1000 Hz; the end included; the trajectory's angles are read
+        in its own unit)."""
+        t = trajectory._core.sample_times(float(_ocqs.DEFAULT_TORQUE_RATE if rate is None else rate))
         return t, self._core.torques_along(trajectory._core, t)
 
     # -- kinematics -----------------------------------------------------------------------------

@@ -213,13 +213,17 @@ class Task:
 
         if not isinstance(robot, Robot):
             raise TaskError(f"robot: must be an ocqs.Robot, got {type(robot).__name__}", field="robot")
-        H = np.asarray(poses, dtype=float)
-        if H.ndim != 3 or H.shape[1:] != (4, 4):
+        try:
+            H = np.ascontiguousarray(poses, dtype=float)
+        except (TypeError, ValueError):
+            raise TaskError(f"poses: must be numbers, got {type(poses).__name__}", field="poses") from None
+        if H.ndim != 3:
             raise TaskError(f"poses: expected shape (n, 4, 4), got {H.shape}", field="poses")
-        n_j = robot.n_joints
-        ref = None if reference is None else as_array("reference", reference, 1, (n_j,))
+        # the (4, 4) shape, the reference's length and the branch following are the engine's
+        # (Robot::ik_sequence); the angles come back in radians, converted here to the task's unit
+        ref = None if reference is None else as_array("reference", reference, 1)
         conf = None if configuration is None else tuple(int(c) for c in configuration)
-        via = _ocqs.ik_sequence(robot._core, np.ascontiguousarray(H), conf, ref)
+        via = _ocqs.ik_sequence(robot._core, H, conf, ref)
         if angle_unit == "deg":
             via = np.degrees(via)
         return cls(via, robot=robot, angle_unit=angle_unit, **kwargs)

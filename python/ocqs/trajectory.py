@@ -13,6 +13,10 @@ from ._io import atomic_write_text
 from .errors import TaskError
 
 
+#: The largest integer the engine's ``usize`` holds (64-bit platforms).
+_USIZE_MAX = 2**64 - 1
+
+
 class Sample(NamedTuple):
     """Samples at a fixed rate: ``t`` (k,), and (k, N) position, velocity, acceleration, jerk."""
 
@@ -71,17 +75,19 @@ class Trajectory:
 
     # -- evaluation -------------------------------------------------------------------------------
     def __call__(self, t: Any, order: int = 0) -> np.ndarray:
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
+        # a non-negative integer is what the engine's usize takes; it checks order <= 3 itself
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
             raise TaskError(f"order: must be 0, 1, 2 or 3, got {order!r}", field="order")
         try:
             arr = np.asarray(t, dtype=np.float64)
         except (TypeError, ValueError):
             raise TaskError(f"t: must be a number or a 1-D array of numbers, got {type(t).__name__}", field="t") from None
+        order = min(int(order), _USIZE_MAX)  # saturated: the engine rejects it as above 3
         if arr.ndim == 0:
-            return self._core.eval(arr.reshape(1), int(order))[0]
+            return self._core.eval(arr.reshape(1), order)[0]
         if arr.ndim != 1:
             raise TaskError(f"t: must be a number or a 1-D array, got shape {arr.shape}", field="t")
-        return self._core.eval(np.ascontiguousarray(arr), int(order))
+        return self._core.eval(np.ascontiguousarray(arr), order)
 
     def sample_times(self, rate: Optional[float] = None) -> np.ndarray:
         """Times at ``rate`` Hz from 0 to the duration (the end always included); with no rate, the
@@ -90,13 +96,7 @@ class Trajectory:
             if isinstance(rate, (bool, np.bool_)) or not isinstance(rate, (int, float, np.integer, np.floating)):
                 raise TaskError(f"rate: must be a number of Hz, got {rate!r}", field="rate")
             return self._core.sample_times(float(rate))
-        dt = self.cycle
-        if dt is None:
-            raise TaskError("rate: needed (the trajectory was not planned on a control cycle)", field="rate")
-        steps = int(round(self.duration / dt))
-        t = np.arange(steps + 1, dtype=np.float64) * dt
-        t[-1] = self.duration
-        return t
+        return self._core.cycle_times()
 
     def sample(self, rate: Optional[float] = None) -> Sample:
         """Samples at ``rate`` Hz from 0 to the duration (the end time always included); with no

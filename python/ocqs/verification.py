@@ -54,9 +54,14 @@ class Verification:
 
     @classmethod
     def _from_dict(cls, d: dict) -> "Verification":
-        return cls(ok=d["ok"], violations=[Violation(*v) for v in d["violations"]], max_ratio=dict(d["max_ratio"]),
+        """From the engine's ``Verification`` through serde (plus ``text``, its table)."""
+        return cls(ok=d["ok"],
+                   violations=[Violation(v["joint"], v["quantity"], v["time"], v["value"], v["limit"], v.get("via_point"))
+                               for v in d["violations"]],
+                   max_ratio=dict(d["max_ratio"]),
                    passages=np.array(d["passages"], dtype=float),
-                   binding=[Binding(*b) for b in d.get("binding", [])], _text=d.get("text", ""))
+                   binding=[Binding(b["segment"], b["joint"], b["quantity"], b["ratio"]) for b in d["binding"]],
+                   _text=d["text"])
 
     def __bool__(self) -> bool:  # pragma: no cover - explicit is better; kept for `if v:` readers
         return self.ok
@@ -96,6 +101,7 @@ class LowerBound:
 
     @classmethod
     def _from_dict(cls, d: dict) -> "LowerBound":
+        """From the engine's ``LowerBound`` through serde."""
         return cls(
             velocity_acceleration=d["velocity_acceleration"],
             jerk=d["jerk"],
@@ -107,15 +113,27 @@ class LowerBound:
             constrained_cuts=tuple(d["constrained_cuts"]),
         )
 
+    def _engine(self) -> dict:
+        """These floors as the engine's ``LowerBound`` reads them (serde field names)."""
+        return dict(
+            velocity_acceleration=float(self.velocity_acceleration),
+            jerk=float(self.jerk),
+            per_joint_velocity_acceleration=[float(x) for x in self.per_joint.get("velocity_acceleration", ())],
+            per_joint_jerk=[float(x) for x in self.per_joint.get("jerk", ())],
+            constrained=float(self.constrained),
+            constrained_cuts=[int(i) for i in self.constrained_cuts],
+        )
+
     def floor(self, path: str = "unconstrained") -> float:
         """The best proven floor for ``path`` ("unconstrained" or "constrained"), seconds: the larger
-        of the two joint floors, and for "constrained" the constrained floor too."""
-        return _ocqs.lower_bound_floor(self.velocity_acceleration, self.jerk, self.constrained, path)
+        of the two joint floors, and for "constrained" the constrained floor too (the engine's
+        ``LowerBound::floor``)."""
+        return _ocqs.lower_bound_floor(self._engine(), path)
 
     def gap(self, duration: float, path: str = "unconstrained") -> float:
         """How far ``duration`` is above the best floor for ``path``, in percent (NaN when the floor
-        is 0)."""
-        return _ocqs.lower_bound_gap(self.velocity_acceleration, self.jerk, self.constrained, float(duration), path)
+        is 0; the engine's ``LowerBound::gap``)."""
+        return _ocqs.lower_bound_gap(self._engine(), float(duration), path)
 
     def __str__(self) -> str:
         return (
@@ -125,23 +143,28 @@ class LowerBound:
         )
 
 
-def verify(trajectory, task, path: str = "unconstrained", torque_rate: float = 1000.0) -> Verification:
+def verify(trajectory, task, path: Optional[str] = None, torque_rate: Optional[float] = None) -> Verification:
     """Check ``trajectory`` against every limit of ``task``, exactly on every piece.
 
     Position range, velocity, acceleration and jerk (an acceleration jump is a jerk violation with
     value inf), via points passed in order (``path="constrained"``: all joints at via point i at one
-    instant), boundary velocities and accelerations, and torque when the task has a robot and torque
-    limits (sampled at ``torque_rate`` Hz with refinement around peaks).
+    instant; default ``"unconstrained"``), boundary velocities and accelerations, and torque when the
+    task has a robot and torque limits (sampled at ``torque_rate`` Hz with refinement around peaks;
+    default the engine's ``DEFAULT_TORQUE_RATE``, 1000 Hz). ``None`` takes the engine's default.
     """
     from .task import Task
     from .trajectory import Trajectory
     from .errors import TaskError
+    from .planning import _number
 
     if not isinstance(trajectory, Trajectory):
         raise TaskError(f"trajectory: must be an ocqs.Trajectory, got {type(trajectory).__name__}", field="trajectory")
     if not isinstance(task, Task):
         raise TaskError(f"task: must be an ocqs.Task, got {type(task).__name__}", field="task")
-    return Verification._from_dict(_ocqs.verify(trajectory._core, task._core, path, float(torque_rate)))
+    if path is not None and not isinstance(path, str):
+        raise TaskError(f"path: must be a name (a string), got {path!r}", field="path")
+    rate = None if torque_rate is None else _number("torque_rate", torque_rate)
+    return Verification._from_dict(_ocqs.verify(trajectory._core, task._core, path, rate))
 
 
 def lower_bound(task) -> LowerBound:

@@ -1,6 +1,6 @@
-//! Bindings of engine functions the Python layer calls directly (issue #16, phase 1): the best
-//! floor of a path mode and the gap to it (`LowerBound::floor`/`gap`), and the IK branch
-//! following of `Task.from_poses` (`Robot::ik_sequence`). Conversion only.
+//! Bindings of engine functions the Python layer calls directly (issue #16): the best floor of a
+//! path mode and the gap to it (`LowerBound::floor`/`gap`, on the bound read back through serde),
+//! and the IK branch following of `Task.from_poses` (`Robot::ik_sequence`). Conversion only.
 
 use crate::convert::{matrix, IntoPy};
 use crate::robot::PyRobot;
@@ -9,41 +9,31 @@ use ocqs_core::dynamics::Configuration;
 use ocqs_core::nalgebra::Matrix4;
 use ocqs_core::{Error, Location, LowerBound, PathMode};
 use pyo3::prelude::*;
+use pythonize::depythonize;
 
-fn bounds(velocity_acceleration: f64, jerk: f64, constrained: f64) -> LowerBound {
-    LowerBound {
-        velocity_acceleration,
-        jerk,
-        constrained,
-        ..LowerBound::default()
-    }
+/// A bound handed back from Python (the serde fields of `ocqs.lower_bound`'s dict) as the
+/// engine's [`LowerBound`].
+fn bound(b: &Bound<'_, PyAny>) -> PyResult<LowerBound> {
+    Ok(depythonize(b)?)
 }
 
-/// `LowerBound::floor` of the three floors, for `path`.
+/// `LowerBound::floor` of `bound` for `path`.
 #[pyfunction]
-pub fn lower_bound_floor(
-    py: Python<'_>,
-    velocity_acceleration: f64,
-    jerk: f64,
-    constrained: f64,
-    path: &str,
-) -> PyResult<f64> {
+pub fn lower_bound_floor(py: Python<'_>, bound: &Bound<'_, PyAny>, path: &str) -> PyResult<f64> {
     let path = PathMode::parse(path).py_err(py)?;
-    Ok(bounds(velocity_acceleration, jerk, constrained).floor(path))
+    Ok(self::bound(bound)?.floor(path))
 }
 
 /// `LowerBound::gap` of `duration` for `path`, percent.
 #[pyfunction]
 pub fn lower_bound_gap(
     py: Python<'_>,
-    velocity_acceleration: f64,
-    jerk: f64,
-    constrained: f64,
+    bound: &Bound<'_, PyAny>,
     duration: f64,
     path: &str,
 ) -> PyResult<f64> {
     let path = PathMode::parse(path).py_err(py)?;
-    Ok(bounds(velocity_acceleration, jerk, constrained).gap(duration, path))
+    Ok(self::bound(bound)?.gap(duration, path))
 }
 
 /// `Robot::ik_sequence`: (n, 4, 4) poses to (n, N) via points (radians).

@@ -30,5 +30,10 @@ fn _ocqs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(engine_calls::lower_bound_gap, m)?)?;
     m.add_function(wrap_pyfunction!(engine_calls::ik_sequence, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // the engine's names and defaults, for the Python layer's signatures, help and CLI choices
+    // (it holds no list of its own)
+    m.add("METHODS", ocqs_core::Method::NAMES.to_vec())?;
+    m.add("PATHS", ocqs_core::PathMode::NAMES.to_vec())?;
+    m.add("DEFAULT_TORQUE_RATE", ocqs_core::DEFAULT_TORQUE_RATE)?;
     Ok(())
 }

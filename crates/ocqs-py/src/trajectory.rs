@@ -103,6 +103,11 @@ impl PyTrajectory {
         matrix(py, k, self.inner.n_joints(), out)
     }
 
+    /// The control-cycle grid, end included (a TaskError on `rate` without a cycle).
+    fn cycle_times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(PyArray1::from_vec(py, self.inner.cycle_times().py_err(py)?))
+    }
+
     /// Sample times at `rate` Hz, end included.
     fn sample_times<'py>(&self, py: Python<'py>, rate: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(PyArray1::from_vec(
