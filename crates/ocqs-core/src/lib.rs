@@ -64,7 +64,7 @@
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | 0 | `error`, [`interrupt`], [`budget`] | the error type, the stop request, the memory budget |
+//! | 0 | `error`, [`interrupt`], [`budget`], `numeric` | the error type, the stop request, the memory budget, the numerical helpers (roots, 1-D search, named tolerances) |
 //! | 1 | `units` | [`AngleUnit`], [`PathMode`] |
 //! | 2 | `profile`, [`spline`], [`trajectory`] | curves: jerk-limited runs, splines, piecewise cubics |
 //! | 3 | [`task`], `options`, `report` | the problem (and the robot as the [`InverseDynamics`] trait), the options, the planners' reports |
@@ -79,6 +79,7 @@
 pub mod budget;
 pub(crate) mod error;
 pub mod interrupt;
+pub(crate) mod numeric;
 // layer 1
 pub(crate) mod units;
 // layer 2

@@ -20,6 +20,8 @@
 //! against an exhaustive search over bang-bang jerk sequences on a time lattice.
 
 /// Kinematic limits of one joint: `|v| ≤ velocity`, `|a| ≤ acceleration`, `|j| ≤ jerk` (all > 0).
+use crate::numeric::quadratic_roots;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KinLimits {
     pub velocity: f64,
@@ -148,8 +150,8 @@ impl Profile {
                     cands.push(s.advance(ph.jerk, tz));
                 }
             }
-            // position extrema where v(t) = 0: roots of v + a t + j t²/2
-            for tz in quad_roots(0.5 * ph.jerk, s.a, s.v) {
+            // position extrema where v(t) = 0: roots of v + a t + j t²/2 (NaN: none)
+            for tz in quadratic_roots(0.5 * ph.jerk, s.a, s.v) {
                 if tz > 0.0 && tz < ph.duration {
                     cands.push(s.advance(ph.jerk, tz));
                 }
@@ -189,22 +191,6 @@ impl Profile {
         }
         t
     }
-}
-
-/// Real roots of `a t² + b t + c` (none, one or two).
-fn quad_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
-    if a == 0.0 {
-        return if b != 0.0 { vec![-c / b] } else { vec![] };
-    }
-    let d = b * b - 4.0 * a * c;
-    if d < 0.0 {
-        return vec![];
-    }
-    let q = -0.5 * (b + b.signum() * d.sqrt());
-    if q == 0.0 {
-        return vec![0.0];
-    }
-    vec![q / a, c / q]
 }
 
 /// The least distance and the least time in which a joint moving at speed `u ≥ 0` with

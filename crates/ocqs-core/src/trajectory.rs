@@ -7,6 +7,7 @@
 
 use crate::budget;
 use crate::error::{Error, Location, Result};
+use crate::numeric::quadratic_roots;
 use crate::units::AngleUnit;
 use serde::{Deserialize, Serialize};
 
@@ -160,7 +161,7 @@ impl Piecewise {
         let mut cands = [0.0, h, f64::NAN, f64::NAN];
         if order == 0 {
             // roots of q'(s) = c1 + 2 c2 s + 3 c3 s²
-            let (r1, r2) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
+            let [r1, r2] = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
             cands[2] = r1;
             cands[3] = r2;
         } else if order == 1 && c[3] != 0.0 {
@@ -236,27 +237,6 @@ impl Piecewise {
             coeffs: self.coeffs.iter().map(|c| c.map(|x| x * k)).collect(),
         }
     }
-}
-
-/// Real roots of `a s² + b s + c` (NaN where there is none); degrades to the linear case.
-fn quadratic_roots(a: f64, b: f64, c: f64) -> (f64, f64) {
-    if a == 0.0 {
-        return if b != 0.0 {
-            (-c / b, f64::NAN)
-        } else {
-            (f64::NAN, f64::NAN)
-        };
-    }
-    let d = b * b - 4.0 * a * c;
-    if d < 0.0 {
-        return (f64::NAN, f64::NAN);
-    }
-    // the numerically stable pair of formulas
-    let q = -0.5 * (b + b.signum() * d.sqrt());
-    if q == 0.0 {
-        return (0.0, f64::NAN);
-    }
-    (q / a, c / q)
 }
 
 /// Relative gap below a trajectory's duration that [`Trajectory::stretched`] accepts as rounding.

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// Layers from the bottom; the façade (`lib.rs`) sits above them all.
 const LAYERS: &[&[&str]] = &[
-    &["error", "interrupt", "budget"],
+    &["error", "interrupt", "budget", "numeric"],
     &["units"],
     &["profile", "spline", "trajectory"],
     &["options", "report", "task"],

@@ -52,6 +52,7 @@
 //! conservative velocity hulls), so its time is an upper bound, never below the floors.
 
 use crate::error::{Error, Location, Result};
+use crate::numeric::tolerance::{LP_RTOL, ROUNDING_RTOL};
 use crate::report::{JointRow, MethodOutput};
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
@@ -354,7 +355,10 @@ impl JointLp {
         let mut pos_rows = Vec::new();
         if let Some([lo, hi]) = self.range {
             let span = hi - lo;
-            let (lo, hi) = ((lo + 1e-9 * span - q0) / pu, (hi - 1e-9 * span - q0) / pu);
+            let (lo, hi) = (
+                (lo + LP_RTOL * span - q0) / pu,
+                (hi - LP_RTOL * span - q0) / pu,
+            );
             let inside = |ent: &mut Vec<Entry>, b: &mut Vec<f64>, row: &mut usize, f: &[Entry]| {
                 for (s, bound) in [(1.0, hi), (-1.0, -lo)] {
                     for e in f {
@@ -525,7 +529,7 @@ impl JointLp {
                     return false;
                 }
                 let peak = v0 + a0 * s + 0.5 * u * s * s;
-                peak.abs() > (1.0 - mu) * vl * (1.0 + 1e-9)
+                peak.abs() > (1.0 - mu) * vl * (1.0 + LP_RTOL)
             })
             .collect();
         // the position hull's interior control points c1, c2 (four rows per piece)
@@ -1054,7 +1058,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Resul
                 // grid that would lengthen the motion is not taken)
                 Some((h2, e2))
                     if Outer::margin(&e2) >= 0.0
-                        && h2.iter().sum::<f64>() <= total * (1.0 + 1e-12) =>
+                        && h2.iter().sum::<f64>() <= total * (1.0 + ROUNDING_RTOL) =>
                 {
                     h = h2;
                     ev = e2;

@@ -12,6 +12,7 @@
 //! always among the candidates, so a block move never loses time; sweeps alternate direction.
 
 use super::{Kind, Planner, SegTimes, ViaState};
+use crate::numeric::tolerance::ROUNDING_RTOL;
 use crate::profile::in_intervals;
 
 /// Grid cells of the first sampling level: turn accelerations on `[0, cap]`, pass velocities on
@@ -241,7 +242,7 @@ impl<'a> Planner<'a> {
             self.times[j][i] = c.t1;
         }
         let after = self.h(i - 1, None) + self.h(i, None);
-        if after < before * (1.0 - 1e-12) {
+        if after < before * (1.0 - ROUNDING_RTOL) {
             return true;
         }
         // not better on the exact cost (ties, or a stretch that the samples missed): keep the old

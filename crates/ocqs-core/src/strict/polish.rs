@@ -11,6 +11,7 @@
 //! residual, far inside the LP's `TIGHTEN` margin; `strict::check` re-checks every limit anyway.
 
 use crate::error::{Error, Location, Result};
+use crate::numeric::tolerance::ROUNDING_RTOL;
 use crate::task::Task;
 use crate::trajectory::{poly_eval, Piecewise, Trajectory};
 use nalgebra::{Matrix3, Vector3};
@@ -107,8 +108,8 @@ pub(crate) fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Traject
         let mut seg = Vec::with_capacity(n);
         for (i, row) in traj.via_times().iter().enumerate() {
             let t = row[j];
-            let k = b.partition_point(|&x| x < t - 1e-12 * t.abs().max(1.0));
-            if k >= b.len() || (b[k] - t).abs() > 1e-12 * t.abs().max(1.0) {
+            let k = b.partition_point(|&x| x < t - ROUNDING_RTOL * t.abs().max(1.0));
+            if k >= b.len() || (b[k] - t).abs() > ROUNDING_RTOL * t.abs().max(1.0) {
                 return Err(Error::infeasible(
                     Location::field("via_times").via_point(i).joint(j),
                     "internal: a via instant is not a break of the LP trajectory",

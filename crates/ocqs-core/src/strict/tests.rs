@@ -240,7 +240,7 @@ fn lp_design_output_is_exactly_continuous() {
 /// kink at the minimum, flat-bottomed, and minima at either end.
 #[test]
 fn brent_finds_the_minimum() {
-    use super::unconstrained::brent_min;
+    use crate::numeric::brent_min;
     // (function, lower end, upper end)
     type Case = (Box<dyn Fn(f64) -> f64>, f64, f64);
     let cases: Vec<Case> = vec![

@@ -33,6 +33,8 @@
 use super::unconstrained::{prepare, JointMotion};
 use super::{check, to_piecewise};
 use crate::error::{Error, Location, Result};
+use crate::numeric::tolerance::ULP_RTOL;
+use crate::numeric::try_golden_max;
 use crate::profile::{min_time_run, stretch_run, Profile, Side};
 use crate::report::MethodOutput;
 use crate::task::{InverseDynamics, Task, TorqueEvaluator};
@@ -372,37 +374,15 @@ impl<'a> Probe<'a> {
         b: f64,
         mut best: (f64, f64),
     ) -> Result<(f64, f64)> {
-        if !(b > a) {
-            return Ok(best);
-        }
-        let mut g = |t: f64, best: &mut (f64, f64)| -> Result<f64> {
+        // (an empty bracket evaluates nothing and keeps `best`)
+        try_golden_max(a, b, GOLDEN_STEPS, |t| {
             self.at(traj, t)?;
             let rt = self.ratio(j);
             if rt > best.1 {
-                *best = (t, rt);
+                best = (t, rt);
             }
             Ok(rt)
-        };
-        let phi = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut a, mut b) = (a, b);
-        let mut c = b - phi * (b - a);
-        let mut d = a + phi * (b - a);
-        let (mut gc, mut gd) = (g(c, &mut best)?, g(d, &mut best)?);
-        for _ in 0..GOLDEN_STEPS {
-            if gc > gd {
-                b = d;
-                d = c;
-                gd = gc;
-                c = b - phi * (b - a);
-                gc = g(c, &mut best)?;
-            } else {
-                a = c;
-                c = d;
-                gc = gd;
-                d = a + phi * (b - a);
-                gd = g(d, &mut best)?;
-            }
-        }
+        })?;
         Ok(best)
     }
 
@@ -679,7 +659,7 @@ impl Slowed {
                 ),
             )
         };
-        if extra > 1e-15 * t && (n > 0 || m.pre.is_some()) {
+        if extra > ULP_RTOL * t && (n > 0 || m.pre.is_some()) {
             if m.scalable() {
                 // exact uniform time scaling of the whole joint (all its boundary values zero)
                 global = t / own;

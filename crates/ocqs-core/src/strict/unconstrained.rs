@@ -14,6 +14,8 @@ use super::boundary::least_peak_speed;
 use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::bounds::JointRuns;
 use crate::error::{Error, Location, Result};
+use crate::numeric::brent_min;
+use crate::numeric::tolerance::{POSITION_RTOL, ROUNDING_RTOL, SEARCH_RTOL, ULP_RTOL};
 use crate::profile::{
     min_time_run, min_time_run_from, run_fits, run_min_distance, stretch_run, KinLimits, Phase,
     Profile, Run, Side, State,
@@ -87,7 +89,7 @@ fn lead(
     let s = if v != 0.0 { v.signum() } else { a.signum() };
     let (u, w) = (s * v, s * a);
     let peak = least_peak_speed(u, w, lim.jerk);
-    if peak > lim.velocity * (1.0 + 1e-12) {
+    if peak > lim.velocity * (1.0 + ROUNDING_RTOL) {
         let field = if a != 0.0 { fields.1 } else { fields.0 };
         return Err(Error::infeasible(
             Location::field(field).joint(j),
@@ -232,7 +234,7 @@ impl JointMotion {
         };
         let in_range = |lo_p: f64, hi_p: f64| {
             range.is_none_or(|[lo, hi]| {
-                let tol = 1e-10 * (hi - lo);
+                let tol = POSITION_RTOL * (hi - lo);
                 lo_p >= lo - tol && hi_p <= hi + tol
             })
         };
@@ -496,9 +498,9 @@ impl JointMotion {
             cands = vec![0.0];
         }
         let scale = self.pos.iter().fold(1.0f64, |s, p| s.max(p.abs()));
-        let eps = 1e-12 * scale;
+        let eps = ROUNDING_RTOL * scale;
         let room = range.map(|[lo, hi]| {
-            let tol = 1e-10 * (hi - lo);
+            let tol = POSITION_RTOL * (hi - lo);
             if out > 0.0 {
                 hi + tol - self.pos[k]
             } else {
@@ -515,7 +517,7 @@ impl JointMotion {
             let o = self.dir(i - 1);
             let q = self.pos[i] + o * p;
             if range.is_some_and(|[lo, hi]| {
-                let tol = 1e-10 * (hi - lo);
+                let tol = POSITION_RTOL * (hi - lo);
                 q < lo - tol || q > hi + tol
             }) {
                 return None;
@@ -738,7 +740,7 @@ impl JointMotion {
                 };
                 // Brent's minimisation on [0, cap], then the best of it, both ends and the
                 // current value (so the pair's time never rises)
-                let (xb, fb) = brent_min(&f, floor, cap, 1e-10 * cap);
+                let (xb, fb) = brent_min(&f, floor, cap, SEARCH_RTOL * cap);
                 let mut best = (x[k], f(x[k]));
                 for (v, fv) in [(floor, f(floor)), (cap, f(cap)), (xb, fb)] {
                     if fv < best.1 {
@@ -755,7 +757,7 @@ impl JointMotion {
                     self.x = x.clone();
                 }
             }
-            if before - total <= 1e-12 * before {
+            if before - total <= ROUNDING_RTOL * before {
                 break;
             }
         }
@@ -853,7 +855,7 @@ impl JointMotion {
     /// lower one turn's acceleration and stretch; for a single run, extra turns.
     pub fn synchronise(&mut self, t: f64) -> Result<Vec<Profile>> {
         let own = self.duration();
-        if t <= own * (1.0 + 1e-15) || self.n() == 0 && self.pre.is_none() {
+        if t <= own * (1.0 + ULP_RTOL) || self.n() == 0 && self.pre.is_none() {
             return Ok(self.profiles(None));
         }
         if self.scalable() {
@@ -959,7 +961,7 @@ impl JointMotion {
         let nv = self.cut.dedup_of_via.len();
         let mut out = vec![0.0; nv];
         let scale = self.cut.values.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-        let mut passage = Passage::new(profiles, 1e-12 * scale);
+        let mut passage = Passage::new(profiles, ROUNDING_RTOL * scale);
         for i in 1..nv.saturating_sub(1) {
             let k = self.cut.dedup_of_via[i];
             out[i] = if k == self.cut.dedup_of_via[i - 1] {
@@ -1015,6 +1017,10 @@ impl Passage {
             let mut cuts = vec![from];
             // v(τ) = v + a τ + j τ²/2 = 0
             let (qa, qb, qc) = (0.5 * jk, s.a, s.v);
+            // the textbook pair, not the cancellation-free `numeric::quadratic_roots`: the
+            // passages are bisected between these cuts, and the cancellation-free roots move
+            // some via instants by rounding units (the bisection's last step lands elsewhere);
+            // kept so that the planner's outputs stay bit-identical
             let mut roots = Vec::new();
             if qa == 0.0 {
                 if qb != 0.0 {
@@ -1062,82 +1068,6 @@ impl Passage {
         }
         None
     }
-}
-
-/// Brent's method for a minimum of `f` on `[a, b]`: parabolic steps through the three best points
-/// when they fall well inside the bracket and shrink the step, golden-section steps otherwise;
-/// stops when the bracket around the best point is within `4·tol` (plus 2e-16 relative). Returns
-/// the best point found and its value. For a unimodal `f` it brackets the same minimum as a
-/// golden-section search, in fewer evaluations when `f` is smooth near it (the summed time of
-/// two runs is, except at regime changes, where the golden steps take over). Checked against a
-/// dense scan in `tests::brent_finds_the_minimum`.
-pub(crate) fn brent_min(f: &impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
-    const CG: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-    let (mut a, mut b) = (a, b);
-    let mut x = a + CG * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = f(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
-    for _ in 0..100 {
-        let m = 0.5 * (a + b);
-        let tol1 = tol + 2e-16 * x.abs() + 1e-300;
-        let tol2 = 2.0 * tol1;
-        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
-            break;
-        }
-        let mut parabolic = false;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            } else {
-                q = -q;
-            }
-            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                e = d;
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = if m >= x { tol1 } else { -tol1 };
-                }
-                parabolic = true;
-            }
-        }
-        if !parabolic {
-            e = if x >= m { a - x } else { b - x };
-            d = CG * e;
-        }
-        let u = if d.abs() >= tol1 {
-            x + d
-        } else {
-            x + tol1.copysign(d)
-        };
-        let fu = f(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    (x, fx)
 }
 
 /// Every joint's motion at its own minimum time (turn accelerations optimised, not yet

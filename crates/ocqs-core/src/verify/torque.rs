@@ -9,6 +9,7 @@
 
 use super::{Collector, Context, Quantity, Violation};
 use crate::error::{Error, Location, Result};
+use crate::numeric::golden_max;
 use crate::trajectory::poly_eval;
 use rayon::prelude::*;
 
@@ -155,7 +156,7 @@ where
                     }
                     rt
                 };
-                golden_max(a, b, &mut g);
+                golden_max(a, b, GOLDEN_STEPS, &mut g);
                 (best, evaluations)
             },
         )
@@ -201,34 +202,6 @@ where
         }
     }
     Ok(evaluations)
-}
-
-/// Golden-section search for the maximum of `g` on [a, b] (`GOLDEN_STEPS` shrinks); `g` keeps
-/// its own record of the best point it was asked about.
-fn golden_max(a: f64, b: f64, g: &mut impl FnMut(f64) -> f64) {
-    if !(b > a) {
-        return;
-    }
-    let phi = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = (a, b);
-    let mut c = b - phi * (b - a);
-    let mut d = a + phi * (b - a);
-    let (mut gc, mut gd) = (g(c), g(d));
-    for _ in 0..GOLDEN_STEPS {
-        if gc > gd {
-            b = d;
-            d = c;
-            gd = gc;
-            c = b - phi * (b - a);
-            gc = g(c);
-        } else {
-            a = c;
-            c = d;
-            gc = gd;
-            d = a + phi * (b - a);
-            gd = g(d);
-        }
-    }
 }
 
 #[cfg(test)]

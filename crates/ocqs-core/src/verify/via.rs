@@ -7,25 +7,9 @@
 //! section holds at most one crossing, bracketed and bisected to the last bit.
 
 use super::{Collector, Context, Quantity, Violation};
+use crate::numeric::quadratic_roots;
 use crate::trajectory::{poly_eval, Piecewise};
 use crate::units::PathMode;
-
-/// Real roots of `a s² + b s + c` (NaN where there is none), by the cancellation-free pair of
-/// formulas; degrades to the linear case.
-fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
-    if a == 0.0 {
-        return [if b != 0.0 { -c / b } else { f64::NAN }, f64::NAN];
-    }
-    let d = b * b - 4.0 * a * c;
-    if d < 0.0 {
-        return [f64::NAN; 2];
-    }
-    let q = -0.5 * (b + b.signum() * d.sqrt());
-    if q == 0.0 {
-        return [0.0, f64::NAN];
-    }
-    [q / a, c / q]
-}
 
 /// Visit the monotone sections of q on [from, end] in time order, as (piece start, coefficients,
 /// sa, sb) in the piece's local time; stop at the first `Some` that `visit` returns. With
