@@ -110,11 +110,20 @@ pub use error::{Error, Location, Result};
 /// of the API, and may change without notice.
 #[doc(hidden)]
 pub mod internals {
+    pub use crate::lin1983::plan_lin1983;
     pub use crate::report::MethodOutput;
-    pub use crate::strict::boundary::{obstruction, Obstruction};
+    pub use crate::strict::boundary::{obstruction, obstructions, Obstruction};
+    pub use crate::strict::check as strict_check;
     pub use crate::strict::constrained::plan as plan_constrained_portfolio;
+    /// The members of the constrained portfolio alone (`examples/exp_*.rs`).
+    pub use crate::strict::constrained::{
+        plan_lp as plan_lp_design, plan_profiles as plan_profile_design,
+        plan_with as plan_constrained_portfolio_with, via_intervals, LpOptions,
+    };
     pub use crate::strict::nlp::{plan_nlp, NlpOptions};
     pub use crate::strict::plan_strict;
+    pub use crate::strict::polish::exact_continuity;
+    pub use crate::strict::unconstrained::plan as plan_unconstrained;
 }
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).
 pub use nalgebra;

@@ -1,5 +1,5 @@
 //! Structured primal–dual interior point for the margin LPs of the LP design
-//! (`constrained_lp.rs`).
+//! (`constrained/lp_formulation.rs`).
 //!
 //! The LP `min cᵀx  s.t.  E x = d,  G x + s = h,  s ≥ 0` of one joint is a discrete-time optimal
 //! control problem: knot states `(p, v, a)`, one jerk per sub-piece, equality transitions from

@@ -9,26 +9,22 @@
 //!   the joints are then brought to the slowest one's time.
 //! - [`constrained`]: all joints pass via point i at one instant t_i; a portfolio of a profile
 //!   design (time-synchronised runs between searched via states), the LP design
-//!   ([`constrained_lp`]: piecewise-constant jerk on a sub-grid, durations by sequential LP) and
-//!   the Lin 1983 splines.
+//!   (piecewise-constant jerk on a sub-grid, durations by sequential LP) and the Lin 1983
+//!   splines; one file per step in `strict/constrained/`.
 //! - [`torque`]: the torque limits (§III.7) applied to either mode's output.
 //!
 //! Design and numbers: `docs/strict.md` (§3–4 the modes, §5 torque, §6 measurements).
 
 pub mod boundary;
-// Until the constrained solver is replaced (issue #16 item 2 waits for it), these two files take
-// no edits but import paths; the lints their current code trips are allowed here.
-// (dead code: entry points of the solver under construction and test helpers)
+// (dead code: entry points kept for the measurement examples and tests)
 #[allow(dead_code, clippy::type_complexity)]
 pub mod constrained;
-#[allow(dead_code, clippy::type_complexity, clippy::wrong_self_convention)]
-pub mod constrained_lp;
 mod lp_ipm;
 // The full-space constrained solver, under construction (not yet wired into the portfolio): its
 // dead code and style lints are allowed until it is; correctness lints stay on.
 #[allow(dead_code, clippy::style, clippy::complexity)]
 pub mod nlp;
-mod polish;
+pub(crate) mod polish;
 mod repeated;
 pub mod torque;
 pub mod unconstrained;

@@ -1,6 +1,6 @@
 //! Exact continuity for a piecewise-constant-jerk trajectory that comes from a numerical solver.
 //!
-//! The LP design (`constrained_lp`) returns knot states `(p, v, a)` and jerks that satisfy the
+//! The LP design (`constrained/lp_design.rs`) returns knot states `(p, v, a)` and jerks that satisfy the
 //! transition equalities only to the solver's residual (~1e-9). The verifier treats any step in
 //! position, velocity or acceleration above `rtol = 1e-9` of its scale as an infinite derivative,
 //! so such a residual can fail it. Here each joint is **re-integrated** from its exact start state
@@ -100,7 +100,7 @@ fn polish_joint(
 /// `traj` (radians, constrained: one via instant per via point, each a break of every joint)
 /// re-integrated so that position, velocity and acceleration are continuous by construction and
 /// the via and boundary values are met exactly (module doc).
-pub(crate) fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Trajectory> {
+pub fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Trajectory> {
     let n = task.n_via();
     let mut joints = Vec::with_capacity(task.n_joints());
     for (j, p) in traj.joints().iter().enumerate() {

@@ -12,7 +12,7 @@
 //! * a segment of duration 0 between equal via points: the second via point is dropped, the rest
 //!   solved, and its via instant recorded again (the motion passes both at once);
 //! * a segment of duration h > 0 between equal via points: every joint **rests** there for h (the
-//!   profile design's rule next to a repeated value, `constrained.rs`), and the via points on
+//!   profile design's rule next to a repeated value, `constrained/profile_design.rs`), and the via points on
 //!   either side are solved as separate blocks that end and start at rest. Over a short segment
 //!   nothing else is possible anyway: to leave and come back to one value within h a joint's speed
 //!   is below `J h² / 4`.

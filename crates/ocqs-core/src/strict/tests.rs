@@ -3,7 +3,7 @@
 use crate::bounds::lower_bound;
 use crate::examples::puma600_kinematic_spec;
 use crate::options::PlanOptions;
-use crate::strict::constrained_lp::LpOptions;
+use crate::strict::constrained::LpOptions;
 use crate::strict::plan_strict;
 use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
 use crate::trajectory::Trajectory;
@@ -310,31 +310,6 @@ fn turn_accelerations_are_coordinatewise_optimal() {
             }
         }
     }
-}
-
-/// Timing probe (ignored): the slowest Lin 1983 plans over random constrained tasks of the
-/// property test's distribution (≤ 20 via points).
-#[test]
-#[ignore]
-fn zz_lin_timing() {
-    use proptest::strategy::ValueTree;
-    use proptest::test_runner::TestRunner;
-    let mut runner = TestRunner::deterministic();
-    let mut worst = Vec::new();
-    for _ in 0..60 {
-        let mut spec = random_task(50).new_tree(&mut runner).unwrap().current();
-        spec.via_points.truncate(20);
-        let task = Task::new(spec).unwrap();
-        let t0 = std::time::Instant::now();
-        let r = crate::lin1983::plan_lin1983(&task);
-        let dt = t0.elapsed().as_secs_f64();
-        worst.push((dt, task.n_via(), task.n_joints(), r.is_ok()));
-    }
-    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-    eprintln!(
-        "slowest Lin 1983 plans (s, via, joints, ok): {:?}",
-        &worst[..8]
-    );
 }
 
 /// One joint: every timing is common, so the constrained portfolio is never slower than the

@@ -1,6 +1,6 @@
 //! Strict planner, constrained path: the **full-space design** (beyond the paper).
 //!
-//! The same transcription as the LP design (`strict/constrained_lp.rs`: per joint and segment a
+//! The same transcription as the LP design (`strict/constrained/lp_*.rs`: per joint and segment a
 //! C2 piecewise cubic with constant-jerk pieces at fixed fractions of the segment, limits as
 //! linear sufficient conditions on the knot states and Bézier control points), but the segment
 //! durations are unknowns of one nonlinear program together with every joint's via states and

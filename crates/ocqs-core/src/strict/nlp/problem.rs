@@ -16,7 +16,7 @@
 //! eliminates block by block.
 
 use super::transcription::{block_rows, BlockRows, Hulls, JointScale};
-use crate::strict::constrained_lp::TIGHTEN;
+use crate::strict::constrained::TIGHTEN;
 use crate::task::Task;
 
 /// One joint over one segment.

@@ -22,7 +22,7 @@
 use super::ipm::{Iterate, Layout};
 use super::problem::{Block, Grids, HullSets, Problem};
 use super::transcription::{Hulls, RowKind};
-use crate::strict::constrained_lp::TIGHTEN;
+use crate::strict::constrained::TIGHTEN;
 
 /// A block binds its segment when its share of the duration's stationarity,
 /// `|∂(Lagrangian of the block)/∂ĥ|`, exceeds this (the shares of a segment sum to one).

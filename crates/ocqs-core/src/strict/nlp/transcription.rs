@@ -15,7 +15,7 @@
 //!
 //! so every row of the problem — the end conditions `p_K = q1, v_K = v1, a_K = a1` and the limit
 //! rows — is a [`Poly`]: `c + Σ coef · ĥ^pow · w[var]`. The limit rows are the sufficient
-//! conditions of the LP design (`strict/constrained_lp.rs`): acceleration and velocity at the
+//! conditions of the LP design (`strict/constrained/lp_*.rs`): acceleration and velocity at the
 //! interior knots (exact for the acceleration, which is linear on a piece), the velocity's Bézier
 //! control points after one de Casteljau split at `τ/2` (`v_k + a_k τ/4`,
 //! `(3v_k + v_{k+1})/4 + a_k τ/4`, `(v_k + v_{k+1})/2 + a_k τ/4`, `τ = h f_k`), and with a

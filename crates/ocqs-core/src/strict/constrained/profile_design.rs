@@ -1,9 +1,7 @@
-//! Strict planner, constrained path: every joint is at via point i at one common instant t_i.
+//! Strict planner, constrained path: **the profile design** (`docs/strict.md` §4), a member of
+//! the portfolio (`portfolio.rs`).
 //!
-//! [`plan`] is a portfolio of three designs, each checked exactly by `check`; the fastest wins
-//! (the third, the LP design, lives in [`super::constrained_lp`]).
-//!
-//! **Profile design.** The segment between via points i and i+1 lasts `h_i` for every joint. Per
+//! The segment between via points i and i+1 lasts `h_i` for every joint. Per
 //! joint, the state at each via point is chosen: at a *turn* (local extremum of the joint's values)
 //! it stops with an acceleration `x ≥ 0` toward its next motion, or passes the value while still
 //! moving either way (`ViaState::Moving`: the stop happens before or after the via time, inside a
@@ -17,28 +15,23 @@
 //! Starts: every via state at rest (always feasible: rest-to-rest runs stretch without bound), and
 //! the via states of the spline design (relaxed toward rest where the profile family cannot join
 //! them or cannot stretch to the common time). From each, block moves over the via points
-//! (`constrained_search.rs`): all joints' states at one via point re-chosen at once, which is
+//! (`profile_search.rs`): all joints' states at one via point re-chosen at once, which is
 //! moving the via time with every joint re-optimised for it.
-//!
-//! **Spline design.** The Lin et al. (1983) baseline of [`crate::lin1983`]: C2 cubic splines
-//! with shared knot times, globally scaled to the binding limit.
 
-#[path = "constrained_search.rs"]
+#[path = "profile_search.rs"]
 mod search;
 
-use super::constrained_lp::LpOptions;
-use super::unconstrained::reversed;
-use super::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::error::{Error, Location, Result};
 use crate::profile::{
     in_intervals, min_time_run, stretch_intervals, stretch_run, KinLimits, Profile, Side,
 };
 use crate::report::{JointRow, MethodOutput};
+use crate::strict::unconstrained::reversed;
+use crate::strict::{brake, check, dwell, joint_limits, to_piecewise};
 use crate::task::Task;
 use crate::trajectory::Trajectory;
 use crate::units::AngleUnit;
 
-/// The kind of state a joint has at an interior via point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
     Turn,
@@ -371,221 +364,8 @@ impl<'a> Planner<'a> {
     }
 }
 
-/// Plan the constrained path: a portfolio of three designs, each checked exactly, the fastest
-/// wins.
-///
-/// - the profile design of this module (jerk-limited runs between searched via states);
-/// - the Lin et al. (1983) spline baseline (`lin1983`): slower on typical tasks, but it
-///   plans some tasks with boundary velocities that the profile design cannot (a joint whose
-///   boundary segment cannot be slowed to the common time), and it bounds the result from above;
-/// - the LP design of `strict::constrained_lp` (per joint a linear program over piecewise
-///   cubics with constant-jerk sub-pieces on adaptive per-joint grids, durations by sequential
-///   LP), started from the via intervals of the faster of the other two members.
-///
-/// With one joint every timing is common, and the unconstrained planner of
-/// `strict::unconstrained` joins as a fourth member (its output is often at the floor).
-///
-/// A member that fails (or whose output fails the exact check) drops out.
-/// `MethodOutput::notes` says which design won and every member's time.
-pub fn plan(task: &Task) -> Result<MethodOutput> {
-    plan_with(task, &LpOptions::default())
-}
-
-/// The constrained strict planner: the full-space design of [`super::nlp`] (every joint's
-/// motion and the segment durations solved together), through `post` (the torque stage).
-///
-/// The older designs (the portfolio of [`plan_with_post`]: LP design, profile design, Lin 1983)
-/// run only when they can matter: when the full-space design fails (no convergence, or its
-/// output fails the exact check — counted in the notes, never returned), and when the torque
-/// stage had to slow its output down, since a design that is slower kinematically can need less
-/// slowing (until torque rows are inside the full-space problem). With one joint every timing
-/// is common and the unconstrained planner joins too. The fastest result wins.
-pub fn plan_full_space(
-    task: &Task,
-    opts: &super::nlp::NlpOptions,
-    post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
-) -> Result<MethodOutput> {
-    let kinematic = super::nlp::plan_nlp(task, None, opts);
-    let before = kinematic
-        .as_ref()
-        .map_or(f64::NAN, |o| o.trajectory.duration());
-    let full = kinematic.and_then(post);
-    let slowed = full
-        .as_ref()
-        .map_or(true, |o| !(o.trajectory.duration() <= before));
-    let single = (task.n_joints() == 1).then(|| {
-        super::unconstrained::plan(task)
-            .and_then(|o| check(&o.trajectory, task, true).map(|()| o))
-            .and_then(post)
-    });
-    let mut best = match (full, single) {
-        (Ok(a), Some(Ok(b))) if b.trajectory.duration() < a.trajectory.duration() => Ok(b),
-        (Ok(a), _) => Ok(a),
-        (Err(_), Some(Ok(b))) => Ok(b),
-        (Err(e), _) => Err(e),
-    };
-    // past a time limit, a full-space design in hand is the answer
-    if slowed && !(best.is_ok() && crate::interrupt::stop_at_deadline()) {
-        let reason = match &best {
-            Ok(_) => "the torque stage slowed the full-space design".to_string(),
-            Err(e) => format!("full-space design failed ({e})"),
-        };
-        let other = plan_with_post(task, &LpOptions::default(), post);
-        best = match (best, other) {
-            (Ok(a), Ok(b)) if b.trajectory.duration() < a.trajectory.duration() => {
-                let mut b = b;
-                b.notes.push(format!("{reason}: the older designs won"));
-                Ok(b)
-            }
-            (Ok(mut a), _) => {
-                a.notes
-                    .push(format!("{reason}; the older designs were no faster"));
-                Ok(a)
-            }
-            (Err(_), Ok(mut b)) => {
-                b.notes
-                    .push(format!("{reason}: the older designs planned it"));
-                Ok(b)
-            }
-            (Err(e), Err(_)) => Err(e),
-        };
-    }
-    best
-}
-
-/// The constrained strict motion whose segment durations are exactly `h` (seconds, one per
-/// segment between consecutive via points): what `via_times`, a control `cycle` and a stretched
-/// `duration` with moving boundaries need. Every joint is planned for the given durations (the
-/// LP design at fixed durations), re-integrated exactly and checked like every strict output.
-/// Between two equal via points (every joint the same value) a segment may last 0, or rest any
-/// positive time when the solve of the whole path fails there (`repeated.rs`: a cycle gives such
-/// a segment one cycle).
-/// `TaskError` on `via_times` when `h` is malformed; `Infeasible` naming the joint when no motion
-/// of it fits the durations.
-pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
-    let nseg = task.n_via() - 1;
-    if h.len() != nseg {
-        return Err(Error::task(
-            Location::field("via_times"),
-            format!("needs {nseg} segment durations, got {}", h.len()),
-        ));
-    }
-    let repeated = super::repeated::repeated_segments(task);
-    let allowed = |i: usize| h[i].is_finite() && (h[i] > 0.0 || (h[i] == 0.0 && repeated[i]));
-    if let Some(i) = (0..nseg).position(|i| !allowed(i)) {
-        return Err(Error::task(
-            Location::field("via_times").via_point(i + 1),
-            format!(
-                "via times must increase strictly (or stay, between two equal via points); \
-                 segment {i} lasts {} s",
-                h[i]
-            ),
-        ));
-    }
-    let solve = |task: &Task, h: &[f64]| -> Result<MethodOutput> {
-        let mut out = super::constrained_lp::plan_lp_at(task, h)?;
-        out.trajectory = super::polish::exact_continuity(&out.trajectory, task)?;
-        check(&out.trajectory, task, true)?;
-        Ok(out)
-    };
-    super::repeated::plan_at_durations_with(task, h, &solve)
-}
-
-/// [`plan`] with the LP design's options (sub-pieces per segment, budget of LP solves).
-pub fn plan_with(task: &Task, lp: &LpOptions) -> Result<MethodOutput> {
-    plan_with_post(task, lp, &Ok)
-}
-
-/// [`plan_with`], each member's checked output passed through `post` (the torque stage) before
-/// the members are compared: a member that is slower kinematically can need less slowing for
-/// torque and win after it.
-pub fn plan_with_post(
-    task: &Task,
-    lp: &LpOptions,
-    post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
-) -> Result<MethodOutput> {
-    let checked =
-        |r: Result<MethodOutput>| r.and_then(|o| check(&o.trajectory, task, true).map(|()| o));
-    let spline = checked(crate::lin1983::plan_lin1983(task));
-    crate::interrupt::check()?;
-    let prof = plan_profiles(task, spline.as_ref().ok().map(|o| &o.trajectory));
-    crate::interrupt::check()?;
-    // the LP design starts from the via intervals of the faster of the other two members
-    let start = match (&spline, &prof) {
-        (Ok(s), Ok(p)) if p.trajectory.duration() < s.trajectory.duration() => Some(p),
-        (Ok(s), _) => Some(s),
-        (Err(_), Ok(p)) => Some(p),
-        _ => None,
-    };
-    let h0: Option<Vec<f64>> = start.map(|o| super::constrained_lp::via_intervals(&o.trajectory));
-    // the LP's knot states meet its equalities to the solver's residual: re-integrate exactly
-    let lpd = super::constrained_lp::plan_lp(task, h0.as_deref(), lp).and_then(|mut o| {
-        o.trajectory = super::polish::exact_continuity(&o.trajectory, task)?;
-        Ok(o)
-    });
-    let lpd = checked(lpd).and_then(post);
-    crate::interrupt::check()?;
-    let spline = spline.and_then(post);
-    let prof = prof.and_then(post);
-    // one joint: every timing is common, so the unconstrained planner's output (its runs are
-    // time-optimal per joint, often at the floor) is a constrained trajectory too
-    let single =
-        (task.n_joints() == 1).then(|| checked(super::unconstrained::plan(task)).and_then(post));
-    let time = |r: &Result<MethodOutput>| {
-        r.as_ref()
-            .map_or(f64::INFINITY, |o| o.trajectory.duration())
-    };
-    let fmt = |t: f64| {
-        if t.is_finite() {
-            format!("{t:.4} s")
-        } else {
-            "infeasible".to_string()
-        }
-    };
-    let mut members = vec![
-        ("the profile design", prof),
-        ("the LP design", lpd),
-        ("the Lin 1983 splines", spline),
-    ];
-    let times: Vec<f64> = members.iter().map(|(_, r)| time(r)).collect();
-    let mut summary = format!(
-        "constrained strict portfolio: profile design {}, LP design {}, Lin 1983 splines {}",
-        fmt(times[0]),
-        fmt(times[1]),
-        fmt(times[2])
-    );
-    if let Some(r) = single {
-        summary += &format!(", unconstrained planner (one joint) {}", fmt(time(&r)));
-        members.push(("the unconstrained planner (one joint)", r));
-    }
-    let times: Vec<f64> = members.iter().map(|(_, r)| time(r)).collect();
-    let mut best = 0;
-    for (i, t) in times.iter().enumerate() {
-        if *t < times[best] {
-            best = i;
-        }
-    }
-    let mut first_err = None;
-    for (i, (name, r)) in members.into_iter().enumerate() {
-        match r {
-            Ok(mut o) if i == best => {
-                o.notes.push(format!("{summary}: {name} won"));
-                return Ok(o);
-            }
-            Err(e) if first_err.is_none() => first_err = Some(e),
-            _ => {}
-        }
-    }
-    Err(first_err.unwrap_or_else(|| {
-        Error::infeasible(
-            Location::field("via_points"),
-            "internal: no portfolio member",
-        )
-    }))
-}
-
 /// The profile design: via states searched by block moves, segments time-synchronised.
-pub(crate) fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOutput> {
+pub fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOutput> {
     let nj = task.n_joints();
     let n = task.n_via();
     let lims: Vec<KinLimits> = (0..nj).map(|j| joint_limits(task, j)).collect();
