@@ -1,6 +1,6 @@
 //! Exact continuity for a piecewise-constant-jerk trajectory that comes from a numerical solver.
 //!
-//! The LP design (`constrained_lp`) returns knot states `(p, v, a)` and jerks that satisfy the
+//! The LP design (`constrained/lp_design.rs`) returns knot states `(p, v, a)` and jerks that satisfy the
 //! transition equalities only to the solver's residual (~1e-9). The verifier treats any step in
 //! position, velocity or acceleration above `rtol = 1e-9` of its scale as an infinite derivative,
 //! so such a residual can fail it. Here each joint is **re-integrated** from its exact start state
@@ -11,6 +11,7 @@
 //! residual, far inside the LP's `TIGHTEN` margin; `strict::check` re-checks every limit anyway.
 
 use crate::error::{Error, Location, Result};
+use crate::numeric::tolerance::ROUNDING_RTOL;
 use crate::task::Task;
 use crate::trajectory::{poly_eval, Piecewise, Trajectory};
 use nalgebra::{Matrix3, Vector3};
@@ -99,7 +100,7 @@ fn polish_joint(
 /// `traj` (radians, constrained: one via instant per via point, each a break of every joint)
 /// re-integrated so that position, velocity and acceleration are continuous by construction and
 /// the via and boundary values are met exactly (module doc).
-pub(crate) fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Trajectory> {
+pub fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Trajectory> {
     let n = task.n_via();
     let mut joints = Vec::with_capacity(task.n_joints());
     for (j, p) in traj.joints().iter().enumerate() {
@@ -107,8 +108,8 @@ pub(crate) fn exact_continuity(traj: &Trajectory, task: &Task) -> Result<Traject
         let mut seg = Vec::with_capacity(n);
         for (i, row) in traj.via_times().iter().enumerate() {
             let t = row[j];
-            let k = b.partition_point(|&x| x < t - 1e-12 * t.abs().max(1.0));
-            if k >= b.len() || (b[k] - t).abs() > 1e-12 * t.abs().max(1.0) {
+            let k = b.partition_point(|&x| x < t - ROUNDING_RTOL * t.abs().max(1.0));
+            if k >= b.len() || (b[k] - t).abs() > ROUNDING_RTOL * t.abs().max(1.0) {
                 return Err(Error::infeasible(
                     Location::field("via_times").via_point(i).joint(j),
                     "internal: a via instant is not a break of the LP trajectory",
