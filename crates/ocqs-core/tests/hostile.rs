@@ -5,20 +5,8 @@
 #[path = "support/hostile.rs"]
 mod hostile;
 
-use hostile::{PlanOutcome, RUNS, SEED_TOML, SEED_URDF};
+use hostile::{stream, PlanOutcome, RUNS, SEED_TOML, SEED_URDF};
 use proptest::prelude::*;
-
-/// A stream of numbers in [0, 1) from a proptest seed (SplitMix64).
-fn stream(seed: u64) -> impl FnMut() -> f64 {
-    let mut x = seed;
-    move || {
-        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = x;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]

@@ -89,34 +89,111 @@ pub enum PlanOutcome {
 }
 
 /// Plan `task` with `method` in `path`: a result whose verification is the verifier's own
-/// verdict on the returned trajectory, or a typed error.
+/// verdict on the returned trajectory, or a typed error. Panics on anything else.
 pub fn plan_checked(task: &Task, method: Method, path: PathMode) -> PlanOutcome {
-    let opts = PlanOptions::new(method, path);
-    match plan(task, &opts) {
+    match check_plan(task, &PlanOptions::new(method, path)) {
+        Ok(checked) => checked.outcome,
+        Err(defect) => panic!("{defect}"),
+    }
+}
+
+/// What [`check_plan`] found of a plan that kept the promises.
+#[derive(Debug)]
+pub struct Checked {
+    pub outcome: PlanOutcome,
+    /// The typed error, for `PlanOutcome::TypedError`.
+    pub error: Option<Error>,
+    /// The plan, when there is one.
+    pub result: Option<ocqs_core::PlanResult>,
+}
+
+/// The checks of [`plan_checked`] without panicking on a broken promise: `Err` says, in one
+/// line, which promise the plan broke (an untyped error, a bad duration, a reported verification
+/// that is not the verifier's verdict on the trajectory returned). A panic inside `plan` itself
+/// still unwinds (the caller catches it).
+pub fn check_plan(task: &Task, opts: &PlanOptions) -> Result<Checked, String> {
+    let (method, path) = (opts.method, opts.path);
+    let r = match plan(task, opts) {
         Err(e) => {
-            must_be_allowed("plan", &e);
-            PlanOutcome::TypedError
-        }
-        Ok(r) => {
-            assert!(
-                r.duration.is_finite() && r.duration > 0.0,
-                "duration {}",
-                r.duration
-            );
-            assert_eq!(r.duration, r.trajectory.duration());
-            let again = verify(
-                &r.trajectory,
-                task,
-                &VerifyOptions::new(path).torque_rate(opts.torque_rate),
-            )
-            .expect("a returned trajectory verifies without error");
-            assert_eq!(again.ok, r.verification.ok, "reported verification differs");
-            match (r.verification.ok, method) {
-                (true, _) => PlanOutcome::Verified,
-                (false, Method::Strict) => PlanOutcome::StrictUnverified,
-                (false, _) => PlanOutcome::Flagged,
+            if !allowed(&e) {
+                return Err(format!("plan: unexpected error {e:?}"));
             }
+            let msg = e.to_string();
+            if msg.contains("Some(") || msg.contains("None,") {
+                return Err(format!("plan: Rust debug form in a message: {msg}"));
+            }
+            return Ok(Checked {
+                outcome: PlanOutcome::TypedError,
+                error: Some(e),
+                result: None,
+            });
         }
+        Ok(r) => r,
+    };
+    if !(r.duration.is_finite() && r.duration > 0.0) {
+        return Err(format!("duration {}", r.duration));
+    }
+    if r.duration != r.trajectory.duration() {
+        return Err(format!(
+            "duration {} but the trajectory lasts {}",
+            r.duration,
+            r.trajectory.duration()
+        ));
+    }
+    let again = verify(
+        &r.trajectory,
+        task,
+        &VerifyOptions::new(path).torque_rate(opts.torque_rate),
+    )
+    .map_err(|e| format!("a returned trajectory does not verify: {e}"))?;
+    if again.ok != r.verification.ok {
+        return Err(format!(
+            "reported verification differs: reported ok = {}, verify says ok = {} ({} \
+             violations{})",
+            r.verification.ok,
+            again.ok,
+            again.violations.len(),
+            again
+                .violations
+                .first()
+                .map(|v| format!(
+                    ", first: {:?} of joint {} at t = {}",
+                    v.quantity, v.joint, v.time
+                ))
+                .unwrap_or_default()
+        ));
+    }
+    // the same verdict in every detail (Debug text: a NaN ratio equals itself)
+    if format!("{again:?}") != format!("{:?}", r.verification) {
+        return Err(format!(
+            "reported verification differs in detail (both ok = {}): {} violations reported, {} \
+             re-computed",
+            again.ok,
+            r.verification.violations.len(),
+            again.violations.len()
+        ));
+    }
+    let outcome = match (r.verification.ok, method) {
+        (true, _) => PlanOutcome::Verified,
+        (false, Method::Strict) => PlanOutcome::StrictUnverified,
+        (false, _) => PlanOutcome::Flagged,
+    };
+    Ok(Checked {
+        outcome,
+        error: None,
+        result: Some(r),
+    })
+}
+
+/// A stream of numbers in [0, 1) from a seed (SplitMix64).
+pub fn stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed;
+    move || {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
