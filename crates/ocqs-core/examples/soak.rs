@@ -603,6 +603,8 @@ fn main() {
         );
         Mutex::new(f)
     });
+    // read before the run: a commit made while it runs is not the code that ran
+    let commit = commit();
     let t0 = Instant::now();
     std::thread::scope(|scope| {
         let mut workers = Vec::new();
@@ -690,7 +692,7 @@ fn main() {
     let wall = t0.elapsed().as_secs_f64();
     let mut records = records.into_inner().unwrap();
     records.sort_by_key(|r| r.index);
-    let text = summary(&args, &records, wall, &commit());
+    let text = summary(&args, &records, wall, &commit);
     println!("{text}");
     if let Some(p) = &args.out {
         if let Err(e) = std::fs::write(p, &text) {
