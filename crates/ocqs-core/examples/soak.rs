@@ -3,14 +3,16 @@
 //!
 //! ```text
 //! cargo run --release -p ocqs-core --example soak -- --tasks 100000 --seed 1 [--threads 1]
-//!     [--time-limit 10] [--hang 60] [--max-seconds S] [--out soak.md] [--log soak.tsv] [--only I[,J...]]
+//!     [--time-limit 10] [--hang 60] [--max-seconds S] [--out soak.md] [--log soak.tsv]
+//!     [--only I[,J...] [--combo K]]
 //! ```
 //!
 //! Task i is `hostile::small_task` (the harnesses' definition: 1–3 joints, 2–5 via points,
 //! limits log-uniform over 12 decades around a base scale spanning 12, moving boundaries in
 //! 30 % of cases) drawn from a stream seeded by (seed, i) alone, planned with combination
 //! i mod 6 of (strict, paper, lin1983) × (constrained, unconstrained), under `catch_unwind`.
-//! `--only I` re-runs task I alone and prints its task file and everything about its outcome.
+//! `--only I` re-runs task I alone and prints its task file and everything about its outcome;
+//! `--combo K` plans it with combination K (0–5, the table's row order) instead.
 //!
 //! Outcomes: verified; flagged (the verification reports violations: honest for paper and
 //! lin1983); a typed error (`TaskError`, `Infeasible`, `Memory`). Defects: a strict plan that
@@ -102,6 +104,8 @@ struct Args {
     out: Option<String>,
     log: Option<String>,
     only: Option<Vec<usize>>,
+    /// With `--only`: plan with this combination instead of i mod 6.
+    combo: Option<usize>,
 }
 
 fn parse_args() -> Args {
@@ -115,10 +119,12 @@ fn parse_args() -> Args {
         out: None,
         log: None,
         only: None,
+        combo: None,
     };
     let mut it = std::env::args().skip(1);
     let usage = "usage: soak [--tasks N] [--seed S] [--threads T] [--time-limit SECONDS] \
-                 [--hang SECONDS] [--max-seconds S] [--out FILE.md] [--log FILE.tsv] [--only I[,J...]]";
+                 [--hang SECONDS] [--max-seconds S] [--out FILE.md] [--log FILE.tsv] \
+                 [--only I[,J...] [--combo 0-5]]";
     while let Some(flag) = it.next() {
         let mut value = || {
             it.next().unwrap_or_else(|| {
@@ -142,6 +148,7 @@ fn parse_args() -> Args {
             "--out" => a.out = Some(value()),
             "--log" => a.log = Some(value()),
             "--only" => a.only = Some(value().split(',').map(|s| num(&flag, s.into())).collect()),
+            "--combo" => a.combo = Some(num::<usize>(&flag, value()) % COMBOS.len()),
             "-h" | "--help" => {
                 println!("{usage}");
                 std::process::exit(0)
@@ -229,7 +236,7 @@ fn one_line(s: &str) -> String {
 
 /// Plan task `index` and classify it (never panics).
 fn run_one(args: &Args, index: usize) -> Record {
-    let combo = index % COMBOS.len();
+    let combo = args.combo.unwrap_or(index % COMBOS.len());
     let (method, path) = COMBOS[combo];
     let start = Instant::now();
     let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
@@ -312,7 +319,7 @@ fn show_one(args: &Args, index: usize) {
     println!(
         "# task {index} of seed {}: {}",
         args.seed,
-        combo_name(index % 6)
+        combo_name(args.combo.unwrap_or(index % COMBOS.len()))
     );
     match Task::new(spec.clone()) {
         Ok(t) => match t.to_toml() {
@@ -502,7 +509,8 @@ fn signature(detail: &str) -> String {
             prev = c;
         }
     }
-    out
+    // a long message is cut at 200 characters: group on its beginning
+    out.chars().take(100).collect()
 }
 
 /// A table of `records` grouped by (combination, class, signature): count, first indices, an
