@@ -210,6 +210,7 @@ impl VerifyOptions {
             path: path.map_or(Ok(d.path), PathMode::parse)?,
             torque_rate: torque_rate.unwrap_or(d.torque_rate),
             rtol: rtol.unwrap_or(d.rtol),
+            ..d
         })
     }
 }
