@@ -78,7 +78,15 @@ impl<'a> Layout<'a> {
                     end_velocity: t.end_velocity()[j],
                     end_acceleration: t.end_acceleration()[j],
                 };
-                clamped_cubic_spline(&times, &self.knot_positions(j), &b)
+                // knot times this scheme chose, not the user's: a spline it cannot solve is the
+                // scheme's failure on this task (an `Infeasible` naming the joint), not bad input
+                clamped_cubic_spline(&times, &self.knot_positions(j), &b).map_err(|e| match e {
+                    Error::Task { at, message } => Error::infeasible(
+                        Location::field(at.field).joint(j),
+                        format!("the Lin 1983 scheme cannot plan this task: {message}"),
+                    ),
+                    other => other,
+                })
             })
             .collect()
     }

@@ -79,7 +79,7 @@ proptest! {
     /// Limits log-uniform over 12 decades around a base that spans 12 more, via points at a scale
     /// of their own: a strict plan that is returned verifies (it reported violations on 18 of
     /// 100 such tasks before the working limits), and whatever is not planned is a typed error;
-    /// a boundary state no trajectory meets is named the same way in both path modes.
+    /// a boundary state no trajectory meets is refused in both path modes, naming it.
     #[test]
     fn strict_plans_at_any_scale_verify(draws in proptest::collection::vec(0.0f64..1.0, 64)) {
         let mut it = draws.into_iter().cycle();
@@ -87,28 +87,27 @@ proptest! {
         let Some(task) = hostile::task_from_spec(hostile::small_task(&mut u)) else {
             return Ok(());
         };
-        let mut boundary_fields = Vec::new();
+        // a boundary state no trajectory meets (a necessary condition, `strict::boundary`)
+        let obstruction = ocqs_core::internals::obstruction(&task);
         for path in [PathMode::Unconstrained, PathMode::Constrained] {
             match plan(&task, &PlanOptions::new(Method::Strict, path)) {
-                Ok(r) => prop_assert!(
-                    r.verification.ok,
-                    "{path:?}: {:?}\n{}",
-                    r.verification.violations.first(),
-                    task.to_toml().unwrap_or_default()
-                ),
+                Ok(r) => {
+                    prop_assert!(obstruction.is_none(), "{path:?} planned an obstructed task");
+                    prop_assert!(
+                        r.verification.ok,
+                        "{path:?}: {:?}\n{}",
+                        r.verification.violations.first(),
+                        task.to_toml().unwrap_or_default()
+                    )
+                }
                 Err(e @ (Error::Task { .. } | Error::Infeasible { .. })) => {
-                    let f = e.location().field.clone();
-                    let internal = e.to_string().contains("internal");
-                    if !internal && (f.starts_with("start_") || f.starts_with("end_")) {
-                        boundary_fields.push((f, e.location().joint));
+                    if let Some(o) = &obstruction {
+                        prop_assert_eq!(&e.location().field, o.field, "{:?}: {}", path, e);
+                        prop_assert_eq!(e.location().joint, Some(o.joint));
                     }
                 }
                 Err(e) => prop_assert!(false, "{path:?}: {e}"),
             }
-        }
-        if !boundary_fields.is_empty() {
-            prop_assert_eq!(boundary_fields.len(), 2, "{:?}", boundary_fields);
-            prop_assert_eq!(&boundary_fields[0], &boundary_fields[1]);
         }
     }
 }

@@ -289,8 +289,10 @@ mod tests {
         let va = 1e50 * a.factors[0][0];
         let vb = 1e150 * b.factors[0][0];
         assert!((va - vb).abs() <= 1e-12 * va, "{va} vs {vb}");
-        // above anything the move can use: √(A·D) with D = 1.5 rad travelled
-        assert!(va >= CAP_SLACK * (2.0f64 * 1.5).sqrt() * 0.999);
+        // 10³ times the most the move can use: the jerk-limited peak over the 1.5 rad that
+        // joint 1 travels, J^⅓·(D/2)^⅔ (below √(A·D) here)
+        let peak = 5.0f64.cbrt() * 0.75f64.powf(2.0 / 3.0);
+        assert!((va / (CAP_SLACK * peak) - 1.0).abs() < 1e-9, "{va}");
         assert!(a.capped.iter().all(|c| c.2 == CANNOT_BIND));
         assert_eq!(a.capped.len(), 2);
     }

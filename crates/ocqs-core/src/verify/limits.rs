@@ -82,7 +82,7 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
 
 /// Floating-point resolution of an instant `t`, seconds: a few ulps of it (and of the piece's
 /// length, for pieces that start at 0).
-fn time_resolution(t: f64) -> f64 {
+pub(super) fn time_resolution(t: f64) -> f64 {
     TIME_ULPS * f64::EPSILON * t.abs()
 }
 

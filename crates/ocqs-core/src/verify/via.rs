@@ -182,10 +182,16 @@ fn earliest_common(bands: &[Vec<(f64, f64)>], from: f64) -> Option<(f64, f64)> {
 }
 
 /// Check one claimed passage: joint j at angle `q` (trajectory unit) at `time` for via point i.
+/// The via value counts as met within `rtol` of the joint's range, plus the distance the joint
+/// covers within the time axis' resolution at that instant: passed at speed `v` at `t`, the
+/// instant of the passage, and with it the angle there, is known only to `v` times a few ulps of
+/// `t` (a joint at 10⁸ °/s at t = 10⁴ s).
 fn record(ctx: &Context, col: &mut Collector, j: usize, i: usize, time: f64, q: f64) {
     let miss = (q - ctx.via[i][j]).abs();
     let ratio = miss / ctx.range_scale[j];
-    if miss > ctx.angle_tol(j) || miss.is_nan() {
+    let speed = ctx.traj.joint(j).eval(time, 1).abs();
+    let tol = ctx.angle_tol(j) + speed * super::limits::time_resolution(time);
+    if miss > tol || miss.is_nan() {
         let limit = ctx.task.spec().via_points[i][j];
         let mut v = Violation::new(j, Quantity::ViaPoint, time, q * ctx.to_task, limit);
         v.via_point = Some(i);
