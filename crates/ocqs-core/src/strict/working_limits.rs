@@ -103,12 +103,9 @@ pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
             w.cap(j, 2, l.acceleration / (least_phase * l.jerk), TOO_SHORT);
         }
     }
-    let rho = TIME_ULPS * f64::EPSILON * DURATION_SLACK * total;
+    let t_est = DURATION_SLACK * total;
     for j in 0..nj {
-        let l = w.lims[j];
-        let dv = margin(l.acceleration * rho / l.velocity);
-        let da = margin(l.jerk * rho / l.acceleration);
-        for (q, d) in [(0, dv), (1, da)] {
+        for (q, d) in margins(&w.lims[j], t_est).into_iter().enumerate() {
             let least = least_factor(task, j, q + 1) / w.out.factors[j][q];
             w.out.factors[j][q] *= (1.0 - d).max(least.min(1.0));
         }
@@ -155,13 +152,20 @@ pub(crate) const TOO_SHORT: &str = "makes phases too short for the time axis";
 /// resolution at `duration` (the planner's rounding may use it; the task's own limits, verified
 /// by `plan`, still hold).
 pub(crate) fn limit_slack(task: &Task, duration: f64) -> f64 {
-    let rho = TIME_ULPS * f64::EPSILON * duration;
     (0..task.n_joints())
-        .map(|j| {
-            let l = task.kin_limits(j);
-            margin(l.acceleration * rho / l.velocity).max(margin(l.jerk * rho / l.acceleration))
-        })
+        .flat_map(|j| margins(&task.kin_limits(j), duration))
         .fold(0.0f64, f64::max)
+}
+
+/// The relative margins `[velocity, acceleration]` that cover the rounding of break times over
+/// `duration` seconds: each limit's next limit times [`TIME_ULPS`] ulps of the duration, as a
+/// fraction of the limit ([`margin`]).
+fn margins(l: &KinLimits, duration: f64) -> [f64; 2] {
+    let rho = TIME_ULPS * f64::EPSILON * duration;
+    [
+        margin(l.acceleration * rho / l.velocity),
+        margin(l.jerk * rho / l.acceleration),
+    ]
 }
 
 /// A relative margin as applied: 0 below [`MIN_MARGIN`], at most [`MAX_MARGIN`].
