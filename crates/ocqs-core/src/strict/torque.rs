@@ -402,7 +402,7 @@ impl<'a> Probe<'a> {
 /// Gravity at the configurations every trajectory must pass (`rows` of the via points): beyond a
 /// limit there, no timing helps (the arm passes that configuration; slowing only brings τ toward
 /// c). Named by joint and via point.
-fn check_gravity_at_vias(task: &Task, lim: TorqueLimits, rows: &[usize]) -> Result<()> {
+pub(crate) fn check_gravity_at_vias(task: &Task, lim: TorqueLimits, rows: &[usize]) -> Result<()> {
     for &i in rows {
         let c = lim.robot.gravity(&task.via_points()[i])?;
         for (j, &cj) in c.iter().enumerate() {

@@ -90,7 +90,9 @@ fn constrained_joint1_limit_is_met() {
         "constrained joint-1 3 N·m: {t} s (kinematic {t0} s) {:?}",
         out.notes
     );
-    assert!(t >= t0);
+    // a torque limit cannot make the optimum faster; the torque-aware design also polishes the
+    // kinematic design it starts from, so it may end a little below it
+    assert!(t >= t0 * (1.0 - 1e-4), "{t} < {t0}");
     // every member went through the torque stage: never slower than slowing the kinematic
     // winner alone
     let winner = super::constrained::plan(&task).unwrap();
@@ -208,4 +210,24 @@ fn a_binding_limit_is_met_and_only_as_slow_as_needed() {
             out.notes
         );
     }
+}
+
+#[test]
+fn torque_rows_inside_the_constrained_design_reshape_instead_of_slowing() {
+    // issue 14: joint 1 at 3 N·m. Uniform slowing of the kinematic design needs k ≈ 1.2; with
+    // the torque rows inside the full-space problem the other joints reshape their motion and
+    // the plan stays within 0.4 % of the kinematic time (goal ≤ 16.10 s), verified with torque
+    let task = Task::new(joint1_limited()).unwrap();
+    let out = plan_strict(&task, &opts(PathMode::Constrained)).unwrap();
+    verified(&task, &out.trajectory, PathMode::Constrained);
+    let kinematic = Task::new(puma600_kinematic_spec()).unwrap();
+    let free = plan_strict(&kinematic, &opts(PathMode::Constrained)).unwrap();
+    let (t, t0) = (out.trajectory.duration(), free.trajectory.duration());
+    assert!(
+        out.notes.iter().any(|n| n.contains("torque-aware")),
+        "{:?}",
+        out.notes
+    );
+    assert!(t <= 16.10, "{t} s (kinematic {t0} s)");
+    eprintln!("joint-1 3 N·m constrained: {t} s, kinematic {t0} s");
 }

@@ -49,10 +49,33 @@ pub fn plan_full_space(
     let before = kinematic
         .as_ref()
         .map_or(f64::NAN, |o| o.trajectory.duration());
-    let full = kinematic.and_then(post);
+    let mut full = kinematic.clone().and_then(post);
     let slowed = full
         .as_ref()
         .map_or(true, |o| !(o.trajectory.duration() <= before));
+    // the torque stage slowed the kinematic design: the torque rows inside the full-space
+    // problem, started from it
+    if let (true, Ok(kin)) = (slowed, &kinematic) {
+        let aware = crate::strict::nlp::plan_nlp_torque(task, &kin.trajectory)
+            .and_then(|o| o.map(post).transpose());
+        match aware {
+            Ok(Some(a)) => {
+                let faster = full
+                    .as_ref()
+                    .map_or(true, |f| a.trajectory.duration() < f.trajectory.duration());
+                if faster {
+                    full = Ok(a);
+                }
+            }
+            Ok(None) => {}
+            Err(e) => {
+                if let Ok(f) = full.as_mut() {
+                    f.notes
+                        .push(format!("torque-aware full-space design failed: {e}"));
+                }
+            }
+        }
+    }
     let single = (task.n_joints() == 1).then(|| {
         crate::strict::unconstrained::plan(task)
             .and_then(|o| check(&o.trajectory, task, true).map(|()| o))
@@ -67,7 +90,7 @@ pub fn plan_full_space(
     // past a time limit, a full-space design in hand is the answer
     if slowed && !(best.is_ok() && crate::interrupt::stop_at_deadline()) {
         let reason = match &best {
-            Ok(_) => "the torque stage slowed the full-space design".to_string(),
+            Ok(_) => "the torque stage slowed the kinematic full-space design".to_string(),
             Err(e) => format!("full-space design failed ({e})"),
         };
         let other = plan_with_post(task, &LpOptions::default(), post);

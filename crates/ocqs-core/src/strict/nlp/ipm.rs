@@ -162,7 +162,7 @@ pub(super) fn bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The positions in `x` of a block's local variables `(v0, a0, u, v1, a1)` and `ĥ`, in order.
-fn local_map(p: &Problem, lay: &Layout, b: &Block) -> impl Iterator<Item = usize> {
+pub(super) fn local_map(p: &Problem, lay: &Layout, b: &Block) -> impl Iterator<Item = usize> {
     let z0 = lay.z + p.z_index(b.seg, b.joint);
     let z1 = lay.z + p.z_index(b.seg + 1, b.joint);
     let u0 = lay.u + b.u_off;

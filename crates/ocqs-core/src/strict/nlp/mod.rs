@@ -19,6 +19,8 @@ mod kkt;
 mod problem;
 mod refine;
 mod start;
+mod torque_rows;
+mod torque_slp;
 mod transcription;
 
 use crate::error::{Error, Location, Result};
@@ -369,6 +371,41 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
             d.iterations
         )],
     })
+}
+
+/// Plan the constrained path with the torque rows inside the full-space problem
+/// (`torque_slp.rs`), from the constrained trajectory `start` (the kinematic design's output:
+/// constant jerk per piece, radians). `Ok(None)` when the task has no torque limits. The output
+/// passes `strict::check` (kinematic); the torque stage then confirms the torque between knots.
+pub fn plan_nlp_torque(task: &Task, start: &Trajectory) -> Result<Option<MethodOutput>> {
+    // gravity alone beyond a limit at a via point: no motion through it meets the limit
+    if let Some(lim) = crate::strict::torque::TorqueLimits::of(task) {
+        let vias: Vec<usize> = (0..task.n_via()).collect();
+        crate::strict::torque::check_gravity_at_vias(task, lim, &vias)?;
+    }
+    let Some((d, lps)) = torque_slp::design(task, start)? else {
+        return Ok(None);
+    };
+    let trajectory = trajectory(task, &d)?;
+    crate::strict::check(&trajectory, task, true)?;
+    let total = trajectory.duration();
+    let table = (0..task.n_joints())
+        .map(|j| JointRow {
+            joint: j,
+            compensated_time: Some(total),
+            ..Default::default()
+        })
+        .collect();
+    Ok(Some(MethodOutput {
+        trajectory,
+        table,
+        stages: vec![("torque-aware full-space design".to_string(), total)],
+        search_history: vec![],
+        notes: vec![format!(
+            "torque-aware full-space design: torque rows at every knot and at least {} instants per segment, {lps} LPs",
+            torque_slp::MIN_INSTANTS
+        )],
+    }))
 }
 
 #[cfg(test)]

@@ -87,6 +87,27 @@ impl Poly {
             acc + t.coef * hp[t.pow as usize] * w[t.var]
         })
     }
+
+    /// Value and derivative in `ĥ` at `(ĥ, w)`, and `visit(var, ∂/∂w[var])` for every term (a
+    /// variable with several terms is visited once per term: the caller sums).
+    pub fn gradient(
+        &self,
+        hp: &[f64; 4],
+        w: &[f64],
+        mut visit: impl FnMut(usize, f64),
+    ) -> (f64, f64) {
+        let (mut val, mut dh) = (self.konst, 0.0);
+        for t in &self.terms {
+            let pw = t.pow as usize;
+            let ch = t.coef * hp[pw];
+            val += ch * w[t.var];
+            visit(t.var, ch);
+            if pw > 0 {
+                dh += t.coef * pw as f64 * hp[pw - 1] * w[t.var];
+            }
+        }
+        (val, dh)
+    }
 }
 
 /// One joint's scales and normalised limits, shared by its blocks.
@@ -204,6 +225,39 @@ pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> V
             [p, v, a]
         })
         .collect()
+}
+
+/// The state polynomials `(p̂, v̂, â)` at fraction `f` ∈ [0, 1] of a block's segment (inside a
+/// piece, not only at its knots): the knot polynomials of the piece that holds `f`, advanced by
+/// its constant jerk over the rest (`τ = T ĥ δ`, `δ = f − F_k`).
+pub(super) fn state_at(frac: &[f64], sc: &JointScale, time: f64, p0: f64, f: f64) -> [Poly; 3] {
+    let knots = knot_polys(frac, sc, time, p0);
+    let k = frac.len();
+    let mut start = 0.0;
+    let mut kk = 0;
+    while kk + 1 < k && start + frac[kk] <= f {
+        start += frac[kk];
+        kk += 1;
+    }
+    let d = (f - start).max(0.0);
+    if d == 0.0 || f >= 1.0 {
+        let m = if f >= 1.0 { k } else { kk };
+        return knots[m].clone();
+    }
+    let [p, v, a] = &knots[kk];
+    let u = Poly::var(U0 + kk, 1.0, 0);
+    let a_out = a.clone().plus(&u, sc.j * time / sc.a * d, 1);
+    let v_out = v.clone().plus(a, sc.a * time / sc.v * d, 1).plus(
+        &u,
+        sc.j * time * time / sc.v * d * d / 2.0,
+        2,
+    );
+    let p_out = p
+        .clone()
+        .plus(v, sc.v * time / sc.p * d, 1)
+        .plus(a, sc.a * time * time / sc.p * d * d / 2.0, 2)
+        .plus(&u, sc.j * time.powi(3) / sc.p * d.powi(3) / 6.0, 3);
+    [p_out, v_out, a_out]
 }
 
 /// Which optional rows a block carries: per piece, the velocity hull rows and (with a position
@@ -347,6 +401,42 @@ mod tests {
                 v += a * tau + u * tau * tau / 2.0;
                 a += u * tau;
             }
+        }
+    }
+
+    /// The state inside a piece is the piece integrated from its start knot.
+    #[test]
+    fn state_inside_a_piece_matches_integration() {
+        let sc = scale();
+        let frac = [0.1, 0.25, 0.3, 0.2, 0.15];
+        let (time, h_hat, p0): (f64, f64, f64) = (1.7, 1.3, 0.9);
+        let w = [0.3, -0.4, 0.9, -0.2, 0.5, -1.0, 0.7, 0.0, 0.0];
+        let hp = [1.0, h_hat, h_hat * h_hat, h_hat.powi(3)];
+        let knots = knot_polys(&frac, &sc, time, p0);
+        for f in [0.0, 0.05, 0.1, 0.2, 0.5, 0.77, 0.99, 1.0] {
+            let [p, v, a] = state_at(&frac, &sc, time, p0, f);
+            // the piece holding f and the time from its start (seconds)
+            let (mut kk, mut start) = (0, 0.0);
+            while kk + 1 < frac.len() && start + frac[kk] <= f {
+                start += frac[kk];
+                kk += 1;
+            }
+            let tau = time * h_hat * (f - start);
+            let (pk, vk, ak) = (
+                knots[kk][0].value(&hp, &w) * sc.p + sc.p_ref,
+                knots[kk][1].value(&hp, &w) * sc.v,
+                knots[kk][2].value(&hp, &w) * sc.a,
+            );
+            let u = w[U0 + kk] * sc.j;
+            let pe = pk + vk * tau + ak * tau * tau / 2.0 + u * tau.powi(3) / 6.0;
+            let ve = vk + ak * tau + u * tau * tau / 2.0;
+            let ae = ak + u * tau;
+            assert!(
+                (p.value(&hp, &w) * sc.p + sc.p_ref - pe).abs() < 1e-12,
+                "p at {f}"
+            );
+            assert!((v.value(&hp, &w) * sc.v - ve).abs() < 1e-12, "v at {f}");
+            assert!((a.value(&hp, &w) * sc.a - ae).abs() < 1e-12, "a at {f}");
         }
     }
 

@@ -1,0 +1,34 @@
+//! Torque-aware constrained planning on the paper's case with one torque limit lowered until it
+//! binds (issue 14): time, verification with torque, the notes, and the planning time.
+//!
+//! `cargo run --release -p ocqs-core --example bench_torque_design -- [JOINT LIMIT_NM]`
+//! (default: joint 1 at 3 N·m). Timings here are not speed claims (no peer in the process).
+
+use ocqs_core::{examples, plan, Method, PathMode, PlanOptions, Task};
+use std::time::Instant;
+
+fn main() -> ocqs_core::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let joint: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(1);
+    let limit: f64 = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(3.0);
+    let mut spec = examples::puma600_spec();
+    if let Some(t) = spec.limits.torque.as_mut() {
+        t[joint - 1] = limit;
+    }
+    let task = Task::new(spec)?;
+    for path in [PathMode::Constrained, PathMode::Unconstrained] {
+        let t0 = Instant::now();
+        let res = plan(&task, &PlanOptions::new(Method::Strict, path))?;
+        println!(
+            "{:>13}: {:.4} s, verified (torque incl.) {}, planned in {:.2} s",
+            path.as_str(),
+            res.duration,
+            res.verification.ok,
+            t0.elapsed().as_secs_f64()
+        );
+        for n in &res.notes {
+            println!("    {n}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,498 @@
+//! The torque-aware full-space design (issue 14, beyond the paper): the problem of `problem.rs`
+//! with the torque rows of `torque_rows.rs`, solved by **sequential linear programming** from a
+//! kinematically feasible constrained trajectory.
+//!
+//! A torque row couples every joint of its segment, which the block elimination of `kkt.rs`
+//! does not allow, so this design solves each linearisation as one sparse LP (clarabel) over
+//! the steps `Δ = (Δĥ, Δz, Δu)`, with the classic ℓ1 exact-penalty trust-region method
+//! (Fletcher's Sℓ1QP with a zero Hessian):
+//!
+//! ```text
+//! minimise   Σ_s Δĥ_s + ρ Σ_r e_r
+//! subject to |c_r + ∇c_r·Δ| ≤ e_r                       (end conditions)
+//!            lo_r − e_r ≤ d_r + ∇d_r·Δ ≤ hi_r + e_r     (kinematic and torque rows)
+//!            box bounds of ĥ, z, u;  |Δ_i| ≤ r (ĥ: r·ĥ_s)    (trust region)
+//! ```
+//!
+//! A step is taken when the merit `φ = Σĥ + ρ·(violation)` falls by at least [`ACCEPT`] of what
+//! the LP predicted; the radius grows after good steps and shrinks after poor ones. Every row
+//! is linear in the block variables for fixed durations, so a step is wrong only through its
+//! products with `Δĥ` and through the torque's curvature.
+//!
+//! The start is any constrained trajectory with constant jerk per piece (the kinematic design's
+//! output): on the union of its joints' breaks in each segment it is exactly representable, so
+//! the first point meets every kinematic row and only the torque rows are violated.
+
+use super::ipm::{local_map, Layout};
+use super::problem::{Grids, HullSets, Problem};
+use super::torque_rows::{LinearRow, TorqueRows};
+use super::transcription::Hulls;
+use super::NlpDesign;
+use crate::error::{Error, Location, Result};
+use crate::task::Task;
+use crate::trajectory::Trajectory;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+/// Least instants per segment with torque rows (besides every joint's knots).
+pub(super) const MIN_INSTANTS: usize = 16;
+/// Relative margin of the torque rows below the limits (the torque between knots may exceed the
+/// knots' values; the planner's torque stage removes what is left by scaling).
+pub(super) const TORQUE_MARGIN: f64 = 5e-3;
+/// Accept a step when the merit falls by at least this share of the predicted fall.
+const ACCEPT: f64 = 0.1;
+/// Grow the radius after a step whose actual fall is at least this share of the predicted.
+const GOOD: f64 = 0.75;
+/// Radius of the first step, and the largest (normalised units).
+const RADIUS0: f64 = 0.1;
+const RADIUS_MAX: f64 = 1.0;
+/// Stop when the radius falls below this.
+const RADIUS_MIN: f64 = 1e-9;
+/// Penalty weight of the first LP, its growth, and its cap.
+const RHO0: f64 = 10.0;
+const RHO_GROWTH: f64 = 10.0;
+const RHO_MAX: f64 = 1e6;
+/// A point whose total violation (normalised units) is below this is feasible.
+const FEASIBLE: f64 = 1e-9;
+/// Converged when the predicted fall of the merit is below this share of the time.
+const STATIONARY: f64 = 1e-9;
+/// Done when feasible and the predicted fall of the merit is below this share of the time (the
+/// time cannot fall by more than the linear model promises to first order).
+const DONE: f64 = 1e-7;
+/// LP solves at most.
+pub(super) const MAX_LPS: usize = 300;
+
+/// A linear row over `x`: value and gradient entries.
+type Lin = LinearRow;
+
+/// Each joint's breaks inside each segment of `traj`, as fractions of the segment: the grids on
+/// which `traj` (constant jerk per piece) is exactly a point of the problem.
+fn joint_grids(traj: &Trajectory, t_via: &[f64]) -> Grids {
+    traj.joints()
+        .iter()
+        .map(|pw| {
+            (0..t_via.len() - 1)
+                .map(|s| {
+                    let (t0, t1) = (t_via[s], t_via[s + 1]);
+                    let h = t1 - t0;
+                    let mut frac = Vec::new();
+                    let mut last = 0.0;
+                    let cuts = pw.breaks().iter().copied().filter(|&t| t > t0 && t < t1);
+                    for c in cuts.map(|t| (t - t0) / h).chain([1.0]) {
+                        if c - last > 0.0 {
+                            frac.push(c - last);
+                            last = c;
+                        }
+                    }
+                    let sum: f64 = frac.iter().sum();
+                    frac.iter().map(|f| f / sum).collect()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The problem on the grids of `traj` (every hull row on) and `traj` as its point.
+pub(super) fn start_from(task: &Task, traj: &Trajectory) -> (Problem, Vec<f64>) {
+    let nj = task.n_joints();
+    let t_via: Vec<f64> = traj.via_times().iter().map(|r| r[0]).collect();
+    let nseg = t_via.len() - 1;
+    let grids = joint_grids(traj, &t_via);
+    let has_range = task.limits().position.is_some();
+    let hulls: HullSets = grids
+        .iter()
+        .map(|g| {
+            g.iter()
+                .map(|f| Hulls {
+                    velocity: vec![true; f.len()],
+                    position: vec![has_range; f.len()],
+                })
+                .collect()
+        })
+        .collect();
+    let time = t_via[nseg] / nseg as f64;
+    let p = Problem::new(task, &grids, &hulls, time);
+    let lay = Layout::of(&p);
+    let mut x = vec![0.0; lay.s];
+    for s in 0..nseg {
+        x[lay.h + s] = (t_via[s + 1] - t_via[s]) / time;
+    }
+    for i in 0..=nseg {
+        for j in 0..nj {
+            let z = lay.z + p.z_index(i, j);
+            let sc = &p.scales[j];
+            if p.z_free(i) {
+                x[z] = traj.joint(j).eval(t_via[i], 1) / sc.v;
+                x[z + 1] = traj.joint(j).eval(t_via[i], 2) / sc.a;
+            } else {
+                let bnd = p.boundary[j];
+                let o = if i == 0 { 0 } else { 2 };
+                x[z] = bnd[o];
+                x[z + 1] = bnd[o + 1];
+            }
+        }
+    }
+    for b in &p.blocks {
+        let (t0, h) = (t_via[b.seg], t_via[b.seg + 1] - t_via[b.seg]);
+        let mut f = 0.0;
+        for (m, fm) in b.frac.iter().enumerate() {
+            let mid = t0 + h * (f + fm / 2.0);
+            x[lay.u + b.u_off + m] = traj.joint(b.joint).eval(mid, 3) / p.scales[b.joint].j;
+            f += fm;
+        }
+    }
+    let (lo, hi) = box_bounds(&p, &lay);
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi = xi.clamp(lo[i], hi[i]);
+    }
+    (p, x)
+}
+
+/// Bounds of `x = (ĥ, z, u)`; the fixed via states have `lo = hi`.
+fn box_bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
+    let (mut lo, mut hi) = super::ipm::bounds(p, lay);
+    lo.truncate(lay.s);
+    hi.truncate(lay.s);
+    for i in [0, p.nseg] {
+        for j in 0..p.nj {
+            let z = lay.z + p.z_index(i, j);
+            let bnd = p.boundary[j];
+            let o = if i == 0 { 0 } else { 2 };
+            lo[z..z + 2].copy_from_slice(&bnd[o..o + 2]);
+            hi[z..z + 2].copy_from_slice(&bnd[o..o + 2]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The rows at a point: end conditions (equalities) and ranged rows (kinematic, then torque).
+struct Rows {
+    ends: Vec<Lin>,
+    ranged: Vec<(Lin, f64, f64)>,
+}
+
+impl Rows {
+    /// ℓ1 violation of the rows.
+    fn violation(&self) -> f64 {
+        let e: f64 = self.ends.iter().map(|r| r.value.abs()).sum();
+        let d: f64 = self
+            .ranged
+            .iter()
+            .map(|(r, lo, hi)| (r.value - hi).max(lo - r.value).max(0.0))
+            .sum();
+        e + d
+    }
+}
+
+/// The kinematic rows of every block at `x` (with gradients when `grads`).
+fn kinematic_rows(p: &Problem, lay: &Layout, x: &[f64], grads: bool, out: &mut Rows) {
+    for b in &p.blocks {
+        let map: Vec<usize> = local_map(p, lay, b).collect();
+        let w: Vec<f64> = map.iter().map(|&i| x[i]).collect();
+        let hh = x[lay.h + b.seg];
+        let hp = [1.0, hh, hh * hh, hh * hh * hh];
+        let lin = |poly: &super::transcription::Poly| {
+            if !grads {
+                return Lin {
+                    value: poly.value(&hp, &w),
+                    grad: vec![],
+                };
+            }
+            let mut grad = Vec::with_capacity(poly.terms.len() + 1);
+            let (value, dh) = poly.gradient(&hp, &w, |v, d| grad.push((map[v], d)));
+            grad.push((lay.h + b.seg, dh));
+            Lin { value, grad }
+        };
+        out.ends.extend(b.rows.ends.iter().map(lin));
+        out.ranged
+            .extend(b.rows.rows.iter().map(|r| (lin(&r.poly), r.lo, r.hi)));
+    }
+}
+
+/// The design's state: problem, rows, the robot's evaluator.
+struct Slp<'a> {
+    p: &'a Problem,
+    lay: Layout,
+    torque: TorqueRows,
+    ev: Box<dyn crate::task::TorqueEvaluator + 'a>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Slp<'_> {
+    fn rows(&mut self, x: &[f64], grads: bool) -> Rows {
+        let mut rows = Rows {
+            ends: vec![],
+            ranged: vec![],
+        };
+        kinematic_rows(self.p, &self.lay, x, grads, &mut rows);
+        let b = self.torque.bound;
+        if grads {
+            let lin = self
+                .torque
+                .linearise(self.p, &self.lay, x, self.ev.as_mut());
+            rows.ranged.extend(lin.into_iter().map(|r| (r, -b, b)));
+        } else {
+            let vals = self.torque.values(self.p, &self.lay, x, self.ev.as_mut());
+            rows.ranged.extend(vals.into_iter().map(|value| {
+                (
+                    Lin {
+                        value,
+                        grad: vec![],
+                    },
+                    -b,
+                    b,
+                )
+            }));
+        }
+        rows
+    }
+
+    fn time(&self, x: &[f64]) -> f64 {
+        x[self.lay.h..self.lay.h + self.p.nseg].iter().sum()
+    }
+
+    /// The LP of the linearisation `rows` at `x` with radius `r` and weight `rho`: the step
+    /// and the LP's merit at it (`Σ Δĥ + ρ Σ e`), or `None` when the LP fails.
+    fn step(&self, x: &[f64], rows: &Rows, r: f64, rho: f64) -> Option<(Vec<f64>, f64)> {
+        let n = self.lay.s;
+        // the trust region per variable, and within it the bounds
+        let radius: Vec<f64> = (0..n)
+            .map(|i| if i < self.lay.z { r * x[i] } else { r })
+            .collect();
+        let mut ent: Vec<(usize, usize, f64)> = Vec::new();
+        let mut b: Vec<f64> = Vec::new();
+        let (mut row, mut n_el) = (0, 0);
+        let mut push = |grad: &[(usize, f64)], sign: f64, el: Option<usize>, rhs: f64| {
+            for &(c, g) in grad {
+                ent.push((row, c, sign * g));
+            }
+            if let Some(e) = el {
+                ent.push((row, n + e, -1.0));
+            }
+            b.push(rhs);
+            row += 1;
+        };
+        for r_ in &rows.ends {
+            push(&r_.grad, 1.0, Some(n_el), -r_.value);
+            push(&r_.grad, -1.0, Some(n_el), r_.value);
+            n_el += 1;
+        }
+        for (r_, lo, hi) in &rows.ranged {
+            // a side the step cannot reach inside the trust region is left out (most rows, once
+            // the radius is small); a row violated at the point gets an elastic variable so that
+            // the LP is feasible at Δ = 0
+            let reach: f64 = r_.grad.iter().map(|&(c, g)| g.abs() * radius[c]).sum();
+            let (up, down) = (r_.value + reach > *hi, r_.value - reach < *lo);
+            let el = (r_.value > *hi || r_.value < *lo).then(|| {
+                n_el += 1;
+                n_el - 1
+            });
+            if up {
+                push(&r_.grad, 1.0, el, hi - r_.value);
+            }
+            if down {
+                push(&r_.grad, -1.0, el, r_.value - lo);
+            }
+        }
+        let nvar = n + n_el;
+        for e in 0..n_el {
+            ent.push((row, n + e, -1.0));
+            b.push(0.0);
+            row += 1;
+        }
+        for i in 0..n {
+            let up = (self.hi[i] - x[i]).min(radius[i]).max(0.0);
+            let down = (x[i] - self.lo[i]).min(radius[i]).max(0.0);
+            ent.push((row, i, 1.0));
+            b.push(up);
+            row += 1;
+            ent.push((row, i, -1.0));
+            b.push(down);
+            row += 1;
+        }
+        let a = csc(row, nvar, ent);
+        let pm = CscMatrix::<f64>::zeros((nvar, nvar));
+        let mut q = vec![0.0; nvar];
+        for qi in q.iter_mut().take(self.lay.h + self.p.nseg).skip(self.lay.h) {
+            *qi = 1.0;
+        }
+        for qi in q.iter_mut().skip(n) {
+            *qi = rho;
+        }
+        let cones = [SupportedConeT::NonnegativeConeT(row)];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .presolve_enable(false)
+            .build()
+            .expect("valid clarabel settings");
+        let t0 = std::time::Instant::now();
+        let mut solver = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings).ok()?;
+        solver.solve();
+        let sol = &solver.solution;
+        if std::env::var_os("OCQS_SLP_TRACE").is_some() {
+            eprintln!(
+                "  lp: {} vars {} rows {} nnz, {} iterations, {:?}, {:.3} s",
+                nvar,
+                row,
+                a.nnz(),
+                sol.iterations,
+                sol.status,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        if !matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            return None;
+        }
+        let model: f64 = sol.x.iter().zip(&q).map(|(a, b)| a * b).sum();
+        Some((sol.x[..n].to_vec(), model))
+    }
+}
+
+/// Compressed sparse column matrix from `(row, col, value)` entries (duplicates summed).
+fn csc(nrow: usize, ncol: usize, mut ent: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
+    ent.sort_by_key(|e| (e.1, e.0));
+    let mut colptr = vec![0usize; ncol + 1];
+    let mut rowval = Vec::with_capacity(ent.len());
+    let mut nzval: Vec<f64> = Vec::with_capacity(ent.len());
+    let mut last = None;
+    for (r, c, v) in ent {
+        if last == Some((r, c)) {
+            *nzval.last_mut().expect("an entry was pushed") += v;
+            continue;
+        }
+        last = Some((r, c));
+        rowval.push(r);
+        nzval.push(v);
+        colptr[c + 1] += 1;
+    }
+    for c in 0..ncol {
+        colptr[c + 1] += colptr[c];
+    }
+    CscMatrix::new(nrow, ncol, colptr, rowval, nzval)
+}
+
+/// What the sequential LP reached.
+pub(super) struct SlpOutcome {
+    pub x: Vec<f64>,
+    pub lps: usize,
+    pub violation: f64,
+}
+
+/// The sequential LP on `p` from `x0` with the torque limits `limit` (N·m) of `task`'s robot.
+pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Result<SlpOutcome> {
+    let model = task.inverse_dynamics().ok_or_else(|| {
+        Error::task(
+            Location::field("robot"),
+            "torque rows need a robot".to_string(),
+        )
+    })?;
+    let lay = Layout::of(p);
+    let (lo, hi) = box_bounds(p, &lay);
+    let mut slp = Slp {
+        p,
+        lay,
+        torque: TorqueRows::new(p, limit, TORQUE_MARGIN, MIN_INSTANTS),
+        ev: model.evaluator(),
+        lo,
+        hi,
+    };
+    let trace = std::env::var_os("OCQS_SLP_TRACE").is_some();
+    let (mut x, mut r, mut rho) = (x0, RADIUS0, RHO0);
+    let mut rows = slp.rows(&x, true);
+    let mut lps = 0;
+    while lps < MAX_LPS && r > RADIUS_MIN {
+        crate::interrupt::check()?;
+        let viol = rows.violation();
+        let phi = slp.time(&x) + rho * viol;
+        let Some((d, model_at)) = slp.step(&x, &rows, r, rho) else {
+            r /= 4.0;
+            lps += 1;
+            continue;
+        };
+        lps += 1;
+        let pred = rho * viol - model_at;
+        if pred <= STATIONARY * slp.time(&x) || (viol <= FEASIBLE && pred <= DONE * slp.time(&x)) {
+            if viol <= FEASIBLE || rho >= RHO_MAX {
+                break;
+            }
+            rho = (rho * RHO_GROWTH).min(RHO_MAX);
+            continue;
+        }
+        let xn: Vec<f64> = x
+            .iter()
+            .zip(&d)
+            .enumerate()
+            .map(|(i, (a, b))| (a + b).clamp(slp.lo[i], slp.hi[i]))
+            .collect();
+        let trial = slp.rows(&xn, false);
+        let phi_n = slp.time(&xn) + rho * trial.violation();
+        let ratio = (phi - phi_n) / pred;
+        if trace {
+            eprintln!(
+                "slp {lps}: time {:.6} viol {viol:.3e} r {r:.2e} rho {rho:.0e} pred {pred:.3e} ratio {ratio:.3}",
+                slp.time(&x) * p.time
+            );
+        }
+        if ratio >= ACCEPT {
+            x = xn;
+            rows = slp.rows(&x, true);
+            if ratio >= GOOD {
+                r = (2.0 * r).min(RADIUS_MAX);
+            }
+        } else {
+            r /= 4.0;
+        }
+    }
+    let violation = slp.rows(&x, false).violation();
+    Ok(SlpOutcome { x, lps, violation })
+}
+
+/// The torque-aware design from the constrained trajectory `start` (radians, constant jerk per
+/// piece): `None` when the task has no torque limits.
+pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<(NlpDesign, usize)>> {
+    let Some(limit) = task.limits().torque.as_deref() else {
+        return Ok(None);
+    };
+    let (p, x0) = start_from(task, start);
+    let out = solve(task, &p, x0, limit)?;
+    if out.violation > FEASIBLE.sqrt() {
+        return Err(Error::infeasible(
+            Location::field("torque"),
+            format!(
+                "torque-aware design: rows still violated by {:.3e} after {} LPs",
+                out.violation, out.lps
+            ),
+        ));
+    }
+    let lay = Layout::of(&p);
+    let nj = p.nj;
+    let h: Vec<f64> = (0..p.nseg).map(|s| out.x[lay.h + s] * p.time).collect();
+    let coeffs = (0..nj)
+        .map(|j| super::joint_pieces(&p, &lay, &out.x, task, j))
+        .collect();
+    let grids = (0..nj)
+        .map(|j| {
+            (0..p.nseg)
+                .map(|s| p.blocks[s * nj + j].frac.clone())
+                .collect()
+        })
+        .collect();
+    Ok(Some((
+        NlpDesign {
+            h,
+            coeffs,
+            grids,
+            iterations: out.lps,
+            solves: out.lps,
+            converged: true,
+        },
+        out.lps,
+    )))
+}
