@@ -126,3 +126,41 @@ def test_the_cycle_grid_is_the_engines():
     with pytest.raises(ocqs.TaskError) as info:
         ocqs.plan(small_task()).trajectory.sample_times()
     assert info.value.field == "rate"
+
+
+BOUNDARY = ("start_velocity", "end_velocity", "start_acceleration", "end_acceleration")
+
+
+class _Engine:
+    """A stand-in for ``_ocqs.Task`` that wraps the real one, so a test can change what it answers."""
+
+    real = _ocqs.Task
+
+    def __init__(self, *args, **kwargs):
+        self.core = self.real(*args, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self.core, name)
+
+
+def test_a_boundary_not_given_is_the_engines_zeros(monkeypatch):
+    t = small_task("deg")
+    for name in BOUNDARY:
+        v = getattr(t, name)
+        assert v.dtype == np.float64 and v.shape == (2,) and not v.flags.writeable
+        np.testing.assert_array_equal(v, [0.0, 0.0])
+        assert v.tolist() == t._core.boundary()[name]
+    assert not any(name in t.to_toml() for name in BOUNDARY)  # nothing given, nothing written
+    # given values come back exactly as given, in the task's unit
+    g = ocqs.Task(t.via_points, velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], start_velocity=[0.1, -0.3],
+                  angle_unit="deg")
+    assert g.start_velocity.tolist() == [0.1, -0.3] and g.end_velocity.tolist() == [0.0, 0.0]
+    assert pickle.loads(pickle.dumps(g)).start_velocity.tolist() == [0.1, -0.3]
+
+    # the package holds no default of its own: it shows what the engine answers
+    class Engine(_Engine):
+        def boundary(self):
+            return {k: [7.0] * len(v) for k, v in self.core.boundary().items()}
+
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    assert small_task().end_acceleration.tolist() == [7.0, 7.0]

@@ -93,7 +93,6 @@ class Task:
         if not isinstance(angle_unit, str):
             raise TaskError(f"angle_unit: must be \"rad\" or \"deg\", got {angle_unit!r}", field="angle_unit")
         vp = as_array("via_points", via_points, 2)
-        n_joints = vp.shape[1]
         vec = lambda name, v: None if v is None else as_array(name, v, 1)  # noqa: E731
         lim = {k: _limit_array(k, v) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
         if timing is not None and not isinstance(timing, dict):
@@ -132,7 +131,6 @@ class Task:
             ranges(lim["jerk"]),
             None if timing is None else json.dumps(timing),
         )
-        zero = np.zeros(n_joints)
         self._core = core
         self._via_points = readonly(vp)
         self._limits = Limits(
@@ -145,7 +143,8 @@ class Task:
         self._robot = robot
         self._intervals = None if h is None else readonly(h)
         self._angle_unit = angle_unit
-        self._boundary = {k: readonly(zero.copy() if v is None else v) for k, v in bnd.items()}
+        # as given, the engine's default (zeros) where not given
+        self._boundary = {k: readonly(np.array(v, dtype=np.float64)) for k, v in core.boundary().items()}
         self._timing = dict(json.loads(core.spec_json()).get("timing", {}))
 
     # -- construction from files and the engine --------------------------------------------------

@@ -380,6 +380,22 @@ pub struct BoundarySpec {
     pub end_acceleration: Option<Vec<f64>>,
 }
 
+impl BoundarySpec {
+    /// The four conditions by name (start velocity, end velocity, start acceleration, end
+    /// acceleration), in the task's unit, as given, each `n_joints` zeros where not given: the
+    /// one place of that default ([`Task::with_model`] validates these values; the Python
+    /// `Task.start_velocity` … read them back).
+    pub fn values(&self, n_joints: usize) -> [(&'static str, Vec<f64>); 4] {
+        let value = |v: &Option<Vec<f64>>| v.clone().unwrap_or_else(|| vec![0.0; n_joints]);
+        [
+            ("start_velocity", value(&self.start_velocity)),
+            ("end_velocity", value(&self.end_velocity)),
+            ("start_acceleration", value(&self.start_acceleration)),
+            ("end_acceleration", value(&self.end_acceleration)),
+        ]
+    }
+}
+
 /// The `[robot]` table of a task file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -770,36 +786,14 @@ impl Task {
                 ));
             }
         }
-        let b = &spec.boundary;
-        let zero = vec![0.0; n_joints];
         let mut bounds = Vec::with_capacity(4);
-        for (name, v, lim, given) in [
-            (
-                "start_velocity",
-                &b.start_velocity,
-                &velocity,
-                &l.velocity_range,
-            ),
-            (
-                "end_velocity",
-                &b.end_velocity,
-                &velocity,
-                &l.velocity_range,
-            ),
-            (
-                "start_acceleration",
-                &b.start_acceleration,
-                &acceleration,
-                &l.acceleration_range,
-            ),
-            (
-                "end_acceleration",
-                &b.end_acceleration,
-                &acceleration,
-                &l.acceleration_range,
-            ),
-        ] {
-            let v = v.clone().unwrap_or_else(|| zero.clone());
+        for (i, (name, v)) in spec.boundary.values(n_joints).into_iter().enumerate() {
+            // two velocities, then two accelerations
+            let (lim, given) = if i < 2 {
+                (&velocity, &l.velocity_range)
+            } else {
+                (&acceleration, &l.acceleration_range)
+            };
             check_vector(name, &v, n_joints, false)?;
             for j in 0..n_joints {
                 let [lo, hi] = lim[j];
@@ -1100,6 +1094,33 @@ mod tests {
         assert_eq!(at.field, "angle_unit");
         let at = err_of(|s| s.limits.torque = Some(vec![1.0, 1.0]));
         assert_eq!(at.field, "torque");
+    }
+
+    #[test]
+    fn a_boundary_not_given_is_zeros_in_the_users_unit() {
+        let mut s = good();
+        s.boundary.start_velocity = Some(vec![0.1, -0.3]);
+        let t = Task::new(s).unwrap();
+        let values = t.spec().boundary.values(t.n_joints());
+        assert_eq!(
+            values.each_ref().map(|(name, _)| *name),
+            [
+                "start_velocity",
+                "end_velocity",
+                "start_acceleration",
+                "end_acceleration"
+            ]
+        );
+        // as given (degrees, not a round trip through radians), zeros where absent
+        assert_eq!(values[0].1, [0.1, -0.3]);
+        for (_, v) in &values[1..] {
+            assert_eq!(v, &[0.0, 0.0]);
+        }
+        assert_eq!(t.end_velocity(), &[0.0, 0.0]);
+        assert!((t.start_velocity()[1] - (-0.3f64).to_radians()).abs() < 1e-15);
+        // a value not given stays absent in the spec (and in its task file)
+        assert_eq!(t.spec().boundary.end_velocity, None);
+        assert!(!t.to_toml().unwrap().contains("end_velocity"));
     }
 
     #[test]

@@ -5,6 +5,7 @@ use crate::robot::PyRobot;
 use ocqs_core::task::{BoundarySpec, LimitsSpec};
 use ocqs_core::{Error, Location, Task, TaskSpec, Timing};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::Path;
 
 #[pyclass(name = "Task", module = "ocqs._ocqs", frozen)]
@@ -86,6 +87,16 @@ impl PyTask {
     /// What the user gave (their unit), as JSON of the task-file schema.
     fn spec_json(&self) -> String {
         serde_json::to_string(self.inner.spec()).unwrap_or_default()
+    }
+
+    /// The boundary conditions by name, in the user's unit: as given, the engine's zeros where
+    /// not given (`BoundarySpec::values`).
+    fn boundary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, v) in self.inner.spec().boundary.values(self.inner.n_joints()) {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
     }
 
     #[getter]
