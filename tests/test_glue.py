@@ -164,3 +164,55 @@ def test_a_boundary_not_given_is_the_engines_zeros(monkeypatch):
 
     monkeypatch.setattr(_ocqs, "Task", Engine)
     assert small_task().end_acceleration.tolist() == [7.0, 7.0]
+
+
+def test_a_mixed_limit_list_is_read_by_the_engine(monkeypatch):
+    seen = []
+
+    class Engine(_Engine):
+        def __init__(self, *args, **kwargs):
+            seen.append(args)
+            super().__init__(*args, **kwargs)
+
+    via = [[0.0, 0.0], [1.0, -0.5], [0.5, 0.5]]
+    mixed = dict(velocity=[1.0, np.array([-0.5, 2.0])], acceleration=[[-1.0, 3.0], np.float64(2.0)], jerk=[5.0, 5.0])
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    ocqs.Task(via, **mixed)
+    # the package passes the list as given (plain numbers); turning it into ranges is the engine's
+    (args,) = seen
+    assert args[1:4] == ([1.0, [-0.5, 2.0]], [[-1.0, 3.0], 2.0], [5.0, 5.0])
+    monkeypatch.undo()
+
+    t = ocqs.Task(via, **mixed)
+    np.testing.assert_array_equal(t.limits.velocity, [[-1.0, 1.0], [-0.5, 2.0]])
+    np.testing.assert_array_equal(t.limits.acceleration, [[-1.0, 3.0], [-2.0, 2.0]])
+    np.testing.assert_array_equal(t.limits.jerk, [5.0, 5.0])
+    assert not t.limits.velocity.flags.writeable
+    # planned within the symmetric part of each range, verified against the exact ranges
+    res = ocqs.plan(t, method="strict", path="unconstrained")
+    assert res.verification.ok
+    qd = res.trajectory.sample(200.0).qd
+    assert np.abs(qd[:, 1]).max() <= 0.5 * (1 + 1e-9)
+    up = ocqs.Trajectory.from_ppoly([(np.array([0.0, 1.0]), np.array([[1.5], [0.0]]))] * 2)
+    one = ocqs.Task([[0.0, 0.0], [0.0, 0.0]], **mixed)
+    # 1.5 upward breaks joint 0's [-1, 1], not joint 1's [-0.5, 2]
+    violations = ocqs.verify(up, one).violations
+    assert [v.joint for v in violations if v.quantity == "velocity"] == [0]
+    assert pickle.loads(pickle.dumps(t)).limits.velocity.tolist() == t.limits.velocity.tolist()
+
+
+@pytest.mark.parametrize("velocity, joint, word", [
+    ([1.0, [-0.5, 2.0, 3.0]], 1, "range"),
+    ([[-0.5, 2.0], "fast"], 1, "'fast'"),
+    ([[-0.5, 2.0], None], 1, "None"),
+    ([1.0, [0.5, 2.0]], 1, "0 inside"),
+    ([[-0.5, 2.0], -1.0], 1, "a magnitude must be > 0, got -1"),
+    ([[-0.5, 2.0], 1.0, [-1.0]], 2, "range"),
+])
+def test_a_bad_entry_of_a_mixed_limit_list_names_the_joint(velocity, joint, word):
+    with pytest.raises(ocqs.TaskError) as info:
+        ocqs.Task([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], velocity=velocity + [1.0] * (3 - len(velocity)),
+                  acceleration=[1.0] * 3, jerk=[1.0] * 3)
+    e = info.value
+    assert (e.field, e.joint) == ("velocity", joint), str(e)
+    assert f"velocity (joint {joint})" in str(e) and word in str(e), str(e)

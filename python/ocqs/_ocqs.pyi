@@ -24,9 +24,9 @@ class Task:
     def __init__(
         self,
         via_points: List[List[float]],
-        velocity: List[float],
-        acceleration: List[float],
-        jerk: List[float],
+        velocity: List[Any],
+        acceleration: List[Any],
+        jerk: List[Any],
         position: Optional[List[List[float]]] = ...,
         torque: Optional[List[float]] = ...,
         robot: Optional[Robot] = ...,
@@ -36,13 +36,11 @@ class Task:
         start_acceleration: Optional[List[float]] = ...,
         end_acceleration: Optional[List[float]] = ...,
         angle_unit: str = ...,
-        velocity_range: Optional[List[List[float]]] = ...,
-        acceleration_range: Optional[List[List[float]]] = ...,
-        jerk_range: Optional[List[List[float]]] = ...,
         timing_json: Optional[str] = ...,
     ) -> None: ...
     def to_toml(self) -> str: ...
     def spec_json(self) -> str: ...
+    def limits(self) -> Dict[str, Any]: ...
     def boundary(self) -> Dict[str, List[float]]: ...
     @property
     def robot(self) -> Optional[Robot]: ...

@@ -94,13 +94,11 @@ class Task:
             raise TaskError(f"angle_unit: must be \"rad\" or \"deg\", got {angle_unit!r}", field="angle_unit")
         vp = as_array("via_points", via_points, 2)
         vec = lambda name, v: None if v is None else as_array(name, v, 1)  # noqa: E731
-        lim = {k: _limit_array(k, v) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
+        lim = {k: _limit_values(k, v) for k, v in (("velocity", velocity), ("acceleration", acceleration), ("jerk", jerk))}
         if timing is not None and not isinstance(timing, dict):
             raise TaskError(f"timing: must be a dict, got {type(timing).__name__}", field="timing")
         timing = None if not timing else {k: (_plain(v) if v is not None else None) for k, v in timing.items()}
         timing = None if not timing else {k: v for k, v in timing.items() if v is not None}
-        magnitudes = lambda a: a.tolist() if a.ndim == 1 else []  # noqa: E731
-        ranges = lambda a: a.tolist() if a.ndim == 2 else None  # noqa: E731
         pos = None if position is None else as_array("position", position, 2, (None, 2))
         tau = vec("torque", torque)
         h = vec("intervals", intervals)
@@ -117,29 +115,22 @@ class Task:
             raise TaskError(f"robot: must be an ocqs.Robot, got {type(robot).__name__}", field="robot")
         core = _ocqs.Task(
             vp.tolist(),
-            magnitudes(lim["velocity"]),
-            magnitudes(lim["acceleration"]),
-            magnitudes(lim["jerk"]),
+            lim["velocity"],
+            lim["acceleration"],
+            lim["jerk"],
             None if pos is None else pos.tolist(),
             None if tau is None else tau.tolist(),
             None if robot is None else robot._core,
             None if h is None else h.tolist(),
             *(None if bnd[k] is None else bnd[k].tolist() for k in bnd),
             angle_unit,
-            ranges(lim["velocity"]),
-            ranges(lim["acceleration"]),
-            ranges(lim["jerk"]),
             None if timing is None else json.dumps(timing),
         )
         self._core = core
         self._via_points = readonly(vp)
-        self._limits = Limits(
-            velocity=readonly(lim["velocity"]),
-            acceleration=readonly(lim["acceleration"]),
-            jerk=readonly(lim["jerk"]),
-            position=None if pos is None else readonly(pos),
-            torque=None if tau is None else readonly(tau),
-        )
+        # as the engine read them: a list mixing magnitudes and ranges comes back as ranges
+        given = {k: None if v is None else readonly(np.array(v, dtype=np.float64)) for k, v in core.limits().items()}
+        self._limits = Limits(**given)
         self._robot = robot
         self._intervals = None if h is None else readonly(h)
         self._angle_unit = angle_unit
@@ -315,18 +306,20 @@ class Task:
         return f"ocqs.Task({self.n_via} via points × {self.n_joints} joints, angle_unit={self._angle_unit!r}{r})"
 
 
-def _limit_array(field: str, value: ArrayLike) -> np.ndarray:
-    """A velocity, acceleration or jerk limit as (N,) magnitudes or (N, 2) ranges; a list that mixes
-    both (a task file's ``[1.0, [-0.5, 2.0]]``) becomes ranges, a magnitude m as ``[-m, m]``.
-    Values are checked by the engine."""
-    if isinstance(value, (list, tuple)) and any(np.ndim(v) == 1 for v in value) and any(np.ndim(v) == 0 for v in value):
-        value = [[-float(v), float(v)] if np.ndim(v) == 0 else v for v in value]
+def _limit_values(field: str, value: ArrayLike) -> list:
+    """A velocity, acceleration or jerk limit as plain numbers for the engine: (N,) magnitudes or
+    (N, 2) ranges converted as arrays; a list whose entries differ in shape (a task file's
+    ``[1.0, [-0.5, 2.0]]``) entry by entry, the engine reading each as a magnitude or a range
+    (``LimitsSpec::from_entries``) and naming the joint of one that is neither. Values are
+    checked by the engine."""
     try:
         arr = np.array(value, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
+        if isinstance(value, (list, tuple)):
+            return _plain(value)
         raise TaskError(f"{field}: must be numbers, got {value!r:.80} ({exc})", field=field) from None
     if arr.ndim == 1 or (arr.ndim == 2 and arr.shape[1] == 2):
-        return np.ascontiguousarray(arr)
+        return arr.tolist()
     raise TaskError(
         f"{field}: must be (joints,) magnitudes or (joints, 2) [lower, upper] ranges; got shape {arr.shape}", field=field
     )

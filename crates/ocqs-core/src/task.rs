@@ -28,7 +28,7 @@ pub use inverse_dynamics::{InverseDynamics, TorqueEvaluator};
 /// `velocity` …) or a range `[lower, upper]` with `lower < 0 < upper` (in `velocity_range` …,
 /// which then replaces the magnitudes). A task file writes both forms in one list,
 /// `velocity = [1.0, [-0.5, 2.0]]` (see [`LimitEntry`]); a list with any range reads as ranges,
-/// a magnitude `m` in it as `[-m, m]`.
+/// a magnitude `m` in it as `[-m, m]` ([`LimitsSpec::from_entries`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(from = "LimitsFile", into = "LimitsFile")]
 pub struct LimitsSpec {
@@ -119,19 +119,7 @@ fn join_entries(magnitudes: Vec<f64>, ranges: Option<Vec<[f64; 2]>>) -> Vec<Limi
 
 impl From<LimitsFile> for LimitsSpec {
     fn from(f: LimitsFile) -> Self {
-        let (velocity, velocity_range) = split_entries(f.velocity);
-        let (acceleration, acceleration_range) = split_entries(f.acceleration);
-        let (jerk, jerk_range) = split_entries(f.jerk);
-        LimitsSpec {
-            velocity,
-            acceleration,
-            jerk,
-            position: f.position,
-            torque: f.torque,
-            velocity_range,
-            acceleration_range,
-            jerk_range,
-        }
+        LimitsSpec::from_entries(f.velocity, f.acceleration, f.jerk, f.position, f.torque)
     }
 }
 
@@ -148,6 +136,32 @@ impl From<LimitsSpec> for LimitsFile {
 }
 
 impl LimitsSpec {
+    /// Limits from velocity, acceleration and jerk lists as a task file writes them, one
+    /// [`LimitEntry`] per joint: a list of magnitudes stays magnitudes, a list with any range
+    /// reads as ranges (a magnitude `m` in it as `[-m, m]`). The one reading of such lists, for
+    /// task files and the Python constructor; the values are checked by [`Task::new`].
+    pub fn from_entries(
+        velocity: Vec<LimitEntry>,
+        acceleration: Vec<LimitEntry>,
+        jerk: Vec<LimitEntry>,
+        position: Option<Vec<[f64; 2]>>,
+        torque: Option<Vec<f64>>,
+    ) -> LimitsSpec {
+        let (velocity, velocity_range) = split_entries(velocity);
+        let (acceleration, acceleration_range) = split_entries(acceleration);
+        let (jerk, jerk_range) = split_entries(jerk);
+        LimitsSpec {
+            velocity,
+            acceleration,
+            jerk,
+            position,
+            torque,
+            velocity_range,
+            acceleration_range,
+            jerk_range,
+        }
+    }
+
     /// The `[lower, upper]` ranges of the `order`-th derivative (1 velocity, 2 acceleration,
     /// 3 jerk) as given (a magnitude `m` as `[-m, m]`), in the task's unit. Valid after
     /// [`Task::new`] accepted the spec.
@@ -627,9 +641,15 @@ fn limit_ranges(
             ));
         }
         if lo >= hi {
+            // [-m, m] with m <= 0: a magnitude of a mixed list, or a range written so
+            let hint = if lo == -hi {
+                format!(" (a magnitude must be > 0, got {hi})")
+            } else {
+                String::new()
+            };
             return Err(Error::task(
                 at(),
-                format!("lower bound {lo} must be below upper bound {hi}"),
+                format!("lower bound {lo} must be below upper bound {hi}{hint}"),
             ));
         }
         if !(lo < 0.0 && hi > 0.0) {
@@ -1121,6 +1141,60 @@ mod tests {
         // a value not given stays absent in the spec (and in its task file)
         assert_eq!(t.spec().boundary.end_velocity, None);
         assert!(!t.to_toml().unwrap().contains("end_velocity"));
+    }
+
+    #[test]
+    fn a_mixed_limit_list_reads_as_ranges_in_one_place() {
+        use LimitEntry::{Magnitude as M, Range as R};
+        let l = LimitsSpec::from_entries(
+            vec![M(1.0), R([-0.5, 2.0])],
+            vec![R([-1.0, 3.0]), M(2.0)],
+            vec![M(5.0), M(5.0)],
+            None,
+            None,
+        );
+        assert_eq!(
+            (l.velocity.as_slice(), l.velocity_range.as_deref()),
+            (&[][..], Some(&[[-1.0, 1.0], [-0.5, 2.0]][..]))
+        );
+        assert_eq!(
+            l.acceleration_range.as_deref(),
+            Some(&[[-1.0, 3.0], [-2.0, 2.0]][..])
+        );
+        assert_eq!((l.jerk.as_slice(), &l.jerk_range), (&[5.0, 5.0][..], &None));
+        // a task file's lists read the same way
+        let text = "via_points = [[0.0, 0.0], [1.0, -0.5]]\n[limits]\n\
+                    velocity = [1.0, [-0.5, 2.0]]\nacceleration = [[-1.0, 3.0], 2.0]\n\
+                    jerk = [5.0, 5.0]\n";
+        assert_eq!(TaskSpec::from_toml_str(text).unwrap().limits, l);
+        // and the task plans within the exact ranges
+        let spec = TaskSpec {
+            via_points: vec![vec![0.0, 0.0], vec![1.0, -0.5]],
+            limits: l,
+            ..Default::default()
+        };
+        let t = Task::new(spec.clone()).unwrap();
+        assert_eq!(t.limits().velocity_range[1], [-0.5, 2.0]);
+        assert_eq!(t.limits().velocity, [1.0, 0.5]);
+        // a bad entry of a mixed list is an error naming the field and the joint
+        for (entries, says) in [
+            (vec![M(1.0), R([0.5, 2.0])], "must contain 0 inside"),
+            (
+                vec![R([-0.5, 2.0]), M(-1.0)],
+                "a magnitude must be > 0, got -1",
+            ),
+        ] {
+            let mut bad = spec.clone();
+            bad.limits =
+                LimitsSpec::from_entries(entries, vec![M(1.0); 2], vec![M(1.0); 2], None, None);
+            match Task::new(bad) {
+                Err(Error::Task { at, message }) => {
+                    assert_eq!((at.field.as_str(), at.joint), ("velocity", Some(1)));
+                    assert!(message.contains(says), "{message}");
+                }
+                other => panic!("expected a task error, got {other:?}"),
+            }
+        }
     }
 
     #[test]

@@ -3,9 +3,10 @@
 use crate::convert::IntoPy;
 use crate::robot::PyRobot;
 use ocqs_core::task::{BoundarySpec, LimitsSpec};
-use ocqs_core::{Error, Location, Task, TaskSpec, Timing};
+use ocqs_core::{Error, LimitEntry, Location, Task, TaskSpec, Timing};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pythonize::depythonize;
 use std::path::Path;
 
 #[pyclass(name = "Task", module = "ocqs._ocqs", frozen)]
@@ -16,20 +17,20 @@ pub struct PyTask {
 #[pymethods]
 impl PyTask {
     #[new]
-    /// `velocity`, `acceleration`, `jerk`: magnitudes per joint, or empty when the matching
-    /// `*_range` (`[lower, upper]` per joint) is given. `timing_json`: the `[timing]` table as
-    /// JSON (validated by the engine's schema).
+    /// `velocity`, `acceleration`, `jerk`: per joint a magnitude or a `[lower, upper]` range
+    /// (a list may mix both: the engine reads it, `LimitsSpec::from_entries`).
+    /// `timing_json`: the `[timing]` table as JSON (validated by the engine's schema).
     #[pyo3(signature = (via_points, velocity, acceleration, jerk, position=None, torque=None,
         robot=None, intervals=None, start_velocity=None, end_velocity=None,
         start_acceleration=None, end_acceleration=None, angle_unit="rad".to_string(),
-        velocity_range=None, acceleration_range=None, jerk_range=None, timing_json=None))]
+        timing_json=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         via_points: Vec<Vec<f64>>,
-        velocity: Vec<f64>,
-        acceleration: Vec<f64>,
-        jerk: Vec<f64>,
+        velocity: &Bound<'_, PyAny>,
+        acceleration: &Bound<'_, PyAny>,
+        jerk: &Bound<'_, PyAny>,
         position: Option<Vec<[f64; 2]>>,
         torque: Option<Vec<f64>>,
         robot: Option<PyRef<'_, PyRobot>>,
@@ -39,9 +40,6 @@ impl PyTask {
         start_acceleration: Option<Vec<f64>>,
         end_acceleration: Option<Vec<f64>>,
         angle_unit: String,
-        velocity_range: Option<Vec<[f64; 2]>>,
-        acceleration_range: Option<Vec<[f64; 2]>>,
-        jerk_range: Option<Vec<[f64; 2]>>,
         timing_json: Option<String>,
     ) -> PyResult<Self> {
         let timing: Timing = match timing_json {
@@ -50,20 +48,18 @@ impl PyTask {
                 .py_err(py)?,
             None => Timing::default(),
         };
+        let limits = LimitsSpec::from_entries(
+            limit_entries(py, "velocity", velocity)?,
+            limit_entries(py, "acceleration", acceleration)?,
+            limit_entries(py, "jerk", jerk)?,
+            position,
+            torque,
+        );
         let spec = TaskSpec {
             angle_unit,
             via_points,
             intervals,
-            limits: LimitsSpec {
-                velocity,
-                acceleration,
-                jerk,
-                position,
-                torque,
-                velocity_range,
-                acceleration_range,
-                jerk_range,
-            },
+            limits,
             boundary: BoundarySpec {
                 start_velocity,
                 end_velocity,
@@ -89,6 +85,27 @@ impl PyTask {
         serde_json::to_string(self.inner.spec()).unwrap_or_default()
     }
 
+    /// The limits as the engine read them, in the user's unit: `velocity`, `acceleration`,
+    /// `jerk` each the magnitudes, or every joint's `[lower, upper]` when any was given as a
+    /// range; `position`, `torque` as given (or `None`).
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = &self.inner.spec().limits;
+        let d = PyDict::new(py);
+        for (name, magnitudes, ranges) in [
+            ("velocity", &l.velocity, &l.velocity_range),
+            ("acceleration", &l.acceleration, &l.acceleration_range),
+            ("jerk", &l.jerk, &l.jerk_range),
+        ] {
+            match ranges {
+                Some(r) => d.set_item(name, r.clone())?,
+                None => d.set_item(name, magnitudes.clone())?,
+            }
+        }
+        d.set_item("position", l.position.clone())?;
+        d.set_item("torque", l.torque.clone())?;
+        Ok(d)
+    }
+
     /// The boundary conditions by name, in the user's unit: as given, the engine's zeros where
     /// not given (`BoundarySpec::values`).
     fn boundary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -102,6 +119,56 @@ impl PyTask {
     #[getter]
     fn robot(&self) -> Option<PyRobot> {
         self.inner.robot().map(|r| PyRobot { inner: r.clone() })
+    }
+}
+
+/// One velocity, acceleration or jerk list (plain Python numbers: the package converted numpy
+/// values), an entry per joint read through serde as a [`LimitEntry`]; an entry that is neither
+/// a number nor a `[lower, upper]` pair is an error naming `field` and the joint.
+fn limit_entries(
+    py: Python<'_>,
+    field: &str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<Vec<LimitEntry>> {
+    let Ok(items) = value.extract::<Vec<Bound<'_, PyAny>>>() else {
+        return Err(Error::task(
+            Location::field(field),
+            format!(
+                "must be a list, one limit per joint, got {}",
+                describe(value)
+            ),
+        ))
+        .py_err(py);
+    };
+    items
+        .iter()
+        .enumerate()
+        .map(|(j, item)| {
+            depythonize::<LimitEntry>(item)
+                .map_err(|_| {
+                    Error::task(
+                        Location::field(field).joint(j),
+                        format!(
+                            "must be a magnitude or a [lower, upper] range, got {}",
+                            describe(item)
+                        ),
+                    )
+                })
+                .py_err(py)
+        })
+        .collect()
+}
+
+/// A short `repr` of a Python value for a message.
+fn describe(value: &Bound<'_, PyAny>) -> String {
+    let text = value
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into());
+    if text.chars().count() > 80 {
+        format!("{}…", text.chars().take(80).collect::<String>())
+    } else {
+        text
     }
 }
 
