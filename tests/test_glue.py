@@ -216,3 +216,39 @@ def test_a_bad_entry_of_a_mixed_limit_list_names_the_joint(velocity, joint, word
     e = info.value
     assert (e.field, e.joint) == ("velocity", joint), str(e)
     assert f"velocity (joint {joint})" in str(e) and word in str(e), str(e)
+
+
+def test_the_task_spec_and_timing_come_through_serde(monkeypatch, tmp_path):
+    seen = []
+
+    class Engine(_Engine):
+        def __init__(self, *args, **kwargs):
+            seen.append(args)
+            super().__init__(*args, **kwargs)
+
+    timing = {"cycle": np.float64(0.01), "via_times": np.array([0.0, 1.0, 2.5]), "velocity_scaling": None}
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    ocqs.Task([[0.0, 1.0], [1.0, -1.0], [2.0, 0.5]], velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], timing=timing)
+    # the table reaches the engine as plain Python values (no JSON text), None left out
+    assert seen[0][-1] == {"cycle": 0.01, "via_times": [0.0, 1.0, 2.5]}
+    monkeypatch.undo()
+    assert not hasattr(_ocqs.Task, "spec_json")
+
+    t = ocqs.Task([[0.0, 1.0], [1.0, -1.0], [2.0, 0.5]], velocity=[1, [-0.5, 2]], acceleration=[2, 3], jerk=[5, 6],
+                  start_velocity=[0.5, 0.0], timing=timing, angle_unit="deg")
+    spec = t._core.spec()
+    assert spec["timing"] == {"via_times": [0.0, 1.0, 2.5], "cycle": 0.01}
+    assert spec["angle_unit"] == "deg" and spec["boundary"] == {"start_velocity": [0.5, 0.0]}
+    assert [list(v) if isinstance(v, (list, tuple)) else v for v in spec["limits"]["velocity"]] == [1.0, [-0.5, 2.0]]
+    assert t.timing == {"via_times": [0.0, 1.0, 2.5], "cycle": 0.01}
+    # a task file's table comes back the same way
+    path = tmp_path / "t.toml"
+    path.write_text(t.to_toml())
+    back = ocqs.load_task(path)
+    assert back.timing == t.timing and back.limits.velocity.tolist() == [[-1.0, 1.0], [-0.5, 2.0]]
+    # the engine's schema checks the table, naming the field
+    for bad, field, word in [({"cylce": 0.01}, "timing", "unknown field `cylce`"),
+                             ({"cycle": "fast"}, "timing", "str"), ({"cycle": -1.0}, "cycle", "> 0")]:
+        with pytest.raises(ocqs.TaskError) as info:
+            ocqs.Task(t.via_points, velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], timing=bad)
+        assert info.value.field == field and word in str(info.value), str(info.value)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
@@ -124,7 +123,7 @@ class Task:
             None if h is None else h.tolist(),
             *(None if bnd[k] is None else bnd[k].tolist() for k in bnd),
             angle_unit,
-            None if timing is None else json.dumps(timing),
+            timing,
         )
         self._core = core
         self._via_points = readonly(vp)
@@ -136,14 +135,14 @@ class Task:
         self._angle_unit = angle_unit
         # as given, the engine's default (zeros) where not given
         self._boundary = {k: readonly(np.array(v, dtype=np.float64)) for k, v in core.boundary().items()}
-        self._timing = dict(json.loads(core.spec_json()).get("timing", {}))
+        self._timing = dict(core.spec().get("timing", {}))
 
     # -- construction from files and the engine --------------------------------------------------
     @classmethod
     def _from_core(cls, core: "_ocqs.Task", robot: Optional["Robot"] = None) -> "Task":  # noqa: F821
         from .robots import Robot
 
-        spec = json.loads(core.spec_json())
+        spec = core.spec()
         lim = spec["limits"]
         b = spec.get("boundary", {})
         if robot is None and core.robot is not None:
@@ -326,7 +325,7 @@ def _limit_values(field: str, value: ArrayLike) -> list:
 
 
 def _plain(value: Any) -> Any:
-    """numpy scalars and arrays as plain Python numbers and lists (for the engine's JSON)."""
+    """numpy scalars and arrays as plain Python numbers and lists (what the engine's serde reads)."""
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):

@@ -6,7 +6,7 @@ use ocqs_core::task::{BoundarySpec, LimitsSpec};
 use ocqs_core::{Error, LimitEntry, Location, Task, TaskSpec, Timing};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use pythonize::depythonize;
+use pythonize::{depythonize, pythonize};
 use std::path::Path;
 
 #[pyclass(name = "Task", module = "ocqs._ocqs", frozen)]
@@ -19,11 +19,12 @@ impl PyTask {
     #[new]
     /// `velocity`, `acceleration`, `jerk`: per joint a magnitude or a `[lower, upper]` range
     /// (a list may mix both: the engine reads it, `LimitsSpec::from_entries`).
-    /// `timing_json`: the `[timing]` table as JSON (validated by the engine's schema).
+    /// `timing`: the `[timing]` table as a dict of plain values, read through serde (the
+    /// engine's schema, `Timing`).
     #[pyo3(signature = (via_points, velocity, acceleration, jerk, position=None, torque=None,
         robot=None, intervals=None, start_velocity=None, end_velocity=None,
         start_acceleration=None, end_acceleration=None, angle_unit="rad".to_string(),
-        timing_json=None))]
+        timing=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -40,10 +41,10 @@ impl PyTask {
         start_acceleration: Option<Vec<f64>>,
         end_acceleration: Option<Vec<f64>>,
         angle_unit: String,
-        timing_json: Option<String>,
+        timing: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let timing: Timing = match timing_json {
-            Some(text) => serde_json::from_str(&text)
+        let timing: Timing = match timing {
+            Some(table) => depythonize(table)
                 .map_err(|e| Error::task(Location::field("timing"), e.to_string()))
                 .py_err(py)?,
             None => Timing::default(),
@@ -80,9 +81,10 @@ impl PyTask {
         self.inner.to_toml().py_err(py)
     }
 
-    /// What the user gave (their unit), as JSON of the task-file schema.
-    fn spec_json(&self) -> String {
-        serde_json::to_string(self.inner.spec()).unwrap_or_default()
+    /// What the user gave (their unit) in the task-file schema, through serde (pythonize):
+    /// dicts, lists and numbers, as a task file has them.
+    fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pythonize(py, self.inner.spec())?)
     }
 
     /// The limits as the engine read them, in the user's unit: `velocity`, `acceleration`,
