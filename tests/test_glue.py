@@ -126,3 +126,129 @@ def test_the_cycle_grid_is_the_engines():
     with pytest.raises(ocqs.TaskError) as info:
         ocqs.plan(small_task()).trajectory.sample_times()
     assert info.value.field == "rate"
+
+
+BOUNDARY = ("start_velocity", "end_velocity", "start_acceleration", "end_acceleration")
+
+
+class _Engine:
+    """A stand-in for ``_ocqs.Task`` that wraps the real one, so a test can change what it answers."""
+
+    real = _ocqs.Task
+
+    def __init__(self, *args, **kwargs):
+        self.core = self.real(*args, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self.core, name)
+
+
+def test_a_boundary_not_given_is_the_engines_zeros(monkeypatch):
+    t = small_task("deg")
+    for name in BOUNDARY:
+        v = getattr(t, name)
+        assert v.dtype == np.float64 and v.shape == (2,) and not v.flags.writeable
+        np.testing.assert_array_equal(v, [0.0, 0.0])
+        assert v.tolist() == t._core.boundary()[name]
+    assert not any(name in t.to_toml() for name in BOUNDARY)  # nothing given, nothing written
+    # given values come back exactly as given, in the task's unit
+    g = ocqs.Task(t.via_points, velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], start_velocity=[0.1, -0.3],
+                  angle_unit="deg")
+    assert g.start_velocity.tolist() == [0.1, -0.3] and g.end_velocity.tolist() == [0.0, 0.0]
+    assert pickle.loads(pickle.dumps(g)).start_velocity.tolist() == [0.1, -0.3]
+
+    # the package holds no default of its own: it shows what the engine answers
+    class Engine(_Engine):
+        def boundary(self):
+            return {k: [7.0] * len(v) for k, v in self.core.boundary().items()}
+
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    assert small_task().end_acceleration.tolist() == [7.0, 7.0]
+
+
+def test_a_mixed_limit_list_is_read_by_the_engine(monkeypatch):
+    seen = []
+
+    class Engine(_Engine):
+        def __init__(self, *args, **kwargs):
+            seen.append(args)
+            super().__init__(*args, **kwargs)
+
+    via = [[0.0, 0.0], [1.0, -0.5], [0.5, 0.5]]
+    mixed = dict(velocity=[1.0, np.array([-0.5, 2.0])], acceleration=[[-1.0, 3.0], np.float64(2.0)], jerk=[5.0, 5.0])
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    ocqs.Task(via, **mixed)
+    # the package passes the list as given (plain numbers); turning it into ranges is the engine's
+    (args,) = seen
+    assert args[1:4] == ([1.0, [-0.5, 2.0]], [[-1.0, 3.0], 2.0], [5.0, 5.0])
+    monkeypatch.undo()
+
+    t = ocqs.Task(via, **mixed)
+    np.testing.assert_array_equal(t.limits.velocity, [[-1.0, 1.0], [-0.5, 2.0]])
+    np.testing.assert_array_equal(t.limits.acceleration, [[-1.0, 3.0], [-2.0, 2.0]])
+    np.testing.assert_array_equal(t.limits.jerk, [5.0, 5.0])
+    assert not t.limits.velocity.flags.writeable
+    # planned within the symmetric part of each range, verified against the exact ranges
+    res = ocqs.plan(t, method="strict", path="unconstrained")
+    assert res.verification.ok
+    qd = res.trajectory.sample(200.0).qd
+    assert np.abs(qd[:, 1]).max() <= 0.5 * (1 + 1e-9)
+    up = ocqs.Trajectory.from_ppoly([(np.array([0.0, 1.0]), np.array([[1.5], [0.0]]))] * 2)
+    one = ocqs.Task([[0.0, 0.0], [0.0, 0.0]], **mixed)
+    # 1.5 upward breaks joint 0's [-1, 1], not joint 1's [-0.5, 2]
+    violations = ocqs.verify(up, one).violations
+    assert [v.joint for v in violations if v.quantity == "velocity"] == [0]
+    assert pickle.loads(pickle.dumps(t)).limits.velocity.tolist() == t.limits.velocity.tolist()
+
+
+@pytest.mark.parametrize("velocity, joint, word", [
+    ([1.0, [-0.5, 2.0, 3.0]], 1, "range"),
+    ([[-0.5, 2.0], "fast"], 1, "'fast'"),
+    ([[-0.5, 2.0], None], 1, "None"),
+    ([1.0, [0.5, 2.0]], 1, "0 inside"),
+    ([[-0.5, 2.0], -1.0], 1, "a magnitude must be > 0, got -1"),
+    ([[-0.5, 2.0], 1.0, [-1.0]], 2, "range"),
+])
+def test_a_bad_entry_of_a_mixed_limit_list_names_the_joint(velocity, joint, word):
+    with pytest.raises(ocqs.TaskError) as info:
+        ocqs.Task([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], velocity=velocity + [1.0] * (3 - len(velocity)),
+                  acceleration=[1.0] * 3, jerk=[1.0] * 3)
+    e = info.value
+    assert (e.field, e.joint) == ("velocity", joint), str(e)
+    assert f"velocity (joint {joint})" in str(e) and word in str(e), str(e)
+
+
+def test_the_task_spec_and_timing_come_through_serde(monkeypatch, tmp_path):
+    seen = []
+
+    class Engine(_Engine):
+        def __init__(self, *args, **kwargs):
+            seen.append(args)
+            super().__init__(*args, **kwargs)
+
+    timing = {"cycle": np.float64(0.01), "via_times": np.array([0.0, 1.0, 2.5]), "velocity_scaling": None}
+    monkeypatch.setattr(_ocqs, "Task", Engine)
+    ocqs.Task([[0.0, 1.0], [1.0, -1.0], [2.0, 0.5]], velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], timing=timing)
+    # the table reaches the engine as plain Python values (no JSON text), None left out
+    assert seen[0][-1] == {"cycle": 0.01, "via_times": [0.0, 1.0, 2.5]}
+    monkeypatch.undo()
+    assert not hasattr(_ocqs.Task, "spec_json")
+
+    t = ocqs.Task([[0.0, 1.0], [1.0, -1.0], [2.0, 0.5]], velocity=[1, [-0.5, 2]], acceleration=[2, 3], jerk=[5, 6],
+                  start_velocity=[0.5, 0.0], timing=timing, angle_unit="deg")
+    spec = t._core.spec()
+    assert spec["timing"] == {"via_times": [0.0, 1.0, 2.5], "cycle": 0.01}
+    assert spec["angle_unit"] == "deg" and spec["boundary"] == {"start_velocity": [0.5, 0.0]}
+    assert [list(v) if isinstance(v, (list, tuple)) else v for v in spec["limits"]["velocity"]] == [1.0, [-0.5, 2.0]]
+    assert t.timing == {"via_times": [0.0, 1.0, 2.5], "cycle": 0.01}
+    # a task file's table comes back the same way
+    path = tmp_path / "t.toml"
+    path.write_text(t.to_toml())
+    back = ocqs.load_task(path)
+    assert back.timing == t.timing and back.limits.velocity.tolist() == [[-1.0, 1.0], [-0.5, 2.0]]
+    # the engine's schema checks the table, naming the field
+    for bad, field, word in [({"cylce": 0.01}, "timing", "unknown field `cylce`"),
+                             ({"cycle": "fast"}, "timing", "str"), ({"cycle": -1.0}, "cycle", "> 0")]:
+        with pytest.raises(ocqs.TaskError) as info:
+            ocqs.Task(t.via_points, velocity=[1, 2], acceleration=[2, 3], jerk=[5, 6], timing=bad)
+        assert info.value.field == field and word in str(info.value), str(info.value)

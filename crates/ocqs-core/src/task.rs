@@ -28,7 +28,7 @@ pub use inverse_dynamics::{InverseDynamics, TorqueEvaluator};
 /// `velocity` …) or a range `[lower, upper]` with `lower < 0 < upper` (in `velocity_range` …,
 /// which then replaces the magnitudes). A task file writes both forms in one list,
 /// `velocity = [1.0, [-0.5, 2.0]]` (see [`LimitEntry`]); a list with any range reads as ranges,
-/// a magnitude `m` in it as `[-m, m]`.
+/// a magnitude `m` in it as `[-m, m]` ([`LimitsSpec::from_entries`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(from = "LimitsFile", into = "LimitsFile")]
 pub struct LimitsSpec {
@@ -119,19 +119,7 @@ fn join_entries(magnitudes: Vec<f64>, ranges: Option<Vec<[f64; 2]>>) -> Vec<Limi
 
 impl From<LimitsFile> for LimitsSpec {
     fn from(f: LimitsFile) -> Self {
-        let (velocity, velocity_range) = split_entries(f.velocity);
-        let (acceleration, acceleration_range) = split_entries(f.acceleration);
-        let (jerk, jerk_range) = split_entries(f.jerk);
-        LimitsSpec {
-            velocity,
-            acceleration,
-            jerk,
-            position: f.position,
-            torque: f.torque,
-            velocity_range,
-            acceleration_range,
-            jerk_range,
-        }
+        LimitsSpec::from_entries(f.velocity, f.acceleration, f.jerk, f.position, f.torque)
     }
 }
 
@@ -148,6 +136,32 @@ impl From<LimitsSpec> for LimitsFile {
 }
 
 impl LimitsSpec {
+    /// Limits from velocity, acceleration and jerk lists as a task file writes them, one
+    /// [`LimitEntry`] per joint: a list of magnitudes stays magnitudes, a list with any range
+    /// reads as ranges (a magnitude `m` in it as `[-m, m]`). The one reading of such lists, for
+    /// task files and the Python constructor; the values are checked by [`Task::new`].
+    pub fn from_entries(
+        velocity: Vec<LimitEntry>,
+        acceleration: Vec<LimitEntry>,
+        jerk: Vec<LimitEntry>,
+        position: Option<Vec<[f64; 2]>>,
+        torque: Option<Vec<f64>>,
+    ) -> LimitsSpec {
+        let (velocity, velocity_range) = split_entries(velocity);
+        let (acceleration, acceleration_range) = split_entries(acceleration);
+        let (jerk, jerk_range) = split_entries(jerk);
+        LimitsSpec {
+            velocity,
+            acceleration,
+            jerk,
+            position,
+            torque,
+            velocity_range,
+            acceleration_range,
+            jerk_range,
+        }
+    }
+
     /// The `[lower, upper]` ranges of the `order`-th derivative (1 velocity, 2 acceleration,
     /// 3 jerk) as given (a magnitude `m` as `[-m, m]`), in the task's unit. Valid after
     /// [`Task::new`] accepted the spec.
@@ -378,6 +392,22 @@ pub struct BoundarySpec {
     /// Joint accelerations at the end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_acceleration: Option<Vec<f64>>,
+}
+
+impl BoundarySpec {
+    /// The four conditions by name (start velocity, end velocity, start acceleration, end
+    /// acceleration), in the task's unit, as given, each `n_joints` zeros where not given: the
+    /// one place of that default ([`Task::with_model`] validates these values; the Python
+    /// `Task.start_velocity` … read them back).
+    pub fn values(&self, n_joints: usize) -> [(&'static str, Vec<f64>); 4] {
+        let value = |v: &Option<Vec<f64>>| v.clone().unwrap_or_else(|| vec![0.0; n_joints]);
+        [
+            ("start_velocity", value(&self.start_velocity)),
+            ("end_velocity", value(&self.end_velocity)),
+            ("start_acceleration", value(&self.start_acceleration)),
+            ("end_acceleration", value(&self.end_acceleration)),
+        ]
+    }
 }
 
 /// The `[robot]` table of a task file.
@@ -611,9 +641,15 @@ fn limit_ranges(
             ));
         }
         if lo >= hi {
+            // [-m, m] with m <= 0: a magnitude of a mixed list, or a range written so
+            let hint = if lo == -hi {
+                format!(" (a magnitude must be > 0, got {hi})")
+            } else {
+                String::new()
+            };
             return Err(Error::task(
                 at(),
-                format!("lower bound {lo} must be below upper bound {hi}"),
+                format!("lower bound {lo} must be below upper bound {hi}{hint}"),
             ));
         }
         if !(lo < 0.0 && hi > 0.0) {
@@ -770,36 +806,14 @@ impl Task {
                 ));
             }
         }
-        let b = &spec.boundary;
-        let zero = vec![0.0; n_joints];
         let mut bounds = Vec::with_capacity(4);
-        for (name, v, lim, given) in [
-            (
-                "start_velocity",
-                &b.start_velocity,
-                &velocity,
-                &l.velocity_range,
-            ),
-            (
-                "end_velocity",
-                &b.end_velocity,
-                &velocity,
-                &l.velocity_range,
-            ),
-            (
-                "start_acceleration",
-                &b.start_acceleration,
-                &acceleration,
-                &l.acceleration_range,
-            ),
-            (
-                "end_acceleration",
-                &b.end_acceleration,
-                &acceleration,
-                &l.acceleration_range,
-            ),
-        ] {
-            let v = v.clone().unwrap_or_else(|| zero.clone());
+        for (i, (name, v)) in spec.boundary.values(n_joints).into_iter().enumerate() {
+            // two velocities, then two accelerations
+            let (lim, given) = if i < 2 {
+                (&velocity, &l.velocity_range)
+            } else {
+                (&acceleration, &l.acceleration_range)
+            };
             check_vector(name, &v, n_joints, false)?;
             for j in 0..n_joints {
                 let [lo, hi] = lim[j];
@@ -1100,6 +1114,87 @@ mod tests {
         assert_eq!(at.field, "angle_unit");
         let at = err_of(|s| s.limits.torque = Some(vec![1.0, 1.0]));
         assert_eq!(at.field, "torque");
+    }
+
+    #[test]
+    fn a_boundary_not_given_is_zeros_in_the_users_unit() {
+        let mut s = good();
+        s.boundary.start_velocity = Some(vec![0.1, -0.3]);
+        let t = Task::new(s).unwrap();
+        let values = t.spec().boundary.values(t.n_joints());
+        assert_eq!(
+            values.each_ref().map(|(name, _)| *name),
+            [
+                "start_velocity",
+                "end_velocity",
+                "start_acceleration",
+                "end_acceleration"
+            ]
+        );
+        // as given (degrees, not a round trip through radians), zeros where absent
+        assert_eq!(values[0].1, [0.1, -0.3]);
+        for (_, v) in &values[1..] {
+            assert_eq!(v, &[0.0, 0.0]);
+        }
+        assert_eq!(t.end_velocity(), &[0.0, 0.0]);
+        assert!((t.start_velocity()[1] - (-0.3f64).to_radians()).abs() < 1e-15);
+        // a value not given stays absent in the spec (and in its task file)
+        assert_eq!(t.spec().boundary.end_velocity, None);
+        assert!(!t.to_toml().unwrap().contains("end_velocity"));
+    }
+
+    #[test]
+    fn a_mixed_limit_list_reads_as_ranges_in_one_place() {
+        use LimitEntry::{Magnitude as M, Range as R};
+        let l = LimitsSpec::from_entries(
+            vec![M(1.0), R([-0.5, 2.0])],
+            vec![R([-1.0, 3.0]), M(2.0)],
+            vec![M(5.0), M(5.0)],
+            None,
+            None,
+        );
+        assert_eq!(
+            (l.velocity.as_slice(), l.velocity_range.as_deref()),
+            (&[][..], Some(&[[-1.0, 1.0], [-0.5, 2.0]][..]))
+        );
+        assert_eq!(
+            l.acceleration_range.as_deref(),
+            Some(&[[-1.0, 3.0], [-2.0, 2.0]][..])
+        );
+        assert_eq!((l.jerk.as_slice(), &l.jerk_range), (&[5.0, 5.0][..], &None));
+        // a task file's lists read the same way
+        let text = "via_points = [[0.0, 0.0], [1.0, -0.5]]\n[limits]\n\
+                    velocity = [1.0, [-0.5, 2.0]]\nacceleration = [[-1.0, 3.0], 2.0]\n\
+                    jerk = [5.0, 5.0]\n";
+        assert_eq!(TaskSpec::from_toml_str(text).unwrap().limits, l);
+        // and the task plans within the exact ranges
+        let spec = TaskSpec {
+            via_points: vec![vec![0.0, 0.0], vec![1.0, -0.5]],
+            limits: l,
+            ..Default::default()
+        };
+        let t = Task::new(spec.clone()).unwrap();
+        assert_eq!(t.limits().velocity_range[1], [-0.5, 2.0]);
+        assert_eq!(t.limits().velocity, [1.0, 0.5]);
+        // a bad entry of a mixed list is an error naming the field and the joint
+        for (entries, says) in [
+            (vec![M(1.0), R([0.5, 2.0])], "must contain 0 inside"),
+            (
+                vec![R([-0.5, 2.0]), M(-1.0)],
+                "a magnitude must be > 0, got -1",
+            ),
+        ] {
+            let mut bad = spec.clone();
+            bad.limits =
+                LimitsSpec::from_entries(entries, vec![M(1.0); 2], vec![M(1.0); 2], None, None);
+            match Task::new(bad) {
+                Err(Error::Task { at, message }) => {
+                    assert_eq!((at.field.as_str(), at.joint), ("velocity", Some(1)));
+                    assert!(message.contains(says), "{message}");
+                }
+                other => panic!("expected a task error, got {other:?}"),
+            }
+        }
     }
 
     #[test]
