@@ -1,5 +1,6 @@
 //! Torque-aware constrained planning on the paper's case with one torque limit lowered until it
-//! binds (issue 14): time, verification with torque, the notes, and the planning time.
+//! binds (issue 14): time, verification with torque, the notes, and the planning time; then the
+//! unconstrained torque-aware experiment (`internals::plan_nlp_torque_unconstrained`).
 //!
 //! `cargo run --release -p ocqs-core --example bench_torque_design -- [JOINT LIMIT_NM]`
 //! (default: joint 1 at 3 N·m). Timings here are not speed claims (no peer in the process).
@@ -29,6 +30,22 @@ fn main() -> ocqs_core::Result<()> {
         for n in &res.notes {
             println!("    {n}");
         }
+    }
+    // the unconstrained torque-aware experiment (not in the planner): the kinematic unconstrained
+    // plan cut at its via passages, planned as a constrained task with the torque rows
+    let t0 = Instant::now();
+    let kin = ocqs_core::internals::plan_unconstrained(&task)?;
+    match ocqs_core::internals::plan_nlp_torque_unconstrained(&task, &kin.trajectory) {
+        Ok(Some(t)) => println!(
+            "unconstrained, torque rows inside (experiment): {:.4} s in {:.2} s",
+            t.duration(),
+            t0.elapsed().as_secs_f64()
+        ),
+        Ok(None) => println!("unconstrained, torque rows inside (experiment): not applicable"),
+        Err(e) => println!(
+            "unconstrained, torque rows inside (experiment): {e} ({:.2} s)",
+            t0.elapsed().as_secs_f64()
+        ),
     }
     Ok(())
 }

@@ -120,7 +120,9 @@ pub mod internals {
         plan_lp as plan_lp_design, plan_profiles as plan_profile_design,
         plan_with as plan_constrained_portfolio_with, via_intervals, LpOptions,
     };
-    pub use crate::strict::nlp::{plan_nlp, plan_nlp_torque, NlpOptions};
+    pub use crate::strict::nlp::{
+        plan_nlp, plan_nlp_torque, plan_nlp_torque_unconstrained, NlpOptions,
+    };
     /// The uniform time scaling `t → k t` (eq. 56's largest K*) that brings a trajectory (radians)
     /// within the task's torque limits, and k: the baseline the torque-aware designs are measured
     /// against (`examples/bench_torque_*.rs`). `Ok(None)` when the task has no torque limits.
@@ -131,8 +133,7 @@ pub mod internals {
         let Some(lim) = crate::strict::torque::TorqueLimits::of(task) else {
             return Ok(None);
         };
-        crate::strict::torque::global_scaling(task, lim, traj, crate::DEFAULT_TORQUE_RATE)
-            .map(Some)
+        crate::strict::torque::global_scaling(task, lim, traj, crate::DEFAULT_TORQUE_RATE).map(Some)
     }
     pub use crate::strict::plan_strict;
     pub use crate::strict::polish::exact_continuity;

@@ -1002,6 +1002,17 @@ impl Task {
         Task::with_model(spec, self.model.clone())
     }
 
+    /// A copy through other via points (rows via points, in the task's own unit), without
+    /// intervals or timing, validated like the original: the strict planner's torque stage plans
+    /// the unconstrained path as a constrained one through the instants of its via passages.
+    pub(crate) fn with_via_points(&self, via_points: Vec<Vec<f64>>) -> Result<Task> {
+        let mut spec = self.spec.clone();
+        spec.via_points = via_points;
+        spec.intervals = None;
+        spec.timing = Timing::default();
+        Task::with_model(spec, self.model.clone())
+    }
+
     /// A copy with other intervals (validated like the original).
     pub fn with_intervals(&self, intervals: Option<Vec<f64>>) -> Result<Task> {
         let mut spec = self.spec.clone();

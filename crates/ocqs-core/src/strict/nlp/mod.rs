@@ -21,6 +21,7 @@ mod refine;
 mod start;
 mod torque_rows;
 mod torque_slp;
+mod torque_unconstrained;
 mod transcription;
 
 use crate::error::{Error, Location, Result};
@@ -31,6 +32,7 @@ use crate::trajectory::{Piecewise, Trajectory};
 use crate::units::AngleUnit;
 use ipm::Layout;
 use problem::{Grids, HullSets, Problem};
+pub use torque_unconstrained::plan_nlp_torque_unconstrained;
 use transcription::Hulls;
 
 /// Options of the full-space design.

@@ -448,9 +448,38 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
             }
         } else {
             r /= 4.0;
+            // stuck at an infeasible point of the merit: a larger weight on the violation
+            if r <= RADIUS_MIN && viol > FEASIBLE && rho < RHO_MAX {
+                rho = (rho * RHO_GROWTH).min(RHO_MAX);
+                r = RADIUS0;
+            }
         }
     }
-    let violation = slp.rows(&x, false).violation();
+    let last = slp.rows(&x, false);
+    let violation = last.violation();
+    if trace {
+        let n_kin = last.ranged.len() - slp.torque.len(p);
+        let worst = |it: &mut dyn Iterator<Item = (usize, f64)>| {
+            it.fold((0, 0.0f64), |b, (i, v)| if v > b.1 { (i, v) } else { b })
+        };
+        let ends = worst(&mut last.ends.iter().map(|r| r.value.abs()).enumerate());
+        let kin = worst(
+            &mut last.ranged[..n_kin]
+                .iter()
+                .map(|(r, lo, hi)| (r.value - hi).max(lo - r.value).max(0.0))
+                .enumerate(),
+        );
+        let tq = worst(
+            &mut last.ranged[n_kin..]
+                .iter()
+                .map(|(r, lo, hi)| (r.value - hi).max(lo - r.value).max(0.0))
+                .enumerate(),
+        );
+        eprintln!(
+            "slp end: worst end {ends:?} (block {}), kinematic {kin:?}, torque {tq:?}",
+            ends.0 / 3
+        );
+    }
     Ok(SlpOutcome { x, lps, violation })
 }
 
