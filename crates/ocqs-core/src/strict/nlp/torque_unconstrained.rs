@@ -112,3 +112,40 @@ pub fn plan_nlp_torque_unconstrained(task: &Task, kin: &Trajectory) -> Result<Op
     check(&traj, task, false)?;
     Ok(Some(traj))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::Piecewise;
+
+    fn traj(via_times: Vec<Vec<f64>>) -> Trajectory {
+        let pw = Piecewise::new(vec![0.0, 3.0], vec![[0.0, 1.0, 0.0, 0.0]]).unwrap();
+        Trajectory::new(vec![pw.clone(), pw], via_times, AngleUnit::Rad).unwrap()
+    }
+
+    /// The cut holds every joint's passages in time order, the passages of two joints at one
+    /// instant share it, and one joint passing two via points at one instant is refused.
+    #[test]
+    fn the_cut_is_every_passage_in_time_order() {
+        let t = traj(vec![
+            vec![0.0, 0.0],
+            vec![2.0, 1.0],
+            vec![2.5, 2.0],
+            vec![3.0, 3.0],
+        ]);
+        let cut = instants(&t, 4).unwrap();
+        let times: Vec<f64> = cut.iter().map(|c| c.t).collect();
+        assert_eq!(times, vec![0.0, 1.0, 2.0, 2.5, 3.0]);
+        // at t = 2 both joints pass a via point: joint 1 its first, joint 2 its second
+        assert_eq!(cut[2].via, vec![Some(1), Some(2)]);
+        assert_eq!(cut[1].via, vec![None, Some(1)]);
+        assert_eq!(cut[4].via, vec![Some(3), Some(3)]);
+        let degenerate = traj(vec![
+            vec![0.0, 0.0],
+            vec![1.0, 1.0],
+            vec![1.0, 2.0],
+            vec![3.0, 3.0],
+        ]);
+        assert!(instants(&degenerate, 4).is_none());
+    }
+}
