@@ -280,13 +280,149 @@ pub(super) fn solve(
     row_key: &[usize],
     border: usize,
 ) -> Option<IpmSolution> {
-    let (nvar, n_eq) = (lp.nvar, lp.n_eq);
-    let nrow = lp.rows.len();
-    let m = nrow - n_eq;
-    // single-entry equality rows fix their variable
-    let mut fixed: Vec<Option<f64>> = vec![None; nvar];
-    let mut fix_row = vec![false; n_eq];
-    for r in 0..n_eq {
+    let red = Reduced::new(lp, var_key, row_key, border)?;
+    let kkt = BandKkt::new(&red);
+    let mut ipm = Ipm::new(lp, &red, kkt);
+    ipm.start();
+    let (converged, iters) = ipm.run()?;
+    STATS[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    STATS[1].fetch_add(iters, std::sync::atomic::Ordering::Relaxed);
+    if !converged {
+        STATS[2].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        return None;
+    }
+    Some(red.solution(lp, &ipm.u, &ipm.z, iters))
+}
+
+/// The LP over the unknowns of the Newton system: the variables fixed by single-entry equality
+/// rows substituted out, the other variables and the equality rows' multipliers ordered by their
+/// keys (the band), the border variable last.
+struct Reduced {
+    /// The value of every variable a fixing row fixes.
+    fixed: Vec<Option<f64>>,
+    /// Whether each equality row is a fixing row (it leaves the Newton system).
+    fix_row: Vec<bool>,
+    /// Each free variable's slot among the unknowns (`usize::MAX` when fixed; the border `nb`).
+    vslot: Vec<usize>,
+    /// Every other equality row and the slot of its multiplier, in slot order.
+    eq_rows: Vec<(usize, usize)>,
+    /// The multiplier slots of `eq_rows` alone.
+    eslot: Vec<usize>,
+    /// Unknowns in the band (the border is unknown `nb`).
+    nb: usize,
+    /// Expected pivot sign of every unknown: +1 a variable, −1 a multiplier.
+    sign: Vec<f64>,
+    /// The inequality rows `G` over the unknowns and their right-hand side `h`.
+    gm: Rows,
+    h: Vec<f64>,
+    /// The remaining equality rows `E` over the unknowns and their right-hand side `d`.
+    em: Rows,
+    d: Vec<f64>,
+    /// The objective over the unknowns (0 at the multiplier slots).
+    cs: Vec<f64>,
+}
+
+impl Reduced {
+    /// `None` when a fixing row is degenerate (a zero entry, a variable fixed twice, or the
+    /// border fixed): the caller falls back to clarabel.
+    fn new(lp: &RowLp, var_key: &[usize], row_key: &[usize], border: usize) -> Option<Reduced> {
+        let (nvar, n_eq) = (lp.nvar, lp.n_eq);
+        let nrow = lp.rows.len();
+        let (fixed, fix_row) = fixing_rows(lp, border)?;
+        let mut units: Vec<(usize, Unit)> = Vec::with_capacity(nvar + n_eq);
+        for j in 0..nvar {
+            if j != border && fixed[j].is_none() {
+                units.push((var_key[j], Unit::Var(j)));
+            }
+        }
+        for r in 0..n_eq {
+            if !fix_row[r] {
+                units.push((row_key[r], Unit::Row(r)));
+            }
+        }
+        units.sort_by_key(|u| u.0);
+        let nb = units.len();
+        let nk = nb + 1;
+        let mut vslot = vec![usize::MAX; nvar];
+        let mut sign = vec![1.0; nk];
+        vslot[border] = nb;
+        let mut eq_rows = Vec::new();
+        for (s, (_, u)) in units.iter().enumerate() {
+            match *u {
+                Unit::Var(j) => vslot[j] = s,
+                Unit::Row(r) => {
+                    eq_rows.push((r, s));
+                    sign[s] = -1.0;
+                }
+            }
+        }
+        let (gm, h) = compress(lp, &fixed, &vslot, &mut (n_eq..nrow));
+        let (em, d) = compress(lp, &fixed, &vslot, &mut eq_rows.iter().map(|e| e.0));
+        let eslot: Vec<usize> = eq_rows.iter().map(|e| e.1).collect();
+        let mut cs = vec![0.0; nk];
+        for j in 0..nvar {
+            if vslot[j] != usize::MAX {
+                cs[vslot[j]] = lp.c[j];
+            }
+        }
+        Some(Reduced {
+            fixed,
+            fix_row,
+            vslot,
+            eq_rows,
+            eslot,
+            nb,
+            sign,
+            gm,
+            h,
+            em,
+            d,
+            cs,
+        })
+    }
+
+    /// Back to the LP's variables and rows from the unknowns `u` and the inequality duals `z`;
+    /// a fixing row's dual from stationarity in its variable.
+    fn solution(&self, lp: &RowLp, u: &[f64], z: &[f64], iters: usize) -> IpmSolution {
+        let (nvar, n_eq) = (lp.nvar, lp.n_eq);
+        let nrow = lp.rows.len();
+        let mut x = vec![0.0; nvar];
+        for j in 0..nvar {
+            x[j] = match self.fixed[j] {
+                Some(v) => v,
+                None => u[self.vslot[j]],
+            };
+        }
+        let mut zall = vec![0.0; nrow];
+        for &(r, rs) in &self.eq_rows {
+            zall[r] = u[rs];
+        }
+        zall[n_eq..].copy_from_slice(z);
+        let mut col_sum = vec![0.0; nvar];
+        for (r, row) in lp.rows.iter().enumerate() {
+            if r < n_eq && self.fix_row[r] {
+                continue;
+            }
+            for &(c, v) in row {
+                col_sum[c] += v * zall[r];
+            }
+        }
+        for r in 0..n_eq {
+            if self.fix_row[r] {
+                let (c, v) = lp.rows[r][0];
+                zall[r] = -(lp.c[c] + col_sum[c]) / v;
+            }
+        }
+        IpmSolution { x, z: zall, iters }
+    }
+}
+
+/// The single-entry equality rows, which fix their variable: the fixed values and which rows
+/// they are. `None` on a degenerate one (see [`Reduced::new`]).
+fn fixing_rows(lp: &RowLp, border: usize) -> Option<(Vec<Option<f64>>, Vec<bool>)> {
+    let mut fixed: Vec<Option<f64>> = vec![None; lp.nvar];
+    let mut fix_row = vec![false; lp.n_eq];
+    for r in 0..lp.n_eq {
         if let [(col, v)] = lp.rows[r][..] {
             if fixed[col].is_some() || col == border || v == 0.0 {
                 return None;
@@ -295,242 +431,300 @@ pub(super) fn solve(
             fix_row[r] = true;
         }
     }
-    let mut units: Vec<(usize, Unit)> = Vec::with_capacity(nvar + n_eq);
-    for j in 0..nvar {
-        if j != border && fixed[j].is_none() {
-            units.push((var_key[j], Unit::Var(j)));
-        }
-    }
-    for r in 0..n_eq {
-        if !fix_row[r] {
-            units.push((row_key[r], Unit::Row(r)));
-        }
-    }
-    units.sort_by_key(|u| u.0);
-    let nb = units.len();
-    let nk = nb + 1;
-    let mut vslot = vec![usize::MAX; nvar];
-    let mut sign = vec![1.0; nk];
-    vslot[border] = nb;
-    let mut eq_rows = Vec::new(); // (row, slot of its multiplier)
-    for (s, (_, u)) in units.iter().enumerate() {
-        match *u {
-            Unit::Var(j) => vslot[j] = s,
-            Unit::Row(r) => {
-                eq_rows.push((r, s));
-                sign[s] = -1.0;
+    Some((fixed, fix_row))
+}
+
+/// The LP's rows `rows` over the Newton unknowns (columns at their slots `vslot`), the fixed
+/// variables' part moved to the right-hand side.
+fn compress(
+    lp: &RowLp,
+    fixed: &[Option<f64>],
+    vslot: &[usize],
+    rows: &mut dyn Iterator<Item = usize>,
+) -> (Rows, Vec<f64>) {
+    let mut out = Rows {
+        ptr: vec![0],
+        col: Vec::new(),
+        val: Vec::new(),
+    };
+    let mut rhs = Vec::new();
+    for r in rows {
+        let mut bi = lp.b[r];
+        for &(c, v) in &lp.rows[r] {
+            match fixed[c] {
+                Some(xc) => bi -= v * xc,
+                None => {
+                    out.col.push(vslot[c]);
+                    out.val.push(v);
+                }
             }
         }
+        out.ptr.push(out.col.len());
+        rhs.push(bi);
     }
-    // rows over the Newton unknowns; the fixed variables' part goes to the right-hand side
-    let compress = |rows: &mut dyn Iterator<Item = usize>| {
-        let mut out = Rows {
-            ptr: vec![0],
-            col: Vec::new(),
-            val: Vec::new(),
-        };
-        let mut rhs = Vec::new();
-        for r in rows {
-            let mut bi = lp.b[r];
-            for &(c, v) in &lp.rows[r] {
-                match fixed[c] {
-                    Some(xc) => bi -= v * xc,
-                    None => {
-                        out.col.push(vslot[c]);
-                        out.val.push(v);
+    (out, rhs)
+}
+
+impl BandKkt {
+    /// The Newton matrix of `red` with its constant part (`E`, `Eᵀ`) in place: the band's
+    /// half-width is the widest coupling of two band unknowns by an equality row (a variable
+    /// and its multiplier) or by an inequality row (two variables).
+    fn new(red: &Reduced) -> BandKkt {
+        let (nb, em, gm) = (red.nb, &red.em, &red.gm);
+        let nk = nb + 1;
+        let mut bw = 0;
+        for (k, &rs) in red.eslot.iter().enumerate() {
+            for (s, _) in em.row(k) {
+                if s < nb {
+                    bw = bw.max(s.abs_diff(rs));
+                }
+            }
+        }
+        for i in 0..gm.len() {
+            for (sa, _) in gm.row(i) {
+                for (sb, _) in gm.row(i) {
+                    if sa < nb && sb < nb {
+                        bw = bw.max(sa.abs_diff(sb));
                     }
                 }
             }
-            out.ptr.push(out.col.len());
-            rhs.push(bi);
         }
-        (out, rhs)
-    };
-    let (gm, h) = compress(&mut (n_eq..nrow));
-    let (em, d) = compress(&mut eq_rows.iter().map(|e| e.0));
-    let eslot: Vec<usize> = eq_rows.iter().map(|e| e.1).collect();
-    let mut bw = 0;
-    for (k, &rs) in eslot.iter().enumerate() {
-        for (s, _) in em.row(k) {
-            if s < nb {
-                bw = bw.max(s.abs_diff(rs));
-            }
-        }
-    }
-    for i in 0..gm.len() {
-        for (sa, _) in gm.row(i) {
-            for (sb, _) in gm.row(i) {
-                if sa < nb && sb < nb {
-                    bw = bw.max(sa.abs_diff(sb));
+        let w = bw + 1;
+        let mut kkt = BandKkt {
+            nb,
+            bw,
+            sign: red.sign.clone(),
+            base: vec![0.0; nb * w],
+            base_border: vec![0.0; nk],
+            a: vec![0.0; nb * w],
+            border: vec![0.0; nk],
+            l: vec![0.0; nb * w],
+            lb: vec![0.0; nk],
+            d: vec![0.0; nk],
+        };
+        for (k, &rs) in red.eslot.iter().enumerate() {
+            for (s, v) in em.row(k) {
+                if s == nb {
+                    kkt.base_border[rs] += v;
+                } else {
+                    let (i, j) = if rs > s { (rs, s) } else { (s, rs) };
+                    let at = kkt.at(i, j);
+                    kkt.base[at] += v;
                 }
             }
         }
+        kkt
     }
-    let w = bw + 1;
-    let mut kkt = BandKkt {
-        nb,
-        bw,
-        sign,
-        base: vec![0.0; nb * w],
-        base_border: vec![0.0; nk],
-        a: vec![0.0; nb * w],
-        border: vec![0.0; nk],
-        l: vec![0.0; nb * w],
-        lb: vec![0.0; nk],
-        d: vec![0.0; nk],
-    };
-    for (k, &rs) in eslot.iter().enumerate() {
-        for (s, v) in em.row(k) {
-            if s == nb {
-                kkt.base_border[rs] += v;
-            } else {
-                let (i, j) = if rs > s { (rs, s) } else { (s, rs) };
-                let at = kkt.at(i, j);
-                kkt.base[at] += v;
+}
+
+/// The largest magnitude in `v` (0 when empty).
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Where the iteration stands after its residuals are computed.
+enum Progress {
+    /// A residual or the gap is not finite: give up (no statistics kept).
+    Diverged,
+    /// Within [`TOL`]: stop.
+    Converged,
+    /// Go on; the complementarity gap `sᵀz`.
+    Gap(f64),
+}
+
+/// Mehrotra's predictor–corrector on a [`Reduced`] LP: the iterate `(u, s, z)`, its residuals,
+/// the Newton matrix and the work vectors (allocated once, reused every iteration).
+struct Ipm<'a> {
+    red: &'a Reduced,
+    kkt: BandKkt,
+    /// The products of `G`'s entries per row, as targets in the Newton matrix ([`BandKkt::scatter`]).
+    sc: Rows,
+    /// Number of inequality rows.
+    m: usize,
+    /// Scales of the convergence test: the right-hand sides' and the objective's largest entries.
+    hnorm: f64,
+    cnorm: f64,
+    /// Whether each unknown is a multiplier (its step is the dual step length).
+    is_row: Vec<bool>,
+    /// The free variables at their slots and the multipliers y at theirs.
+    u: Vec<f64>,
+    /// Slacks and duals of the inequality rows.
+    s: Vec<f64>,
+    z: Vec<f64>,
+    /// Residuals: dual (`c + Eᵀy + Gᵀz`, over the variables), equality, inequality.
+    rx: Vec<f64>,
+    ry: Vec<f64>,
+    rz: Vec<f64>,
+    /// Newton weights `D = z/s`, the complementarity target, and the two directions (predictor,
+    /// corrector; `dv` is shared: the corrector's overwrites the predictor's).
+    dwt: Vec<f64>,
+    rc: Vec<f64>,
+    dv: Vec<f64>,
+    ds_a: Vec<f64>,
+    dz_a: Vec<f64>,
+    ds: Vec<f64>,
+    dz: Vec<f64>,
+    /// Work vectors: `G u`, the multipliers alone, the Newton right-hand side, `t`, `G dv`,
+    /// `−D t`.
+    g: Vec<f64>,
+    yv: Vec<f64>,
+    rhs: Vec<f64>,
+    t: Vec<f64>,
+    gd: Vec<f64>,
+    wt: Vec<f64>,
+}
+
+impl<'a> Ipm<'a> {
+    fn new(lp: &RowLp, red: &'a Reduced, kkt: BandKkt) -> Ipm<'a> {
+        let sc = kkt.scatter(&red.gm);
+        let hnorm = max_abs(&red.h).max(max_abs(&red.d));
+        let cnorm = max_abs(&lp.c);
+        let is_row: Vec<bool> = kkt.sign.iter().map(|s| *s < 0.0).collect();
+        let (m, nk, ne) = (red.gm.len(), red.nb + 1, red.em.len());
+        Ipm {
+            red,
+            kkt,
+            sc,
+            m,
+            hnorm,
+            cnorm,
+            is_row,
+            u: vec![0.0; nk],
+            s: vec![0.0; m],
+            z: vec![0.0; m],
+            rx: vec![0.0; nk],
+            ry: vec![0.0; ne],
+            rz: vec![0.0; m],
+            dwt: vec![0.0; m],
+            rc: vec![0.0; m],
+            dv: vec![0.0; nk],
+            ds_a: vec![0.0; m],
+            dz_a: vec![0.0; m],
+            ds: vec![0.0; m],
+            dz: vec![0.0; m],
+            g: vec![0.0; m],
+            yv: vec![0.0; ne],
+            rhs: vec![0.0; nk],
+            t: vec![0.0; m],
+            gd: vec![0.0; m],
+            wt: vec![0.0; m],
+        }
+    }
+
+    /// CVXOPT's starting point: least squares with `D = I`, primal and dual each shifted into
+    /// the cone.
+    fn start(&mut self) {
+        let (red, nk, m) = (self.red, self.red.nb + 1, self.m);
+        self.kkt.assemble(&self.sc, &vec![1.0; m]);
+        self.kkt.factor();
+        // primal: min ‖Gx − h‖ s.t. Ex = d
+        self.rhs.iter_mut().for_each(|r| *r = 0.0);
+        red.gm.mul_t_add(&red.h, &mut self.rhs);
+        for (k, &rs) in red.eslot.iter().enumerate() {
+            self.rhs[rs] = red.d[k];
+        }
+        self.kkt.solve(&self.rhs, &mut self.dv);
+        for i in 0..nk {
+            if !self.is_row[i] {
+                self.u[i] = self.dv[i];
             }
         }
-    }
-    let sc = kkt.scatter(&gm);
-    let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let hnorm = norm(&h).max(norm(&d));
-    let cnorm = norm(&lp.c);
-    // the objective over the unknowns (multiplier slots 0)
-    let mut cs = vec![0.0; nk];
-    for j in 0..nvar {
-        if vslot[j] != usize::MAX {
-            cs[vslot[j]] = lp.c[j];
-        }
-    }
-    let is_row: Vec<bool> = kkt.sign.iter().map(|s| *s < 0.0).collect();
-
-    // u: the free variables at their slots and the multipliers y at theirs
-    let mut u = vec![0.0; nk];
-    let mut s = vec![0.0; m];
-    let mut z = vec![0.0; m];
-    let mut g = vec![0.0; m];
-    let mut rhs = vec![0.0; nk];
-    let mut dv = vec![0.0; nk];
-    let ne = em.len();
-    let mut ry = vec![0.0; ne];
-    let mut yv = vec![0.0; ne];
-
-    // --- start (CVXOPT): least squares with D = I ---
-    kkt.assemble(&sc, &vec![1.0; m]);
-    kkt.factor();
-    // primal: min ‖Gx − h‖ s.t. Ex = d
-    rhs.iter_mut().for_each(|r| *r = 0.0);
-    gm.mul_t_add(&h, &mut rhs);
-    for (k, &rs) in eslot.iter().enumerate() {
-        rhs[rs] = d[k];
-    }
-    kkt.solve(&rhs, &mut dv);
-    for i in 0..nk {
-        if !is_row[i] {
-            u[i] = dv[i];
-        }
-    }
-    gm.mul(&u, &mut g);
-    for i in 0..m {
-        s[i] = h[i] - g[i];
-    }
-    shift(&mut s);
-    // dual: min ‖z‖ s.t. Gᵀz + Eᵀy + c = 0
-    for i in 0..nk {
-        rhs[i] = -cs[i];
-    }
-    kkt.solve(&rhs, &mut dv);
-    gm.mul(&dv, &mut z);
-    for i in 0..nk {
-        if is_row[i] {
-            u[i] = dv[i];
-        }
-    }
-    shift(&mut z);
-
-    let mut rx = vec![0.0; nk];
-    let mut rz = vec![0.0; m];
-    let mut dwt = vec![0.0; m];
-    let mut t = vec![0.0; m];
-    let mut gd = vec![0.0; m];
-    let mut wt = vec![0.0; m];
-    let (mut ds_a, mut dz_a) = (vec![0.0; m], vec![0.0; m]);
-    let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
-    let mut rc = vec![0.0; m];
-    let mut iters = 0;
-    let mut converged = false;
-    while iters < MAX_ITER {
-        // residuals
-        gm.mul(&u, &mut g);
+        red.gm.mul(&self.u, &mut self.g);
         for i in 0..m {
-            rz[i] = g[i] + s[i] - h[i];
+            self.s[i] = red.h[i] - self.g[i];
         }
-        em.mul(&u, &mut ry);
-        for k in 0..ne {
-            ry[k] -= d[k];
-            yv[k] = u[eslot[k]];
+        shift(&mut self.s);
+        // dual: min ‖z‖ s.t. Gᵀz + Eᵀy + c = 0
+        for i in 0..nk {
+            self.rhs[i] = -red.cs[i];
         }
-        rx.copy_from_slice(&cs);
-        em.mul_t_add(&yv, &mut rx);
-        gm.mul_t_add(&z, &mut rx);
-        for &rs in &eslot {
-            rx[rs] = 0.0;
+        self.kkt.solve(&self.rhs, &mut self.dv);
+        red.gm.mul(&self.dv, &mut self.z);
+        for i in 0..nk {
+            if self.is_row[i] {
+                self.u[i] = self.dv[i];
+            }
         }
-        let gap: f64 = s.iter().zip(&z).map(|(a, b)| a * b).sum();
-        let pobj: f64 = cs
+        shift(&mut self.z);
+    }
+
+    /// Iterate until converged or [`MAX_ITER`]: `(converged, iterations)`, `None` when it
+    /// diverged.
+    fn run(&mut self) -> Option<(bool, usize)> {
+        let mut iters = 0;
+        while iters < MAX_ITER {
+            match self.residuals() {
+                Progress::Diverged => return None,
+                Progress::Converged => return Some((true, iters)),
+                Progress::Gap(gap) => {
+                    iters += 1;
+                    self.step(gap / self.m as f64);
+                }
+            }
+        }
+        Some((false, iters))
+    }
+
+    /// The residuals at the current iterate, and whether they and the gap are within [`TOL`]
+    /// (relative to the right-hand sides, the objective, the primal objective).
+    fn residuals(&mut self) -> Progress {
+        let red = self.red;
+        red.gm.mul(&self.u, &mut self.g);
+        for i in 0..self.m {
+            self.rz[i] = self.g[i] + self.s[i] - red.h[i];
+        }
+        red.em.mul(&self.u, &mut self.ry);
+        for k in 0..red.em.len() {
+            self.ry[k] -= red.d[k];
+            self.yv[k] = self.u[red.eslot[k]];
+        }
+        self.rx.copy_from_slice(&red.cs);
+        red.em.mul_t_add(&self.yv, &mut self.rx);
+        red.gm.mul_t_add(&self.z, &mut self.rx);
+        for &rs in &red.eslot {
+            self.rx[rs] = 0.0;
+        }
+        let gap: f64 = self.s.iter().zip(&self.z).map(|(a, b)| a * b).sum();
+        let pobj: f64 = red
+            .cs
             .iter()
-            .zip(&u)
-            .zip(&is_row)
+            .zip(&self.u)
+            .zip(&self.is_row)
             .filter(|(_, r)| !**r)
             .map(|((a, b), _)| a * b)
             .sum();
-        let pres = norm(&rz).max(norm(&ry));
-        let dres = norm(&rx);
+        let pres = max_abs(&self.rz).max(max_abs(&self.ry));
+        let dres = max_abs(&self.rx);
         if !(pres.is_finite() && dres.is_finite() && gap.is_finite()) {
-            return None;
+            return Progress::Diverged;
         }
-        if pres <= TOL * (1.0 + hnorm)
-            && dres <= TOL * (1.0 + cnorm)
+        if pres <= TOL * (1.0 + self.hnorm)
+            && dres <= TOL * (1.0 + self.cnorm)
             && gap <= TOL * (1.0 + pobj.abs())
         {
-            converged = true;
-            break;
+            return Progress::Converged;
         }
+        Progress::Gap(gap)
+    }
 
-        iters += 1;
-        let mu = gap / m as f64;
+    /// One predictor–corrector step from the current iterate (`mu` its mean complementarity):
+    /// the affine-scaling direction, Mehrotra's centring `σ = (μ_aff/μ)³` and second-order term,
+    /// then separate primal and dual step lengths.
+    fn step(&mut self, mu: f64) {
+        let m = self.m;
+        let (s, z) = (&self.s, &self.z);
         for i in 0..m {
-            dwt[i] = z[i] / s[i];
+            self.dwt[i] = z[i] / s[i];
         }
-        kkt.assemble(&sc, &dwt);
-        kkt.factor();
-        // one Newton solve for a complementarity target rc (z∘ds + s∘dz = rc):
-        // [H Eᵀ; E 0] [dx; dy] = [−r_x − GᵀD t; −r_y] with t = r_z + rc/z, then
-        // dz = D (G dx + t), ds = −r_z − G dx
-        let mut newton = |rc: &[f64], dv: &mut [f64], ds: &mut [f64], dz: &mut [f64]| {
-            for i in 0..m {
-                t[i] = rz[i] + rc[i] / z[i];
-                wt[i] = -dwt[i] * t[i];
-            }
-            for (r, rr) in rhs.iter_mut().zip(&rx) {
-                *r = -rr;
-            }
-            gm.mul_t_add(&wt, &mut rhs);
-            for (k, &rs) in eslot.iter().enumerate() {
-                rhs[rs] = -ry[k];
-            }
-            kkt.solve(&rhs, dv);
-            gm.mul(dv, &mut gd);
-            for i in 0..m {
-                dz[i] = dwt[i] * (gd[i] + t[i]);
-                ds[i] = -rz[i] - gd[i];
-            }
-        };
+        self.kkt.assemble(&self.sc, &self.dwt);
+        self.kkt.factor();
         // predictor (affine scaling)
         for i in 0..m {
-            rc[i] = -s[i] * z[i];
+            self.rc[i] = -self.s[i] * self.z[i];
         }
-        newton(&rc, &mut dv, &mut ds_a, &mut dz_a);
-        let a_aff = step(&s, &ds_a).min(step(&z, &dz_a)).min(1.0);
+        self.newton(false);
+        let (s, z, ds_a, dz_a) = (&self.s, &self.z, &self.ds_a, &self.dz_a);
+        let a_aff = step(s, ds_a).min(step(z, dz_a)).min(1.0);
         let mu_aff: f64 = (0..m)
             .map(|i| (s[i] + a_aff * ds_a[i]) * (z[i] + a_aff * dz_a[i]))
             .sum::<f64>()
@@ -538,56 +732,51 @@ pub(super) fn solve(
         let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
         // corrector (Mehrotra): centring plus the second-order term
         for i in 0..m {
-            rc[i] = -s[i] * z[i] - ds_a[i] * dz_a[i] + sigma * mu;
+            self.rc[i] = -s[i] * z[i] - ds_a[i] * dz_a[i] + sigma * mu;
         }
-        newton(&rc, &mut dv, &mut ds, &mut dz);
+        self.newton(true);
         // separate primal and dual step lengths (Nocedal & Wright, (14.34)): 8 % fewer
         // iterations than a common one on the PUMA LPs
-        let ap = (STEP_FRAC * step(&s, &ds)).min(1.0);
-        let ad = (STEP_FRAC * step(&z, &dz)).min(1.0);
-        for i in 0..nk {
-            u[i] += if is_row[i] { ad } else { ap } * dv[i];
+        let ap = (STEP_FRAC * step(&self.s, &self.ds)).min(1.0);
+        let ad = (STEP_FRAC * step(&self.z, &self.dz)).min(1.0);
+        for i in 0..self.u.len() {
+            self.u[i] += if self.is_row[i] { ad } else { ap } * self.dv[i];
         }
         for i in 0..m {
-            s[i] += ap * ds[i];
-            z[i] += ad * dz[i];
+            self.s[i] += ap * self.ds[i];
+            self.z[i] += ad * self.dz[i];
         }
     }
-    STATS[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    STATS[1].fetch_add(iters, std::sync::atomic::Ordering::Relaxed);
-    if !converged {
-        STATS[2].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        return None;
-    }
-    // back to the LP's variables and rows; a fixing row's dual from stationarity in its variable
-    let mut x = vec![0.0; nvar];
-    for j in 0..nvar {
-        x[j] = match fixed[j] {
-            Some(v) => v,
-            None => u[vslot[j]],
+
+    /// One Newton solve for the complementarity target `rc` (z∘ds + s∘dz = rc), with the factor
+    /// in place: `[H Eᵀ; E 0] [dx; dy] = [−r_x − GᵀD t; −r_y]` with `t = r_z + rc/z`, then
+    /// `dz = D (G dx + t)`, `ds = −r_z − G dx`. Into `dv` and the corrector's `(ds, dz)`, or the
+    /// predictor's `(ds_a, dz_a)`.
+    fn newton(&mut self, corrector: bool) {
+        let red = self.red;
+        for i in 0..self.m {
+            self.t[i] = self.rz[i] + self.rc[i] / self.z[i];
+            self.wt[i] = -self.dwt[i] * self.t[i];
+        }
+        for (r, rr) in self.rhs.iter_mut().zip(&self.rx) {
+            *r = -rr;
+        }
+        red.gm.mul_t_add(&self.wt, &mut self.rhs);
+        for (k, &rs) in red.eslot.iter().enumerate() {
+            self.rhs[rs] = -self.ry[k];
+        }
+        self.kkt.solve(&self.rhs, &mut self.dv);
+        red.gm.mul(&self.dv, &mut self.gd);
+        let (ds, dz) = if corrector {
+            (&mut self.ds, &mut self.dz)
+        } else {
+            (&mut self.ds_a, &mut self.dz_a)
         };
-    }
-    let mut zall = vec![0.0; nrow];
-    for &(r, rs) in &eq_rows {
-        zall[r] = u[rs];
-    }
-    zall[n_eq..].copy_from_slice(&z);
-    let mut col_sum = vec![0.0; nvar];
-    for (r, row) in lp.rows.iter().enumerate() {
-        if r < n_eq && fix_row[r] {
-            continue;
-        }
-        for &(c, v) in row {
-            col_sum[c] += v * zall[r];
+        for i in 0..self.m {
+            dz[i] = self.dwt[i] * (self.gd[i] + self.t[i]);
+            ds[i] = -self.rz[i] - self.gd[i];
         }
     }
-    for r in 0..n_eq {
-        if fix_row[r] {
-            let (c, v) = lp.rows[r][0];
-            zall[r] = -(lp.c[c] + col_sum[c]) / v;
-        }
-    }
-    Some(IpmSolution { x, z: zall, iters })
 }
 
 /// CVXOPT's shift into the cone: `v + (1 + α)` with `α = −min v` when `α ≥ 0`.
