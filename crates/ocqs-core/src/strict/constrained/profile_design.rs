@@ -366,87 +366,125 @@ impl<'a> Planner<'a> {
 
 /// The profile design: via states searched by block moves, segments time-synchronised.
 pub fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOutput> {
-    let nj = task.n_joints();
-    let n = task.n_via();
-    let lims: Vec<KinLimits> = (0..nj).map(|j| joint_limits(task, j)).collect();
-    let q: Vec<Vec<f64>> = (0..nj).map(|j| task.joint_via(j)).collect();
-    let kinds: Vec<Vec<Kind>> = q
-        .iter()
-        .map(|qj| {
-            (0..n)
-                .map(|i| {
-                    if i == 0 || i == n - 1 {
-                        return Kind::Rest;
-                    }
-                    let p = (qj[i] - qj[i - 1]) * (qj[i + 1] - qj[i]);
-                    if p < 0.0 {
-                        Kind::Turn
-                    } else if p > 0.0 {
-                        Kind::Pass
-                    } else {
-                        Kind::Rest
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    let states: Vec<Vec<ViaState>> = (0..nj)
-        .map(|j| {
-            (0..n)
-                .map(|i| {
-                    if i == 0 {
-                        ViaState::Boundary {
-                            v: task.start_velocity()[j],
-                            a: task.start_acceleration()[j],
-                        }
-                    } else if i == n - 1 {
-                        ViaState::Boundary {
-                            v: task.end_velocity()[j],
-                            a: task.end_acceleration()[j],
-                        }
-                    } else {
-                        match kinds[j][i] {
-                            Kind::Turn => ViaState::Turn(0.0),
-                            Kind::Pass => ViaState::Pass(0.0, 0.0),
-                            Kind::Rest => ViaState::Rest,
-                        }
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    let mut pl = Planner {
-        task,
-        lims,
-        q,
-        kinds,
-        states,
-        times: vec![],
-    };
-    let mut times = vec![vec![SegTimes::default(); n - 1]; nj];
-    for (j, row) in times.iter_mut().enumerate() {
-        for (i, t) in row.iter_mut().enumerate() {
-            *t = pl.seg_times(j, i, &pl.states[j]).ok_or_else(|| {
-                let (field, at) = if i == 0 {
-                    ("start_velocity", 0)
-                } else {
-                    ("end_velocity", n - 1)
-                };
-                Error::infeasible(
-                    Location::field(field).joint(j).via_point(at),
-                    "the boundary velocity and acceleration cannot be brought to rest before \
-                     the next via point within the limits",
-                )
-            })?;
-        }
-    }
-    pl.times = times;
+    let mut pl = Planner::at_rest(task);
+    pl.times = pl.rest_times()?;
     let stop_all = pl.total();
     if !stop_all.is_finite() {
-        // name the joint whose segment cannot last as long as the slowest joint's
+        pl.no_common_time()?;
+    }
+    pl.search();
+    let mut stages = vec![
+        ("stops at every via point".to_string(), stop_all),
+        ("via states searched from rest".to_string(), pl.total()),
+    ];
+    if let Some(seed) = seed {
+        pl.search_from_seed(seed, &mut stages);
+    }
+    pl.output(stages)
+}
+
+/// What a joint does at each via point, from its via values alone: at the ends and next to a
+/// repeated value it rests; elsewhere it turns (a local extremum) or passes (strictly monotone
+/// through).
+fn via_kinds(qj: &[f64]) -> Vec<Kind> {
+    let n = qj.len();
+    (0..n)
+        .map(|i| {
+            if i == 0 || i == n - 1 {
+                return Kind::Rest;
+            }
+            let p = (qj[i] - qj[i - 1]) * (qj[i + 1] - qj[i]);
+            if p < 0.0 {
+                Kind::Turn
+            } else if p > 0.0 {
+                Kind::Pass
+            } else {
+                Kind::Rest
+            }
+        })
+        .collect()
+}
+
+impl<'a> Planner<'a> {
+    /// The first start of the search: the task's boundary states at the ends, every other via
+    /// state at rest (a turn with zero acceleration, a pass at zero speed). The segment times
+    /// are not yet computed.
+    fn at_rest(task: &'a Task) -> Planner<'a> {
+        let nj = task.n_joints();
+        let n = task.n_via();
+        let lims: Vec<KinLimits> = (0..nj).map(|j| joint_limits(task, j)).collect();
+        let q: Vec<Vec<f64>> = (0..nj).map(|j| task.joint_via(j)).collect();
+        let kinds: Vec<Vec<Kind>> = q.iter().map(|qj| via_kinds(qj)).collect();
+        let states: Vec<Vec<ViaState>> = (0..nj)
+            .map(|j| {
+                (0..n)
+                    .map(|i| {
+                        if i == 0 {
+                            ViaState::Boundary {
+                                v: task.start_velocity()[j],
+                                a: task.start_acceleration()[j],
+                            }
+                        } else if i == n - 1 {
+                            ViaState::Boundary {
+                                v: task.end_velocity()[j],
+                                a: task.end_acceleration()[j],
+                            }
+                        } else {
+                            match kinds[j][i] {
+                                Kind::Turn => ViaState::Turn(0.0),
+                                Kind::Pass => ViaState::Pass(0.0, 0.0),
+                                Kind::Rest => ViaState::Rest,
+                            }
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Planner {
+            task,
+            lims,
+            q,
+            kinds,
+            states,
+            times: vec![],
+        }
+    }
+
+    /// Every joint's segment times at the current via states; a segment without a run can
+    /// only be a boundary one (the inner states are at rest): `Error::Infeasible` naming that
+    /// boundary.
+    fn rest_times(&self) -> Result<Vec<Vec<SegTimes>>> {
+        let (nj, n) = (self.task.n_joints(), self.task.n_via());
+        let mut times = vec![vec![SegTimes::default(); n - 1]; nj];
+        for (j, row) in times.iter_mut().enumerate() {
+            for (i, t) in row.iter_mut().enumerate() {
+                *t = self.seg_times(j, i, &self.states[j]).ok_or_else(|| {
+                    let (field, at) = if i == 0 {
+                        ("start_velocity", 0)
+                    } else {
+                        ("end_velocity", n - 1)
+                    };
+                    Error::infeasible(
+                        Location::field(field).joint(j).via_point(at),
+                        "the boundary velocity and acceleration cannot be brought to rest before \
+                         the next via point within the limits",
+                    )
+                })?;
+            }
+        }
+        Ok(times)
+    }
+
+    /// With every via state at rest some segment has no common duration: name the joint whose
+    /// segment cannot last as long as the slowest joint's (moving boundaries leave gaps in the
+    /// durations a segment can take). `Ok` when no joint is found (the search goes on).
+    fn no_common_time(&self) -> Result<()> {
+        let (nj, n) = (self.task.n_joints(), self.task.n_via());
         for i in 0..n - 1 {
-            let h = (0..nj).map(|j| pl.times[j][i].fast).fold(0.0f64, f64::max);
-            if let Some(j) = (0..nj).find(|&j| !in_intervals(&pl.times[j][i].reach, h)) {
+            let h = (0..nj)
+                .map(|j| self.times[j][i].fast)
+                .fold(0.0f64, f64::max);
+            if let Some(j) = (0..nj).find(|&j| !in_intervals(&self.times[j][i].reach, h)) {
                 return Err(Error::infeasible(
                     Location::field("duration").joint(j).via_point(i),
                     format!(
@@ -457,54 +495,85 @@ pub fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOut
                 ));
             }
         }
+        Ok(())
     }
-    pl.search();
-    let mut stages = vec![
-        ("stops at every via point".to_string(), stop_all),
-        ("via states searched from rest".to_string(), pl.total()),
-    ];
-    if let Some(seed) = seed {
-        // a second start: the via states of the spline design, which moves through every via
-        // point (turns included) and often sits in a better basin of the search
-        if let Some((states, times)) = pl.seeded(seed) {
-            let old = (
-                std::mem::replace(&mut pl.states, states),
-                std::mem::replace(&mut pl.times, times),
-            );
-            pl.search();
-            stages.push((
-                "via states searched from the splines".to_string(),
-                pl.total(),
-            ));
-            if !(pl.total() < stages[1].1) {
-                (pl.states, pl.times) = old;
-            }
+
+    /// A second start: the via states of the spline design `seed`, which moves through every
+    /// via point (turns included) and often sits in a better basin of the search. Its stage is
+    /// recorded; its result kept only when faster than the search from rest (`stages[1]`).
+    fn search_from_seed(&mut self, seed: &Trajectory, stages: &mut Vec<(String, f64)>) {
+        let Some((states, times)) = self.seeded(seed) else {
+            return;
+        };
+        let old = (
+            std::mem::replace(&mut self.states, states),
+            std::mem::replace(&mut self.times, times),
+        );
+        self.search();
+        stages.push((
+            "via states searched from the splines".to_string(),
+            self.total(),
+        ));
+        if !(self.total() < stages[1].1) {
+            (self.states, self.times) = old;
         }
     }
-    let h: Vec<f64> = (0..n - 1).map(|i| pl.h(i, None)).collect();
-    let mut t_via = vec![0.0; n];
-    for i in 0..n - 1 {
-        t_via[i + 1] = t_via[i] + h[i];
+
+    /// The trajectory of the current via states: every segment lasts the slowest joint's time
+    /// (`h`), each joint's run stretched to it; checked in the constrained mode.
+    fn output(&self, stages: Vec<(String, f64)>) -> Result<MethodOutput> {
+        let (nj, n) = (self.task.n_joints(), self.task.n_via());
+        let h: Vec<f64> = (0..n - 1).map(|i| self.h(i, None)).collect();
+        let mut t_via = vec![0.0; n];
+        for i in 0..n - 1 {
+            t_via[i + 1] = t_via[i] + h[i];
+        }
+        let total = t_via[n - 1];
+        if total <= 0.0 {
+            return Err(Error::task(
+                Location::field("via_points"),
+                "no joint moves: every via point is the same and the boundary values are zero",
+            ));
+        }
+        let mut pieces = Vec::with_capacity(nj);
+        let mut own = Vec::with_capacity(nj);
+        for j in 0..nj {
+            let profs = self.joint_profiles(j, &h)?;
+            own.push(self.times[j].iter().map(|t| t.fast).sum::<f64>());
+            pieces.push(to_piecewise(&profs, self.q[j][0], total, j)?);
+        }
+        let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
+        let traj = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
+        check(&traj, self.task, true)?;
+        let table = (0..nj)
+            .map(|j| JointRow {
+                joint: j,
+                minimized_time: Some(own[j]),
+                compensated_time: Some(total),
+                ..Default::default()
+            })
+            .collect();
+        Ok(MethodOutput {
+            trajectory: traj,
+            table,
+            stages,
+            search_history: vec![],
+            notes: vec![],
+        })
     }
-    let total = t_via[n - 1];
-    if total <= 0.0 {
-        return Err(Error::task(
-            Location::field("via_points"),
-            "no joint moves: every via point is the same and the boundary values are zero",
-        ));
-    }
-    let mut pieces = Vec::with_capacity(nj);
-    let mut own = Vec::with_capacity(nj);
-    for j in 0..nj {
+
+    /// Joint j's profiles, segment i stretched to last `h[i]` (the search keeps every segment
+    /// feasible at its common time, so a failure here is internal).
+    fn joint_profiles(&self, j: usize, h: &[f64]) -> Result<Vec<Profile>> {
         let mut profs = Vec::new();
         for (i, &hi) in h.iter().enumerate() {
-            let seg = pl.segment(j, i, &pl.states[j]).ok_or_else(|| {
+            let seg = self.segment(j, i, &self.states[j]).ok_or_else(|| {
                 Error::infeasible(
                     Location::field("via_points").joint(j).via_point(i),
                     "internal",
                 )
             })?;
-            let p = seg.profiles(hi, &pl.lims[j]).ok_or_else(|| {
+            let p = seg.profiles(hi, &self.lims[j]).ok_or_else(|| {
                 Error::infeasible(
                     Location::field("duration").joint(j).via_point(i),
                     "internal: segment cannot be stretched to the common time",
@@ -512,25 +581,6 @@ pub fn plan_profiles(task: &Task, seed: Option<&Trajectory>) -> Result<MethodOut
             })?;
             profs.extend(p);
         }
-        own.push(pl.times[j].iter().map(|t| t.fast).sum::<f64>());
-        pieces.push(to_piecewise(&profs, pl.q[j][0], total, j)?);
+        Ok(profs)
     }
-    let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
-    let traj = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
-    check(&traj, pl.task, true)?;
-    let table = (0..nj)
-        .map(|j| JointRow {
-            joint: j,
-            minimized_time: Some(own[j]),
-            compensated_time: Some(total),
-            ..Default::default()
-        })
-        .collect();
-    Ok(MethodOutput {
-        trajectory: traj,
-        table,
-        stages,
-        search_history: vec![],
-        notes: vec![],
-    })
 }
