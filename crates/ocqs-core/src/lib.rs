@@ -123,20 +123,9 @@ pub mod internals {
     pub use crate::strict::nlp::{
         plan_nlp, plan_nlp_torque, plan_nlp_torque_unconstrained, NlpOptions,
     };
-    /// The uniform time scaling `t → k t` (eq. 56's largest K*) that brings a trajectory (radians)
-    /// within the task's torque limits, and k: the baseline the torque-aware designs are measured
-    /// against (`examples/bench_torque_*.rs`). `Ok(None)` when the task has no torque limits.
-    pub fn torque_uniform_slowdown(
-        task: &crate::Task,
-        traj: &crate::Trajectory,
-    ) -> crate::Result<Option<(crate::Trajectory, f64)>> {
-        let Some(lim) = crate::strict::torque::TorqueLimits::of(task) else {
-            return Ok(None);
-        };
-        crate::strict::torque::global_scaling(task, lim, traj, crate::DEFAULT_TORQUE_RATE).map(Some)
-    }
     pub use crate::strict::plan_strict;
     pub use crate::strict::polish::exact_continuity;
+    pub use crate::strict::torque::uniform_slowdown as torque_uniform_slowdown;
     pub use crate::strict::unconstrained::plan as plan_unconstrained;
 }
 /// The linear-algebra crate of the public API (poses are `nalgebra::Matrix4<f64>`).

@@ -454,6 +454,17 @@ fn moving_boundary(task: &Task) -> Option<usize> {
     })
 }
 
+/// The uniform time scaling `t → k t` (eq. 56's largest K*) that brings a trajectory (radians)
+/// within the task's torque limits, and k, at the default torque rate: the baseline the
+/// torque-aware designs are measured against (`examples/bench_torque_*.rs`). `Ok(None)` when the
+/// task has no torque limits.
+pub fn uniform_slowdown(task: &Task, traj: &Trajectory) -> Result<Option<(Trajectory, f64)>> {
+    let Some(lim) = TorqueLimits::of(task) else {
+        return Ok(None);
+    };
+    global_scaling(task, lim, traj, crate::options::DEFAULT_TORQUE_RATE).map(Some)
+}
+
 /// Global uniform time scaling that just meets the torque limits (eqs. 54–56 over the whole
 /// path): `(trajectory, k)`. Exact only with zero boundary values (`Infeasible` naming the joint
 /// otherwise).
