@@ -870,36 +870,17 @@ pub(super) enum Start {
 /// one is solved.
 pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut sv = Solver::new(p);
-    let lay = sv.lay;
     let mut it = match start {
         Start::Cold(x) => initial_iterate(&mut sv, &x, set),
         Start::Warm(it) => it,
     };
     let trace = std::env::var_os("OCQS_NLP_TRACE").is_some();
     let mut delta_w = 0.0;
-    let (mut aff, mut dir) = (Direction::default(), Direction::default());
-    let (mut ml, mut mu_t) = (vec![0.0; lay.n], vec![0.0; lay.n]);
-    let zero = vec![0.0; lay.n];
-    let mut scratch = BlockWork::default();
-    let mut mode = if set.monotone_start {
-        let theta0 = {
-            sv.evaluate(&it.x);
-            sv.theta_phi(&it.x, set.mu0, &mut scratch)
-                .map_or(1.0, |t| t.0)
-        };
-        Mode::Monotone {
-            mu: set.mu0,
-            filter: super::filter::Filter::new(theta0),
-            entry: f64::INFINITY,
-        }
-    } else {
-        Mode::Free
-    };
+    let mut buf = Buffers::new(&it);
+    let mut mode = initial_mode(&mut sv, &it, set, &mut buf.scratch);
     let mut history: Vec<f64> = Vec::with_capacity(KKT_MEMORY);
     let mut saved: Option<Iterate> = None;
-    let mut trial = it.x.clone();
-    let mut acceptable_run = 0;
-    let mut last_total = f64::INFINITY;
+    let mut stop = Termination::new();
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
@@ -910,27 +891,17 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         if crate::interrupt::requested() || crate::interrupt::stop_at_deadline() {
             return failed(it, iter); // `plan` reports an interruption
         }
-        let pinf = sv.evaluate(&it.x);
-        let (csum, ccnt) = sv.complementarity(&it, None);
-        let mu_avg = csum / ccnt.max(1) as f64;
-        let dinf = sv.dual_error(&it);
-        let kkt = pinf + dinf + mu_avg;
+        let m = Measures::at(&mut sv, &it);
         // free mode: judge the last step by the KKT error; take it back if it grew
         if let (Mode::Free, Some(prev)) = (&mode, saved.take()) {
             let worst = history.iter().copied().fold(0.0, f64::max);
-            if !(kkt <= KKT_DECREASE * worst) {
+            if !(m.kkt <= KKT_DECREASE * worst) {
                 it = prev;
-                sv.evaluate(&it.x);
-                let (c, n) = sv.complementarity(&it, None);
-                let mu = MONOTONE_ENTRY * c / n.max(1) as f64;
-                let theta0 = sv.theta_phi(&it.x, mu, &mut scratch).map_or(1.0, |t| t.0);
-                mode = Mode::Monotone {
-                    mu: mu.max(set.tol * MU_FLOOR),
-                    filter: super::filter::Filter::new(theta0),
-                    entry: worst,
-                };
+                let (entered, mu) = enter_monotone(&mut sv, &it, set, worst, &mut buf.scratch);
+                mode = entered;
                 history.clear();
                 if trace {
+                    let kkt = m.kkt;
                     eprintln!("nlp {iter:3}: KKT error {kkt:.2e} > {worst:.2e}: back, monotone mode at mu {mu:.2e}");
                 }
                 continue;
@@ -944,31 +915,9 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         };
         delta_w = dw;
         if trace {
-            eprintln!(
-                "nlp {iter:3}: total {:.9} primal {pinf:.2e} dual {dinf:.2e} mu {mu_avg:.2e} delta_w {delta_w:.1e} {}",
-                it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>() * p.time,
-                if matches!(mode, Mode::Free) { "free" } else { "monotone" }
-            );
+            trace_iteration(p, &sv.lay, &it, iter, &m, delta_w, &mode);
         }
-        // converged, or stalled at an acceptable point (the dual error of a degenerate problem
-        // can stop falling short of the tolerance while the point is feasible and the barrier
-        // gone: IPOPT's "acceptable" termination)
-        // (also acceptable: a feasible point without barrier whose total no longer moves — the
-        // dual residual left on jerks that nothing active depends on, in a block that does not
-        // bind, is a degeneracy of the multipliers, not of the durations)
-        let total: f64 = it.x[lay.h..lay.h + p.nseg].iter().sum();
-        let still = (total - last_total).abs() <= STILL * total;
-        last_total = total;
-        // (and a still, dual-acceptable point whose barrier stalled just above the tolerance: the
-        // monotone mode's line search can no longer move it, and each such iteration costs tens
-        // of backtracking evaluations)
-        let acceptable = pinf <= ACCEPTABLE_PRIMAL
-            && ((mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still))
-                || (mu_avg <= ACCEPTABLE_MU * set.tol && dinf <= STALLED_DUAL && still));
-        acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
-        if (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
-            || acceptable_run >= ACCEPTABLE_ITERATIONS
-        {
+        if stop.reached(p, &sv.lay, &it, &m, set) {
             return Outcome {
                 iterate: it,
                 iterations: iter,
@@ -977,98 +926,321 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         }
         match &mut mode {
             Mode::Free => {
-                // predictor: the affine direction (μ = 0) and how far it gets
-                sv.direction(&it, &zero, &zero, &mut aff);
-                let (ap, ad) = sv.step_lengths(&it, &aff, 1.0);
-                let (caff, _) = sv.complementarity(&it, Some((&aff, ap, ad)));
-                // Mehrotra's centring: (affine complementarity / current)^3
-                let sigma = (caff / csum.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0).powi(3);
-                let mu = (sigma * mu_avg).max(set.tol * MU_FLOOR);
-                // corrector: target μ less the affine step's second-order term
-                for i in 0..lay.n {
-                    ml[i] = if sv.lo[i].is_finite() {
-                        mu - aff.dx[i] * aff.dzl[i]
-                    } else {
-                        0.0
-                    };
-                    mu_t[i] = if sv.hi[i].is_finite() {
-                        mu + aff.dx[i] * aff.dzu[i]
-                    } else {
-                        0.0
-                    };
-                }
-                sv.direction(&it, &ml, &mu_t, &mut dir);
-                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - mu));
+                let (ap, ad) = free_direction(&mut sv, &it, &m, set, &mut buf);
                 if history.len() == KKT_MEMORY {
                     history.remove(0);
                 }
-                history.push(kkt);
+                history.push(m.kkt);
                 saved = Some(it.clone());
-                if !dir.finite() {
+                if !buf.dir.finite() {
                     return failed(it, iter);
                 }
-                take_step(&mut it, &dir, ap, ad);
+                take_step(&mut it, &buf.dir, ap, ad);
             }
             Mode::Monotone { mu, filter, entry } => {
-                // the barrier problem solved: lower μ and forget the filter; back to the free
-                // mode once the KKT error has fallen enough
-                let e_mu = pinf.max(dinf).max(sv.centrality(&it, *mu));
-                if e_mu <= BARRIER_SOLVED * *mu {
-                    if kkt <= MONOTONE_EXIT * *entry {
-                        if trace {
-                            eprintln!("      barrier problem at mu {mu:.2e} solved: free mode");
-                        }
-                        mode = Mode::Free;
-                        history.clear();
-                        history.push(kkt);
-                        continue;
-                    }
-                    *mu = (MU_LINEAR * *mu)
-                        .min(mu.powf(MU_SUPERLINEAR))
-                        .max(set.tol * MU_FLOOR);
-                    *filter = super::filter::Filter::new(
-                        sv.theta_phi(&it.x, *mu, &mut scratch).map_or(1.0, |t| t.0),
-                    );
-                    if trace {
-                        eprintln!("      barrier problem solved: mu {mu:.2e}");
-                    }
+                if next_barrier(
+                    &mut sv,
+                    &it,
+                    &m,
+                    (mu, filter, *entry),
+                    set,
+                    &mut buf.scratch,
+                    trace,
+                ) {
+                    mode = Mode::Free;
+                    history.clear();
+                    history.push(m.kkt);
+                    continue;
                 }
-                let m = *mu;
-                for i in 0..lay.n {
-                    ml[i] = if sv.lo[i].is_finite() { m } else { 0.0 };
-                    mu_t[i] = if sv.hi[i].is_finite() { m } else { 0.0 };
-                }
-                sv.direction(&it, &ml, &mu_t, &mut dir);
-                let (ap, ad) = sv.step_lengths(&it, &dir, TAU_MIN.max(1.0 - m));
+                let mu = *mu;
+                let (ap, ad) = monotone_direction(&mut sv, &it, mu, &mut buf);
                 // a point outside its bounds (a non-finite step) ends the solve as failed
-                let Some(cur) = sv.theta_phi(&it.x, m, &mut scratch) else {
+                let Some(alpha) = filter_line_search(&mut sv, &it, mu, filter, ap, &mut buf) else {
                     return failed(it, iter);
                 };
-                let gphi = sv.barrier_slope(&it, &dir, m);
-                let mut alpha = ap;
-                for _ in 0..MAX_BACKTRACK {
-                    for i in 0..lay.n {
-                        trial[i] = it.x[i] + alpha * dir.dx[i];
-                    }
-                    let t = sv
-                        .theta_phi(&trial, m, &mut scratch)
-                        .unwrap_or((f64::INFINITY, f64::INFINITY));
-                    if filter.accept(cur, gphi, alpha, t) {
-                        break;
-                    }
-                    alpha *= 0.5;
-                }
                 if trace {
-                    eprintln!("      monotone mu {m:.2e}: step {alpha:.2e} of {ap:.2e}");
+                    eprintln!("      monotone mu {mu:.2e}: step {alpha:.2e} of {ap:.2e}");
                 }
-                if !dir.finite() {
+                if !buf.dir.finite() {
                     return failed(it, iter);
                 }
-                take_step(&mut it, &dir, alpha, ad);
+                take_step(&mut it, &buf.dir, alpha, ad);
             }
         }
     }
     failed(it, set.max_iter)
+}
+
+/// Work vectors of [`solve`], allocated once and reused by every iteration.
+struct Buffers {
+    /// the affine (predictor) direction of the free mode
+    aff: Direction,
+    /// the direction taken
+    dir: Direction,
+    /// per-bound complementarity targets `μ_l`, `μ_u`
+    ml: Vec<f64>,
+    mu_t: Vec<f64>,
+    /// zero targets (the affine probe)
+    zero: Vec<f64>,
+    /// the trial point of the line search
+    trial: Vec<f64>,
+    scratch: BlockWork,
+}
+
+impl Buffers {
+    fn new(it: &Iterate) -> Buffers {
+        let n = it.x.len();
+        Buffers {
+            aff: Direction::default(),
+            dir: Direction::default(),
+            ml: vec![0.0; n],
+            mu_t: vec![0.0; n],
+            zero: vec![0.0; n],
+            trial: it.x.clone(),
+            scratch: BlockWork::default(),
+        }
+    }
+}
+
+/// The error measures of an iterate (the rows evaluated at it as a side effect).
+struct Measures {
+    /// primal error
+    pinf: f64,
+    /// scaled dual error
+    dinf: f64,
+    /// sum of the complementarity products
+    csum: f64,
+    /// their mean
+    mu_avg: f64,
+    /// the KKT error `pinf + dinf + mu_avg`
+    kkt: f64,
+}
+
+impl Measures {
+    fn at(sv: &mut Solver, it: &Iterate) -> Measures {
+        let pinf = sv.evaluate(&it.x);
+        let (csum, ccnt) = sv.complementarity(it, None);
+        let mu_avg = csum / ccnt.max(1) as f64;
+        let dinf = sv.dual_error(it);
+        Measures {
+            pinf,
+            dinf,
+            csum,
+            mu_avg,
+            kkt: pinf + dinf + mu_avg,
+        }
+    }
+}
+
+/// The mode of the first iteration: monotone at `μ0` with a filter sized by the start's
+/// violation when the settings ask for it (a cold start), free otherwise.
+fn initial_mode(sv: &mut Solver, it: &Iterate, set: &Settings, scratch: &mut BlockWork) -> Mode {
+    if !set.monotone_start {
+        return Mode::Free;
+    }
+    sv.evaluate(&it.x);
+    let theta0 = sv.theta_phi(&it.x, set.mu0, scratch).map_or(1.0, |t| t.0);
+    Mode::Monotone {
+        mu: set.mu0,
+        filter: super::filter::Filter::new(theta0),
+        entry: f64::INFINITY,
+    }
+}
+
+/// The monotone mode entered at `it` (a free step just taken back): μ a fraction of the mean
+/// complementarity there, a fresh filter, `worst` the KKT error to fall below. Returns the
+/// mode and the μ before its floor (for the trace).
+fn enter_monotone(
+    sv: &mut Solver,
+    it: &Iterate,
+    set: &Settings,
+    worst: f64,
+    scratch: &mut BlockWork,
+) -> (Mode, f64) {
+    sv.evaluate(&it.x);
+    let (c, n) = sv.complementarity(it, None);
+    let mu = MONOTONE_ENTRY * c / n.max(1) as f64;
+    let theta0 = sv.theta_phi(&it.x, mu, scratch).map_or(1.0, |t| t.0);
+    let mode = Mode::Monotone {
+        mu: mu.max(set.tol * MU_FLOOR),
+        filter: super::filter::Filter::new(theta0),
+        entry: worst,
+    };
+    (mode, mu)
+}
+
+/// One line of the `OCQS_NLP_TRACE` trace: the total duration and the error measures.
+fn trace_iteration(
+    p: &Problem,
+    lay: &Layout,
+    it: &Iterate,
+    iter: usize,
+    m: &Measures,
+    delta_w: f64,
+    mode: &Mode,
+) {
+    let (pinf, dinf, mu_avg) = (m.pinf, m.dinf, m.mu_avg);
+    eprintln!(
+        "nlp {iter:3}: total {:.9} primal {pinf:.2e} dual {dinf:.2e} mu {mu_avg:.2e} delta_w {delta_w:.1e} {}",
+        it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>() * p.time,
+        if matches!(mode, Mode::Free) { "free" } else { "monotone" }
+    );
+}
+
+/// The termination test's memory: how many acceptable iterations in a row, and the last total.
+struct Termination {
+    acceptable_run: usize,
+    last_total: f64,
+}
+
+impl Termination {
+    fn new() -> Termination {
+        Termination {
+            acceptable_run: 0,
+            last_total: f64::INFINITY,
+        }
+    }
+
+    /// Whether `it` is the solution: converged, or stalled at an acceptable point for
+    /// [`ACCEPTABLE_ITERATIONS`] iterations.
+    ///
+    /// (The dual error of a degenerate problem can stop falling short of the tolerance while
+    /// the point is feasible and the barrier gone: IPOPT's "acceptable" termination. Also
+    /// acceptable: a feasible point without barrier whose total no longer moves — the dual
+    /// residual left on jerks that nothing active depends on, in a block that does not bind, is
+    /// a degeneracy of the multipliers, not of the durations. And a still, dual-acceptable
+    /// point whose barrier stalled just above the tolerance: the monotone mode's line search
+    /// can no longer move it, and each such iteration costs tens of backtracking evaluations.)
+    fn reached(
+        &mut self,
+        p: &Problem,
+        lay: &Layout,
+        it: &Iterate,
+        m: &Measures,
+        set: &Settings,
+    ) -> bool {
+        let (pinf, dinf, mu_avg) = (m.pinf, m.dinf, m.mu_avg);
+        let total: f64 = it.x[lay.h..lay.h + p.nseg].iter().sum();
+        let still = (total - self.last_total).abs() <= STILL * total;
+        self.last_total = total;
+        let acceptable = pinf <= ACCEPTABLE_PRIMAL
+            && ((mu_avg <= set.tol && (dinf <= ACCEPTABLE_DUAL || still))
+                || (mu_avg <= ACCEPTABLE_MU * set.tol && dinf <= STALLED_DUAL && still));
+        self.acceptable_run = if acceptable {
+            self.acceptable_run + 1
+        } else {
+            0
+        };
+        (pinf <= set.tol && dinf <= set.dual_tol && mu_avg <= set.tol)
+            || self.acceptable_run >= ACCEPTABLE_ITERATIONS
+    }
+}
+
+/// The free mode's direction into `buf.dir` (Mehrotra's predictor–corrector) and its
+/// fraction-to-the-boundary step lengths `(primal, dual)`.
+fn free_direction(
+    sv: &mut Solver,
+    it: &Iterate,
+    m: &Measures,
+    set: &Settings,
+    buf: &mut Buffers,
+) -> (f64, f64) {
+    // predictor: the affine direction (μ = 0) and how far it gets
+    sv.direction(it, &buf.zero, &buf.zero, &mut buf.aff);
+    let (ap, ad) = sv.step_lengths(it, &buf.aff, 1.0);
+    let (caff, _) = sv.complementarity(it, Some((&buf.aff, ap, ad)));
+    // Mehrotra's centring: (affine complementarity / current)^3
+    let sigma = (caff / m.csum.max(f64::MIN_POSITIVE))
+        .clamp(0.0, 1.0)
+        .powi(3);
+    let mu = (sigma * m.mu_avg).max(set.tol * MU_FLOOR);
+    // corrector: target μ less the affine step's second-order term
+    let aff = &buf.aff;
+    for i in 0..sv.lay.n {
+        buf.ml[i] = if sv.lo[i].is_finite() {
+            mu - aff.dx[i] * aff.dzl[i]
+        } else {
+            0.0
+        };
+        buf.mu_t[i] = if sv.hi[i].is_finite() {
+            mu + aff.dx[i] * aff.dzu[i]
+        } else {
+            0.0
+        };
+    }
+    sv.direction(it, &buf.ml, &buf.mu_t, &mut buf.dir);
+    sv.step_lengths(it, &buf.dir, TAU_MIN.max(1.0 - mu))
+}
+
+/// Monotone mode, before its step: if the barrier problem at `mu` is solved, either hand back
+/// to the free mode (returns `true`: the KKT error has fallen below [`MONOTONE_EXIT`] of
+/// `entry`) or lower μ by the Fiacco–McCormick update and forget the filter.
+fn next_barrier(
+    sv: &mut Solver,
+    it: &Iterate,
+    m: &Measures,
+    (mu, filter, entry): (&mut f64, &mut super::filter::Filter, f64),
+    set: &Settings,
+    scratch: &mut BlockWork,
+    trace: bool,
+) -> bool {
+    let e_mu = m.pinf.max(m.dinf).max(sv.centrality(it, *mu));
+    if e_mu > BARRIER_SOLVED * *mu {
+        return false;
+    }
+    if m.kkt <= MONOTONE_EXIT * entry {
+        if trace {
+            eprintln!("      barrier problem at mu {mu:.2e} solved: free mode");
+        }
+        return true;
+    }
+    *mu = (MU_LINEAR * *mu)
+        .min(mu.powf(MU_SUPERLINEAR))
+        .max(set.tol * MU_FLOOR);
+    *filter = super::filter::Filter::new(sv.theta_phi(&it.x, *mu, scratch).map_or(1.0, |t| t.0));
+    if trace {
+        eprintln!("      barrier problem solved: mu {mu:.2e}");
+    }
+    false
+}
+
+/// The monotone mode's direction into `buf.dir` (every bound's target `mu`) and its
+/// fraction-to-the-boundary step lengths `(primal, dual)`.
+fn monotone_direction(sv: &mut Solver, it: &Iterate, mu: f64, buf: &mut Buffers) -> (f64, f64) {
+    for i in 0..sv.lay.n {
+        buf.ml[i] = if sv.lo[i].is_finite() { mu } else { 0.0 };
+        buf.mu_t[i] = if sv.hi[i].is_finite() { mu } else { 0.0 };
+    }
+    sv.direction(it, &buf.ml, &buf.mu_t, &mut buf.dir);
+    sv.step_lengths(it, &buf.dir, TAU_MIN.max(1.0 - mu))
+}
+
+/// The filter line search along `buf.dir` from the primal step `ap`: halved until the filter
+/// accepts, at most [`MAX_BACKTRACK`] times. `None` when `it` itself is outside its bounds.
+fn filter_line_search(
+    sv: &mut Solver,
+    it: &Iterate,
+    mu: f64,
+    filter: &mut super::filter::Filter,
+    ap: f64,
+    buf: &mut Buffers,
+) -> Option<f64> {
+    let cur = sv.theta_phi(&it.x, mu, &mut buf.scratch)?;
+    let gphi = sv.barrier_slope(it, &buf.dir, mu);
+    let mut alpha = ap;
+    for _ in 0..MAX_BACKTRACK {
+        for i in 0..sv.lay.n {
+            buf.trial[i] = it.x[i] + alpha * buf.dir.dx[i];
+        }
+        let t = sv
+            .theta_phi(&buf.trial, mu, &mut buf.scratch)
+            .unwrap_or((f64::INFINITY, f64::INFINITY));
+        if filter.accept(cur, gphi, alpha, t) {
+            break;
+        }
+        alpha *= 0.5;
+    }
+    Some(alpha)
 }
 
 /// The start: the given primal `(ĥ, z, u)` pushed inside its bounds, slacks at the rows' values
