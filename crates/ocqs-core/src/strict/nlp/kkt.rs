@@ -29,6 +29,11 @@ pub(super) fn border(k: usize) -> [usize; 5] {
     [V0, A0, k + 2, k + 3, k + 4]
 }
 
+/// The dot product `aᵀb`.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
+}
+
 /// Dual regularisation of the end conditions, relative to the largest diagonal entry of their
 /// 3 × 3 Schur complement `C_u H_uu⁻¹ C_uᵀ` (which becomes tiny and rounding-dominated when
 /// every jerk sits at a bound, `H_uu ~ 1/μ`); raised a hundredfold per failed factorisation.
@@ -62,15 +67,35 @@ impl BlockFactor {
     /// variables and `ĥ`) and end-condition gradients `cg` (`3 × (L+1)`); write the border's
     /// Schur complement (5 × 5) into `schur`. `false` if `H_uu` is not definite (cannot happen
     /// with barrier terms on every jerk; a numerical failure).
+    ///
+    /// With L Lᵀ = H_uu, Z = L⁻¹ C_uᵀ, Y = L⁻¹ H_ub, S = ZᵀZ + δ_c I, E = ZᵀY − C_b:
+    ///   X = M_ii⁻¹ [H_ub; C_b] = [L⁻ᵀ (Y − Z S⁻¹ E); S⁻¹ E],
+    ///   Schur = H_bb − [H_ub; C_b]ᵀ X = H_bb − YᵀY + Eᵀ S⁻¹ E
+    /// (forward substitutions for all eight columns, backward ones for the five of X).
     pub fn factor(&mut self, k: usize, h: &[f64], cg: &[f64], schur: &mut [f64; 25]) -> bool {
-        let n = k + 5;
         self.k = k;
+        if !self.factor_jerks(k, h) {
+            return false;
+        }
+        let s = self.end_condition_columns(k, cg);
+        if !self.factor_end_conditions(&s) {
+            return false;
+        }
+        self.border_columns(k, h);
+        let w = self.border_schur(k, h, cg, schur);
+        self.interior_columns(k, &w);
+        true
+    }
+
+    /// `L`, the Cholesky factor of the jerk Hessian `H_uu`, into `luu`; `false` if it fails
+    /// even with the diagonal shifted.
+    fn factor_jerks(&mut self, k: usize, h: &[f64]) -> bool {
+        let n = k + 5;
         self.luu.resize(k * k, 0.0);
         let maxdiag = (0..k)
             .map(|i| h[(U0 + i) * n + U0 + i])
             .fold(f64::MIN_POSITIVE, f64::max);
         let mut delta = 0.0;
-        let mut ok = false;
         for _ in 0..=DELTA_C_TRIES {
             for i in 0..k {
                 for j in 0..k {
@@ -79,8 +104,7 @@ impl BlockFactor {
                 self.luu[i * k + i] += delta;
             }
             if cholesky(&mut self.luu, k) {
-                ok = true;
-                break;
+                return true;
             }
             // positive definite in exact arithmetic (barrier terms on every jerk): a failure is
             // the rounding of large rank-one terms; a relative diagonal shift restores it
@@ -90,13 +114,13 @@ impl BlockFactor {
                 delta * 100.0
             };
         }
-        if !ok {
-            return false;
-        }
-        // with L Lᵀ = H_uu, Z = L⁻¹ C_uᵀ, Y = L⁻¹ H_ub, S = ZᵀZ + δ_c I, E = ZᵀY − C_b:
-        //   X = M_ii⁻¹ [H_ub; C_b] = [L⁻ᵀ (Y − Z S⁻¹ E); S⁻¹ E],
-        //   Schur = H_bb − [H_ub; C_b]ᵀ X = H_bb − YᵀY + Eᵀ S⁻¹ E
-        // (forward substitutions for all eight columns, backward ones for the five of X)
+        false
+    }
+
+    /// `C_u` and `Z = L⁻¹ C_uᵀ` (the end conditions' jerk gradients, 3 columns); returns
+    /// `ZᵀZ = C_u H_uu⁻¹ C_uᵀ` (3 × 3).
+    fn end_condition_columns(&mut self, k: usize, cg: &[f64]) -> [f64; 9] {
+        let n = k + 5;
         self.cu.resize(3 * k, 0.0);
         self.z.resize(3 * k, 0.0);
         for e in 0..3 {
@@ -106,7 +130,6 @@ impl BlockFactor {
             self.z[e * k..(e + 1) * k].copy_from_slice(&self.cu[e * k..(e + 1) * k]);
             forward(&self.luu, k, &mut self.z[e * k..(e + 1) * k]);
         }
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut s = [0.0; 9];
         for e in 0..3 {
             for f in 0..=e {
@@ -115,36 +138,53 @@ impl BlockFactor {
                 s[f * 3 + e] = v;
             }
         }
+        s
+    }
+
+    /// The Cholesky factor of `S = ZᵀZ + δ_c I` into `ls`, `δ_c` raised until it succeeds
+    /// (at most [`DELTA_C_TRIES`] times); `false` if it never does.
+    fn factor_end_conditions(&mut self, s: &[f64; 9]) -> bool {
         let scale = s[0].max(s[4]).max(s[8]).max(f64::MIN_POSITIVE);
         let mut delta = DELTA_C * scale;
-        let mut ok = false;
         for _ in 0..DELTA_C_TRIES {
-            let mut sd = s;
+            let mut sd = *s;
             for e in 0..3 {
                 sd[e * 3 + e] += delta;
             }
             if cholesky(&mut sd, 3) {
                 self.ls = sd;
                 self.delta_c = delta;
-                ok = true;
-                break;
+                return true;
             }
             delta *= 100.0;
         }
-        if !ok {
-            return false;
-        }
-        let bd = border(k);
-        // Y, column by column (5 columns of length k)
+        false
+    }
+
+    /// `Y = L⁻¹ H_ub`, column by column (5 columns of length k, one per border variable).
+    fn border_columns(&mut self, k: usize, h: &[f64]) {
+        let n = k + 5;
         self.y.resize(5 * k, 0.0);
-        for (b, &lb) in bd.iter().enumerate() {
+        for (b, &lb) in border(k).iter().enumerate() {
             let col = &mut self.y[b * k..(b + 1) * k];
             for i in 0..k {
                 col[i] = h[(U0 + i) * n + lb];
             }
             forward(&self.luu, k, col);
         }
-        // E = ZᵀY − C_b (3 × 5) and W = S⁻¹ E
+    }
+
+    /// The border's Schur complement `H_bb − YᵀY + Eᵀ S⁻¹ E` into `schur`, with
+    /// `E = ZᵀY − C_b`; returns `W = S⁻¹ E` (3 × 5).
+    fn border_schur(
+        &self,
+        k: usize,
+        h: &[f64],
+        cg: &[f64],
+        schur: &mut [f64; 25],
+    ) -> [[f64; 5]; 3] {
+        let n = k + 5;
+        let bd = border(k);
         let mut e_m = [[0.0; 5]; 3];
         let mut w = [[0.0; 5]; 3];
         for b in 0..5 {
@@ -168,7 +208,12 @@ impl BlockFactor {
                 schur[b * 5 + a] = v;
             }
         }
-        // X: bottom S⁻¹E, top L⁻ᵀ (Y − Z W)
+        w
+    }
+
+    /// `X = M_ii⁻¹ M_ib` (what the back substitution needs): bottom rows `W = S⁻¹ E`, top
+    /// rows `L⁻ᵀ (Y − Z W)`.
+    fn interior_columns(&mut self, k: usize, w: &[[f64; 5]; 3]) {
         self.x.resize((k + 3) * 5, 0.0);
         self.tmp.resize(k + 3, 0.0);
         for b in 0..5 {
@@ -187,7 +232,6 @@ impl BlockFactor {
                 self.x[(k + e) * 5 + b] = w[e][b];
             }
         }
-        true
     }
 
     /// Solve `M_ii [x1; x2] = [r1; r2]` in place (`r` of length k + 3): `x1` the jerks' part,
