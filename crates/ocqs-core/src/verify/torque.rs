@@ -87,18 +87,53 @@ where
     F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
 {
     col.checked(Quantity::Torque);
-    let traj = ctx.traj;
     let n = ctx.n_joints;
-    let times = traj.check_times(ctx.opts.torque_rate)?;
-
-    // torques at one instant, signed, N·m
-    let torque_at = |tau: &mut F, state: &mut [f64], t: f64, out: &mut [f64]| {
-        state_at(ctx, t, state);
-        let (q, rest) = state.split_at(n);
-        let (qd, qdd) = rest.split_at(n);
-        tau(q, qd, qdd, out);
+    let times = ctx.traj.check_times(ctx.opts.torque_rate)?;
+    let sampled = sample_torques(ctx, &times, &make);
+    let ratios: Vec<Vec<f64>> = (0..n)
+        .map(|j| {
+            (0..times.len())
+                .map(|s| ratio(sampled[s * n + j], limits[j]))
+                .collect()
+        })
+        .collect();
+    let tasks = peaks_to_refine(&ratios);
+    let samples = Samples {
+        times: &times,
+        torques: &sampled,
+        ratios: &ratios,
     };
+    let refined = refine_peaks(ctx, &samples, limits, &tasks, &make);
+    let refinements = tasks.iter().zip(&refined);
+    Ok(times.len() + report(ctx, col, &samples, limits, refinements))
+}
 
+/// `|τ| / τlimit`, made sane (a non-finite torque counts as far over the limit).
+fn ratio(tau: f64, limit: f64) -> f64 {
+    super::sane(tau.abs() / limit)
+}
+
+/// The sampled torques: what [`check_torque_with`] works from.
+struct Samples<'a> {
+    /// the sample instants
+    times: &'a [f64],
+    /// the signed torques, `times.len() × N` row-major
+    torques: &'a [f64],
+    /// per joint, the ratio to its limit at every instant
+    ratios: &'a [Vec<f64>],
+}
+
+/// A refined peak: `(ratio, instant, signed torque)`.
+type Peak = (f64, f64, f64);
+
+/// The signed torques (N·m) of every joint at every instant of `times`, `times.len() × N`
+/// row-major, computed in parallel chunks of [`CHUNK`] instants.
+fn sample_torques<M, F>(ctx: &Context, times: &[f64], make: &M) -> Vec<f64>
+where
+    M: Fn() -> F + Sync,
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let n = ctx.n_joints;
     let mut sampled = vec![0.0; times.len() * n];
     sampled
         .par_chunks_mut(CHUNK * n)
@@ -115,15 +150,12 @@ where
                 tau(q, qd, qdd, row);
             }
         });
-    let ratio = |tau: f64, j: usize| super::sane(tau.abs() / limits[j]);
-    let ratios: Vec<Vec<f64>> = (0..n)
-        .map(|j| {
-            (0..times.len())
-                .map(|s| ratio(sampled[s * n + j], j))
-                .collect()
-        })
-        .collect();
-    // the sampled local maxima to refine, in the order they are reported
+    sampled
+}
+
+/// The sampled local maxima to refine, as `(joint, sample)`, in the order they are reported:
+/// a peak at or above [`REFINE_FLOOR`] or within [`REFINE_NEAR`] of its joint's maximum.
+fn peaks_to_refine(ratios: &[Vec<f64>]) -> Vec<(usize, usize)> {
     let mut tasks: Vec<(usize, usize)> = Vec::new();
     for (j, r) in ratios.iter().enumerate() {
         let joint_max = r.iter().copied().fold(0.0, f64::max);
@@ -137,20 +169,42 @@ where
             }
         }
     }
-    let refined: Vec<((f64, f64, f64), usize)> = tasks
+    tasks
+}
+
+/// Every peak of `tasks` refined by a golden-section search over its two neighbouring sample
+/// intervals (in parallel): the largest ratio seen (the sample's own at least) and how many
+/// torque evaluations it took.
+fn refine_peaks<M, F>(
+    ctx: &Context,
+    samples: &Samples,
+    limits: &[f64],
+    tasks: &[(usize, usize)],
+    make: &M,
+) -> Vec<(Peak, usize)>
+where
+    M: Fn() -> F + Sync,
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let (n, times) = (ctx.n_joints, samples.times);
+    tasks
         .par_iter()
         .map_init(
             || (make(), vec![0.0; 3 * n], vec![0.0; n]),
             |(tau, state, out), &(j, s)| {
                 let a = times[s.saturating_sub(1)];
                 let b = times[(s + 1).min(times.len() - 1)];
-                let mut best = (ratios[j][s], times[s], sampled[s * n + j]);
+                let mut best = (samples.ratios[j][s], times[s], samples.torques[s * n + j]);
                 let mut evaluations = 0usize;
                 let mut g = |t: f64| -> f64 {
-                    torque_at(tau, state, t, out);
+                    // torques at one instant, signed, N·m
+                    state_at(ctx, t, state);
+                    let (q, rest) = state.split_at(n);
+                    let (qd, qdd) = rest.split_at(n);
+                    tau(q, qd, qdd, out);
                     evaluations += 1;
                     let tau_j = out[j];
-                    let rt = ratio(tau_j, j);
+                    let rt = ratio(tau_j, limits[j]);
                     if rt > best.0 {
                         best = (rt, t, tau_j);
                     }
@@ -160,10 +214,22 @@ where
                 (best, evaluations)
             },
         )
-        .collect();
-    let mut evaluations = times.len();
-    let mut next = tasks.iter().zip(&refined).peekable();
-    for (j, r) in ratios.iter().enumerate() {
+        .collect()
+}
+
+/// Hand the samples and the refined peaks to the collector in the sequential order (pace,
+/// largest ratios, violations); returns the refinements' torque evaluations.
+fn report<'a>(
+    ctx: &Context,
+    col: &mut Collector,
+    samples: &Samples,
+    limits: &[f64],
+    refinements: impl Iterator<Item = (&'a (usize, usize), &'a (Peak, usize))>,
+) -> usize {
+    let times = samples.times;
+    let mut evaluations = 0;
+    let mut next = refinements.peekable();
+    for (j, r) in samples.ratios.iter().enumerate() {
         // The collector keeps the first largest ratio it is given; so does `pending` over a
         // stretch of ratios, which it hands on in one call (before each violation, which the
         // collector also counts as a ratio, and at the joint's end): the same record as one call
@@ -187,7 +253,7 @@ where
                 if let Some((best, tb)) = pending.take() {
                     col.ratio(Quantity::Torque, j, tb, best);
                 }
-                let k = traj.joint(j).piece_index(t);
+                let k = ctx.traj.joint(j).piece_index(t);
                 col.violate(
                     k,
                     rt,
@@ -201,7 +267,7 @@ where
             col.ratio(Quantity::Torque, j, tb, best);
         }
     }
-    Ok(evaluations)
+    evaluations
 }
 
 #[cfg(test)]
