@@ -706,6 +706,191 @@ fn check_vector(field: &str, v: &[f64], n_joints: usize, positive: bool) -> Resu
     Ok(())
 }
 
+/// The via points' shape: at least two rows of the same, non-zero number of joints, every
+/// value finite. Returns `(n, N)`: via points and joints.
+fn check_via_points(via_points: &[Vec<f64>]) -> Result<(usize, usize)> {
+    let n = via_points.len();
+    if n < 2 {
+        return Err(Error::task(
+            Location::field("via_points"),
+            format!("needs at least 2 via points (rows), got {n}"),
+        ));
+    }
+    let n_joints = via_points[0].len();
+    if n_joints == 0 {
+        return Err(Error::task(
+            Location::field("via_points").via_point(0),
+            "has no joints (empty row)",
+        ));
+    }
+    for (i, row) in via_points.iter().enumerate() {
+        if row.len() != n_joints {
+            return Err(Error::task(
+                Location::field("via_points").via_point(i),
+                format!("has {} joints but via point 0 has {n_joints}", row.len()),
+            ));
+        }
+        for (j, &x) in row.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(Error::task(
+                    Location::field("via_points").via_point(i).joint(j),
+                    format!("must be finite, got {x}"),
+                ));
+            }
+        }
+    }
+    Ok((n, n_joints))
+}
+
+/// The position ranges (eq. 4): one finite `[lower, upper]` per joint, lower below upper,
+/// every via point inside its joint's range.
+fn check_position(pos: &[[f64; 2]], via_points: &[Vec<f64>], n_joints: usize) -> Result<()> {
+    if pos.len() != n_joints {
+        return Err(Error::task(
+            Location::field("position"),
+            format!(
+                "has {} rows but the via points have {n_joints} joints",
+                pos.len()
+            ),
+        ));
+    }
+    for (j, &[lo, hi]) in pos.iter().enumerate() {
+        if !lo.is_finite() || !hi.is_finite() {
+            return Err(Error::task(
+                Location::field("position").joint(j),
+                format!("range must be finite, got [{lo}, {hi}]"),
+            ));
+        }
+        if lo >= hi {
+            return Err(Error::task(
+                Location::field("position").joint(j),
+                format!("lower bound {lo} must be below upper bound {hi}"),
+            ));
+        }
+        for (i, row) in via_points.iter().enumerate() {
+            if row[j] < lo || row[j] > hi {
+                return Err(Error::task(
+                    Location::field("via_points").via_point(i).joint(j),
+                    format!("{} lies outside the position range [{lo}, {hi}]", row[j]),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Torque limits (positive, one per joint) need a model; a model must have the via points'
+/// number of joints.
+fn check_torque_model(
+    torque: Option<&[f64]>,
+    model: Option<&dyn InverseDynamics>,
+    n_joints: usize,
+) -> Result<()> {
+    if let Some(tau) = torque {
+        check_vector("torque", tau, n_joints, true)?;
+        if model.is_none() {
+            return Err(Error::task(
+                Location::field("torque"),
+                "torque limits need a robot to compute torques with (give `robot`)",
+            ));
+        }
+    }
+    if let Some(r) = model {
+        if r.n_joints() != n_joints {
+            return Err(Error::task(
+                Location::field("robot"),
+                format!(
+                    "has {} joints but the via points have {n_joints}",
+                    r.n_joints()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The four boundary conditions (start and end velocity, start and end acceleration, in the
+/// task's angle unit), each checked against its limit's range (`velocity`, `acceleration`,
+/// in the task's unit).
+fn boundary_values(
+    spec: &TaskSpec,
+    velocity: &[[f64; 2]],
+    acceleration: &[[f64; 2]],
+    n_joints: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let l = &spec.limits;
+    let mut bounds = Vec::with_capacity(4);
+    for (i, (name, v)) in spec.boundary.values(n_joints).into_iter().enumerate() {
+        // two velocities, then two accelerations
+        let (lim, given) = if i < 2 {
+            (velocity, &l.velocity_range)
+        } else {
+            (acceleration, &l.acceleration_range)
+        };
+        check_vector(name, &v, n_joints, false)?;
+        for j in 0..n_joints {
+            let [lo, hi] = lim[j];
+            if v[j] < lo || v[j] > hi {
+                let message = if given.is_some() {
+                    format!("{} is outside its range [{lo}, {hi}]", v[j])
+                } else {
+                    format!("|{}| exceeds its limit {hi}", v[j])
+                };
+                return Err(Error::task(Location::field(name).joint(j), message));
+            }
+        }
+        bounds.push(v);
+    }
+    Ok(bounds)
+}
+
+/// The fixed intervals: one finite, positive duration per pair of the `n` via points.
+fn check_intervals(h: &[f64], n: usize) -> Result<()> {
+    if h.len() != n - 1 {
+        return Err(Error::task(
+            Location::field("intervals"),
+            format!(
+                "needs {} values (one per pair of via points), got {}",
+                n - 1,
+                h.len()
+            ),
+        ));
+    }
+    for (i, &x) in h.iter().enumerate() {
+        if !x.is_finite() || x <= 0.0 {
+            return Err(Error::task(
+                Location::field("intervals").via_point(i),
+                format!("must be finite and > 0 seconds, got {x}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The limits in SI units: the velocity, acceleration and jerk `ranges` (validated, in the
+/// task's unit) and the position ranges scaled by `k` (radians per unit), the magnitudes the
+/// inner ones `min(-lower, upper)`; torques as given.
+fn si_limits(l: &LimitsSpec, ranges: [Vec<[f64; 2]>; 3], k: f64) -> Limits {
+    let si = |r: Vec<[f64; 2]>| r.iter().map(|&[a, b]| [a * k, b * k]).collect::<Vec<_>>();
+    let [velocity, acceleration, jerk] = ranges;
+    let (velocity_range, acceleration_range, jerk_range) =
+        (si(velocity), si(acceleration), si(jerk));
+    let inner = |r: &[[f64; 2]]| r.iter().map(|&[a, b]| (-a).min(b)).collect::<Vec<_>>();
+    Limits {
+        velocity: inner(&velocity_range),
+        acceleration: inner(&acceleration_range),
+        jerk: inner(&jerk_range),
+        position: l
+            .position
+            .as_ref()
+            .map(|p| p.iter().map(|&[a, b]| [a * k, b * k]).collect()),
+        torque: l.torque.clone(),
+        velocity_range,
+        acceleration_range,
+        jerk_range,
+    }
+}
+
 impl Task {
     /// Validate a [`TaskSpec`] and convert it to SI units, with `model` as the robot's inverse
     /// dynamics (it overrides `spec.robot`, which is kept as given). `Error::Task` naming the
@@ -714,36 +899,7 @@ impl Task {
     pub fn with_model(spec: TaskSpec, model: Option<Arc<dyn InverseDynamics>>) -> Result<Task> {
         let unit = AngleUnit::parse(&spec.angle_unit)?;
         let k = unit.to_rad();
-        let n = spec.via_points.len();
-        if n < 2 {
-            return Err(Error::task(
-                Location::field("via_points"),
-                format!("needs at least 2 via points (rows), got {n}"),
-            ));
-        }
-        let n_joints = spec.via_points[0].len();
-        if n_joints == 0 {
-            return Err(Error::task(
-                Location::field("via_points").via_point(0),
-                "has no joints (empty row)",
-            ));
-        }
-        for (i, row) in spec.via_points.iter().enumerate() {
-            if row.len() != n_joints {
-                return Err(Error::task(
-                    Location::field("via_points").via_point(i),
-                    format!("has {} joints but via point 0 has {n_joints}", row.len()),
-                ));
-            }
-            for (j, &x) in row.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(Error::task(
-                        Location::field("via_points").via_point(i).joint(j),
-                        format!("must be finite, got {x}"),
-                    ));
-                }
-            }
-        }
+        let (n, n_joints) = check_via_points(&spec.via_points)?;
         let l = &spec.limits;
         let velocity = limit_ranges("velocity", &l.velocity, &l.velocity_range, n_joints)?;
         let acceleration = limit_ranges(
@@ -754,99 +910,12 @@ impl Task {
         )?;
         let jerk = limit_ranges("jerk", &l.jerk, &l.jerk_range, n_joints)?;
         if let Some(pos) = &l.position {
-            if pos.len() != n_joints {
-                return Err(Error::task(
-                    Location::field("position"),
-                    format!(
-                        "has {} rows but the via points have {n_joints} joints",
-                        pos.len()
-                    ),
-                ));
-            }
-            for (j, &[lo, hi]) in pos.iter().enumerate() {
-                if !lo.is_finite() || !hi.is_finite() {
-                    return Err(Error::task(
-                        Location::field("position").joint(j),
-                        format!("range must be finite, got [{lo}, {hi}]"),
-                    ));
-                }
-                if lo >= hi {
-                    return Err(Error::task(
-                        Location::field("position").joint(j),
-                        format!("lower bound {lo} must be below upper bound {hi}"),
-                    ));
-                }
-                for (i, row) in spec.via_points.iter().enumerate() {
-                    if row[j] < lo || row[j] > hi {
-                        return Err(Error::task(
-                            Location::field("via_points").via_point(i).joint(j),
-                            format!("{} lies outside the position range [{lo}, {hi}]", row[j]),
-                        ));
-                    }
-                }
-            }
+            check_position(pos, &spec.via_points, n_joints)?;
         }
-        if let Some(tau) = &l.torque {
-            check_vector("torque", tau, n_joints, true)?;
-            if model.is_none() {
-                return Err(Error::task(
-                    Location::field("torque"),
-                    "torque limits need a robot to compute torques with (give `robot`)",
-                ));
-            }
-        }
-        if let Some(r) = &model {
-            if r.n_joints() != n_joints {
-                return Err(Error::task(
-                    Location::field("robot"),
-                    format!(
-                        "has {} joints but the via points have {n_joints}",
-                        r.n_joints()
-                    ),
-                ));
-            }
-        }
-        let mut bounds = Vec::with_capacity(4);
-        for (i, (name, v)) in spec.boundary.values(n_joints).into_iter().enumerate() {
-            // two velocities, then two accelerations
-            let (lim, given) = if i < 2 {
-                (&velocity, &l.velocity_range)
-            } else {
-                (&acceleration, &l.acceleration_range)
-            };
-            check_vector(name, &v, n_joints, false)?;
-            for j in 0..n_joints {
-                let [lo, hi] = lim[j];
-                if v[j] < lo || v[j] > hi {
-                    let message = if given.is_some() {
-                        format!("{} is outside its range [{lo}, {hi}]", v[j])
-                    } else {
-                        format!("|{}| exceeds its limit {hi}", v[j])
-                    };
-                    return Err(Error::task(Location::field(name).joint(j), message));
-                }
-            }
-            bounds.push(v.iter().map(|x| x * k).collect::<Vec<_>>());
-        }
+        check_torque_model(l.torque.as_deref(), model.as_deref(), n_joints)?;
+        let bounds = boundary_values(&spec, &velocity, &acceleration, n_joints)?;
         if let Some(h) = &spec.intervals {
-            if h.len() != n - 1 {
-                return Err(Error::task(
-                    Location::field("intervals"),
-                    format!(
-                        "needs {} values (one per pair of via points), got {}",
-                        n - 1,
-                        h.len()
-                    ),
-                ));
-            }
-            for (i, &x) in h.iter().enumerate() {
-                if !x.is_finite() || x <= 0.0 {
-                    return Err(Error::task(
-                        Location::field("intervals").via_point(i),
-                        format!("must be finite and > 0 seconds, got {x}"),
-                    ));
-                }
-            }
+            check_intervals(h, n)?;
         }
         if let Some(t) = &spec.timing.via_times {
             if t.len() != n {
@@ -858,24 +927,8 @@ impl Task {
         }
         spec.timing.validate()?;
         let scale = |v: &Vec<f64>| v.iter().map(|x| x * k).collect::<Vec<_>>();
-        let si = |r: Vec<[f64; 2]>| r.iter().map(|&[a, b]| [a * k, b * k]).collect::<Vec<_>>();
-        let (velocity_range, acceleration_range, jerk_range) =
-            (si(velocity), si(acceleration), si(jerk));
-        let inner = |r: &[[f64; 2]]| r.iter().map(|&[a, b]| (-a).min(b)).collect::<Vec<_>>();
-        let limits = Limits {
-            velocity: inner(&velocity_range),
-            acceleration: inner(&acceleration_range),
-            jerk: inner(&jerk_range),
-            position: l
-                .position
-                .as_ref()
-                .map(|p| p.iter().map(|&[a, b]| [a * k, b * k]).collect()),
-            torque: l.torque.clone(),
-            velocity_range,
-            acceleration_range,
-            jerk_range,
-        };
-        let mut it = bounds.into_iter();
+        let limits = si_limits(l, [velocity, acceleration, jerk], k);
+        let mut it = bounds.into_iter().map(|v| scale(&v));
         Ok(Task {
             via_points: spec.via_points.iter().map(scale).collect(),
             intervals: spec.intervals.clone(),
