@@ -232,6 +232,9 @@ fn joint_limits(tree: &Tree, jt: &urdf_rs::Joint, continuous: bool) -> Result<Jo
     })
 }
 
+/// The robot of a parsed URDF (`source` names it in errors): the chain of joints from `base`
+/// (default: the unique root link) to `tip`, fixed joints and side branches merged into the
+/// moving links' bodies; the robot's own checks reported as URDF errors.
 fn build(
     urdf: &urdf_rs::Robot,
     source: &str,
@@ -244,114 +247,33 @@ fn build(
             "<robot> has no <link>: a robot is links joined by <joint>s (see the URDF spec)",
         ));
     }
-    let base = match base {
-        Some(b) => {
-            if !tree.link.contains_key(b) {
-                return Err(tree.err(format!("base link \"{b}\" is not defined")));
-            }
-            b
-        }
-        None => {
-            let roots: Vec<&str> = urdf
-                .links
-                .iter()
-                .map(|l| l.name.as_str())
-                .filter(|n| !tree.parent_joint.contains_key(n))
-                .collect();
-            match roots.as_slice() {
-                [r] => *r,
-                [] => return Err(tree.err("no root link (the joints form a cycle)")),
-                _ => return Err(tree.err(format!("several root links {roots:?}; give base_link"))),
-            }
-        }
-    };
+    let base = base_link(&tree, base)?;
     let path = tree.chain(base, tip)?;
     let on_chain: HashSet<usize> = path.iter().copied().collect();
-
-    let mut joints: Vec<Joint> = Vec::new();
-    let mut links: Vec<LinkInertia> = Vec::new();
-    let mut bodies: Vec<Body> = Vec::new();
-    // Fixed transform from the current moving body's frame (or the base) to the current link.
-    let mut acc = Isometry3::identity();
+    let mut chain = Chain {
+        tree: &tree,
+        on_chain: &on_chain,
+        joints: Vec::new(),
+        links: Vec::new(),
+        bodies: Vec::new(),
+        acc: Isometry3::identity(),
+    };
     for &j in &path {
-        let jt = &urdf.joints[j];
-        let child = jt.child.link.as_str();
-        let joint_type = match jt.joint_type {
-            urdf_rs::JointType::Fixed => None,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                Some(JointType::Revolute)
-            }
-            urdf_rs::JointType::Prismatic => Some(JointType::Prismatic),
-            ref other => {
-                let kind = format!("{other:?}").to_lowercase();
-                return Err(tree.err(format!(
-                    "<joint name=\"{}\">: type \"{kind}\" is not supported on the chain (only revolute, continuous, prismatic, fixed)",
-                    jt.name
-                )));
-            }
-        };
-        let origin = pose(&jt.origin);
-        match joint_type {
-            None => {
-                acc *= origin;
-                if let Some(b) = bodies.last_mut() {
-                    b.add(&tree.link_body(child, &acc)?);
-                    tree.add_side_branches(child, &acc, &on_chain, b, 0)?;
-                }
-            }
-            Some(kind) => {
-                if jt.mimic.is_some() {
-                    return Err(tree.err(format!(
-                        "<joint name=\"{}\">: mimic joints are not supported on the chain",
-                        jt.name
-                    )));
-                }
-                let axis = Vector3::new(jt.axis.xyz[0], jt.axis.xyz[1], jt.axis.xyz[2]);
-                if !(axis.iter().all(|x| x.is_finite()) && axis.norm() > 1e-12) {
-                    return Err(tree.err(format!(
-                        "<joint name=\"{}\">: axis {:?} must be non-zero",
-                        jt.name, jt.axis.xyz.0
-                    )));
-                }
-                let continuous = jt.joint_type == urdf_rs::JointType::Continuous;
-                joints.push(Joint {
-                    name: jt.name.clone(),
-                    joint_type: kind,
-                    before: acc * origin,
-                    axis,
-                    after: Isometry3::identity(),
-                    limits: joint_limits(&tree, jt, continuous)?,
-                });
-                acc = Isometry3::identity();
-                let mut b = tree.link_body(child, &acc)?;
-                tree.add_side_branches(child, &acc, &on_chain, &mut b, 0)?;
-                bodies.push(b);
-                links.push(LinkInertia {
-                    name: child.to_string(),
-                    mass: 0.0,
-                    com: Vector3::zeros(),
-                    inertia: Matrix3::zeros(),
-                });
-            }
-        }
+        chain.push(&urdf.joints[j])?;
     }
+    let Chain {
+        joints,
+        mut links,
+        bodies,
+        acc,
+        ..
+    } = chain;
     if joints.is_empty() {
         return Err(tree.err(format!(
             "no revolute, continuous or prismatic joint between \"{base}\" and the tip"
         )));
     }
-    for ((l, b), jt) in links.iter_mut().zip(&bodies).zip(&joints) {
-        if b.m == 0.0 && b.io.iter().all(|x| *x == 0.0) {
-            return Err(tree.err(format!(
-                "<link name=\"{}\"> (moved by joint \"{}\") has no inertia: give it an <inertial> with a mass",
-                l.name, jt.name
-            )));
-        }
-        let (c, ic) = b.to_com();
-        l.mass = b.m;
-        l.com = c;
-        l.inertia = ic;
-    }
+    link_inertias(&tree, &mut links, &bodies, &joints)?;
     let name = if urdf.name.is_empty() {
         "urdf"
     } else {
@@ -370,6 +292,135 @@ fn build(
         Error::Task { .. } => tree.err(e),
         other => other,
     })
+}
+
+/// The chain's base link: `base` when given (it must be defined), else the unique root link.
+fn base_link<'a>(tree: &Tree<'a>, base: Option<&'a str>) -> Result<&'a str> {
+    if let Some(b) = base {
+        if !tree.link.contains_key(b) {
+            return Err(tree.err(format!("base link \"{b}\" is not defined")));
+        }
+        return Ok(b);
+    }
+    let roots: Vec<&str> = tree
+        .urdf
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !tree.parent_joint.contains_key(n))
+        .collect();
+    match roots.as_slice() {
+        [r] => Ok(*r),
+        [] => Err(tree.err("no root link (the joints form a cycle)")),
+        _ => Err(tree.err(format!("several root links {roots:?}; give base_link"))),
+    }
+}
+
+/// The robot's joints and bodies, built joint by joint along the chain.
+struct Chain<'t, 'a> {
+    tree: &'t Tree<'a>,
+    on_chain: &'t HashSet<usize>,
+    joints: Vec<Joint>,
+    /// one per moving joint, named; the inertia is filled in by [`link_inertias`]
+    links: Vec<LinkInertia>,
+    /// the rigid body each moving joint carries, in its joint frame
+    bodies: Vec<Body>,
+    /// fixed transform from the current moving body's frame (or the base) to the current link
+    acc: Isometry3<f64>,
+}
+
+impl Chain<'_, '_> {
+    /// Add joint `jt` of the chain: a fixed joint merges its child link into the current
+    /// body (none before the first moving joint) and folds its transform into `acc`; a moving
+    /// one starts a new body.
+    fn push(&mut self, jt: &urdf_rs::Joint) -> Result<()> {
+        let tree = self.tree;
+        let child = jt.child.link.as_str();
+        let origin = pose(&jt.origin);
+        let Some(kind) = joint_kind(tree, jt)? else {
+            self.acc *= origin;
+            if let Some(b) = self.bodies.last_mut() {
+                b.add(&tree.link_body(child, &self.acc)?);
+                tree.add_side_branches(child, &self.acc, self.on_chain, b, 0)?;
+            }
+            return Ok(());
+        };
+        if jt.mimic.is_some() {
+            return Err(tree.err(format!(
+                "<joint name=\"{}\">: mimic joints are not supported on the chain",
+                jt.name
+            )));
+        }
+        let axis = Vector3::new(jt.axis.xyz[0], jt.axis.xyz[1], jt.axis.xyz[2]);
+        if !(axis.iter().all(|x| x.is_finite()) && axis.norm() > 1e-12) {
+            return Err(tree.err(format!(
+                "<joint name=\"{}\">: axis {:?} must be non-zero",
+                jt.name, jt.axis.xyz.0
+            )));
+        }
+        let continuous = jt.joint_type == urdf_rs::JointType::Continuous;
+        self.joints.push(Joint {
+            name: jt.name.clone(),
+            joint_type: kind,
+            before: self.acc * origin,
+            axis,
+            after: Isometry3::identity(),
+            limits: joint_limits(tree, jt, continuous)?,
+        });
+        self.acc = Isometry3::identity();
+        let mut b = tree.link_body(child, &self.acc)?;
+        tree.add_side_branches(child, &self.acc, self.on_chain, &mut b, 0)?;
+        self.bodies.push(b);
+        self.links.push(LinkInertia {
+            name: child.to_string(),
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        });
+        Ok(())
+    }
+}
+
+/// The robot's joint type of a chain joint: `None` for a fixed one; an error for a type the
+/// chain cannot carry (floating, planar, ...).
+fn joint_kind(tree: &Tree, jt: &urdf_rs::Joint) -> Result<Option<JointType>> {
+    match jt.joint_type {
+        urdf_rs::JointType::Fixed => Ok(None),
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+            Ok(Some(JointType::Revolute))
+        }
+        urdf_rs::JointType::Prismatic => Ok(Some(JointType::Prismatic)),
+        ref other => {
+            let kind = format!("{other:?}").to_lowercase();
+            Err(tree.err(format!(
+                "<joint name=\"{}\">: type \"{kind}\" is not supported on the chain (only revolute, continuous, prismatic, fixed)",
+                jt.name
+            )))
+        }
+    }
+}
+
+/// Each moving link's mass, centre of mass and inertia about it from its merged body; a link
+/// with none is an error.
+fn link_inertias(
+    tree: &Tree,
+    links: &mut [LinkInertia],
+    bodies: &[Body],
+    joints: &[Joint],
+) -> Result<()> {
+    for ((l, b), jt) in links.iter_mut().zip(bodies).zip(joints) {
+        if b.m == 0.0 && b.io.iter().all(|x| *x == 0.0) {
+            return Err(tree.err(format!(
+                "<link name=\"{}\"> (moved by joint \"{}\") has no inertia: give it an <inertial> with a mass",
+                l.name, jt.name
+            )));
+        }
+        let (c, ic) = b.to_com();
+        l.mass = b.m;
+        l.com = c;
+        l.inertia = ic;
+    }
+    Ok(())
 }
 
 impl Robot {
