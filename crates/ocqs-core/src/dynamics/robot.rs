@@ -143,6 +143,166 @@ fn finite_iso(t: &Isometry3<f64>) -> bool {
         && t.rotation.coords.iter().all(|x| x.is_finite())
 }
 
+/// [`Robot::new`]'s whole-robot checks: at least one joint, one link per joint, finite
+/// gravity and tip transform.
+fn check_shape(
+    joints: &[Joint],
+    links: &[LinkInertia],
+    gravity: &Vector3<f64>,
+    tip: &Isometry3<f64>,
+) -> Result<()> {
+    if joints.is_empty() {
+        return Err(Error::task(
+            Location::field("joints"),
+            "a robot needs at least one joint",
+        ));
+    }
+    if links.len() != joints.len() {
+        return Err(Error::task(
+            Location::field("links"),
+            format!(
+                "needs one link per joint ({}), got {}",
+                joints.len(),
+                links.len()
+            ),
+        ));
+    }
+    if !gravity.iter().all(|g| g.is_finite()) {
+        return Err(Error::task(Location::field("gravity"), "must be finite"));
+    }
+    if !finite_iso(tip) {
+        return Err(Error::task(Location::field("tip"), "must be finite"));
+    }
+    Ok(())
+}
+
+/// Check joint `j` (finite transforms, a finite non-zero axis, ordered position limits,
+/// positive velocity and effort limits) and normalise its axis.
+fn check_joint(j: usize, jt: &mut Joint) -> Result<()> {
+    let at = || Location::field("joints").joint(j);
+    if !finite_iso(&jt.before) || !finite_iso(&jt.after) {
+        return Err(Error::task(at(), "fixed transforms must be finite"));
+    }
+    let norm = jt.axis.norm();
+    if !(norm.is_finite() && norm > 1e-12) {
+        return Err(Error::task(
+            at(),
+            format!(
+                "axis {:?} must be a finite non-zero vector",
+                jt.axis.as_slice()
+            ),
+        ));
+    }
+    jt.axis /= norm;
+    let l = &jt.limits;
+    if let Some([lo, hi]) = l.position {
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return Err(Error::task(
+                Location::field("position").joint(j),
+                format!("limits [{lo}, {hi}] need lower <= upper"),
+            ));
+        }
+    }
+    for (field, v) in [("velocity", l.velocity), ("effort", l.effort)] {
+        if let Some(v) = v {
+            if v.is_nan() || v <= 0.0 {
+                return Err(Error::task(
+                    Location::field(field).joint(j),
+                    format!("limit must be > 0, got {v}"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Check link `j` (finite, non-negative mass; finite centre of mass and inertia; an inertia
+/// symmetric to rounding and positive semi-definite) and make its inertia exactly symmetric.
+fn check_link(j: usize, l: &mut LinkInertia) -> Result<()> {
+    let at = || Location::field("links").joint(j);
+    if !(l.mass.is_finite() && l.mass >= 0.0) {
+        return Err(Error::task(
+            at(),
+            format!(
+                "mass of link {:?} must be finite and >= 0, got {}",
+                l.name, l.mass
+            ),
+        ));
+    }
+    if !l.com.iter().all(|x| x.is_finite()) || !l.inertia.iter().all(|x| x.is_finite()) {
+        return Err(Error::task(
+            at(),
+            format!(
+                "centre of mass and inertia of link {:?} must be finite",
+                l.name
+            ),
+        ));
+    }
+    let scale = l.inertia.abs().max().max(1e-300);
+    if (l.inertia - l.inertia.transpose()).abs().max() > 1e-9 * scale {
+        return Err(Error::task(
+            at(),
+            format!("inertia of link {:?} is not symmetric", l.name),
+        ));
+    }
+    l.inertia = (l.inertia + l.inertia.transpose()) * 0.5;
+    let min_eig = l.inertia.symmetric_eigenvalues().min();
+    if min_eig < -1e-9 * scale {
+        return Err(Error::task(
+            at(),
+            format!(
+                "inertia of link {:?} is not positive semi-definite (eigenvalue {min_eig})",
+                l.name
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl JointKinematics {
+    /// The precomputed kinematics of joint `jt` moving link `l`: its fixed transforms in the
+    /// frame whose z is the axis, the motion subspace in link coordinates, the link's body, and
+    /// the revolute transform's constant, cosine and sine parts.
+    fn of(jt: &Joint, l: &LinkInertia) -> JointKinematics {
+        let q = rotation_taking_z_to(&jt.axis);
+        let rb = jt.before.rotation.to_rotation_matrix().into_inner() * q;
+        let pb = jt.before.translation.vector;
+        let ra = q.transpose() * jt.after.rotation.to_rotation_matrix().into_inner();
+        let pa = q.transpose() * jt.after.translation.vector;
+        let z_link = ra.transpose() * Vector3::z();
+        let prismatic = jt.joint_type == JointType::Prismatic;
+        let (s_w, s_v) = if prismatic {
+            (Vector3::zeros(), z_link)
+        } else {
+            // The axis passes through the joint-frame origin, at −raᵀ·pa in the link
+            // frame; the link origin then moves with ω × (0 − r) = r × ω.
+            let r = -(ra.transpose() * pa);
+            (z_link, r.cross(&z_link))
+        };
+        let parts = [
+            Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+            Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        ];
+        JointKinematics {
+            prismatic,
+            rb,
+            pb,
+            ra,
+            pa,
+            s_w,
+            s_v,
+            body: Body::from_com(l.mass, &l.com, &l.inertia),
+            rot: parts.map(|e| rb * e * ra),
+            pos: [
+                pb + rb * parts[0] * pa,
+                rb * parts[1] * pa,
+                rb * parts[2] * pa,
+            ],
+        }
+    }
+}
+
 impl Robot {
     /// Build and check a robot from its joints and links (one link per joint, the link joint i
     /// moves), the gravity vector in the base frame (m/s²) and the fixed tip transform from the
@@ -161,144 +321,17 @@ impl Robot {
     ) -> Result<Robot> {
         let mut joints = joints;
         let mut links = links;
-        if joints.is_empty() {
-            return Err(Error::task(
-                Location::field("joints"),
-                "a robot needs at least one joint",
-            ));
-        }
-        if links.len() != joints.len() {
-            return Err(Error::task(
-                Location::field("links"),
-                format!(
-                    "needs one link per joint ({}), got {}",
-                    joints.len(),
-                    links.len()
-                ),
-            ));
-        }
-        if !gravity.iter().all(|g| g.is_finite()) {
-            return Err(Error::task(Location::field("gravity"), "must be finite"));
-        }
-        if !finite_iso(&tip) {
-            return Err(Error::task(Location::field("tip"), "must be finite"));
-        }
+        check_shape(&joints, &links, &gravity, &tip)?;
         for (j, jt) in joints.iter_mut().enumerate() {
-            let at = || Location::field("joints").joint(j);
-            if !finite_iso(&jt.before) || !finite_iso(&jt.after) {
-                return Err(Error::task(at(), "fixed transforms must be finite"));
-            }
-            let norm = jt.axis.norm();
-            if !(norm.is_finite() && norm > 1e-12) {
-                return Err(Error::task(
-                    at(),
-                    format!(
-                        "axis {:?} must be a finite non-zero vector",
-                        jt.axis.as_slice()
-                    ),
-                ));
-            }
-            jt.axis /= norm;
-            let l = &jt.limits;
-            if let Some([lo, hi]) = l.position {
-                if lo.is_nan() || hi.is_nan() || lo > hi {
-                    return Err(Error::task(
-                        Location::field("position").joint(j),
-                        format!("limits [{lo}, {hi}] need lower <= upper"),
-                    ));
-                }
-            }
-            for (field, v) in [("velocity", l.velocity), ("effort", l.effort)] {
-                if let Some(v) = v {
-                    if v.is_nan() || v <= 0.0 {
-                        return Err(Error::task(
-                            Location::field(field).joint(j),
-                            format!("limit must be > 0, got {v}"),
-                        ));
-                    }
-                }
-            }
+            check_joint(j, jt)?;
         }
         for (j, l) in links.iter_mut().enumerate() {
-            let at = || Location::field("links").joint(j);
-            if !(l.mass.is_finite() && l.mass >= 0.0) {
-                return Err(Error::task(
-                    at(),
-                    format!(
-                        "mass of link {:?} must be finite and >= 0, got {}",
-                        l.name, l.mass
-                    ),
-                ));
-            }
-            if !l.com.iter().all(|x| x.is_finite()) || !l.inertia.iter().all(|x| x.is_finite()) {
-                return Err(Error::task(
-                    at(),
-                    format!(
-                        "centre of mass and inertia of link {:?} must be finite",
-                        l.name
-                    ),
-                ));
-            }
-            let scale = l.inertia.abs().max().max(1e-300);
-            if (l.inertia - l.inertia.transpose()).abs().max() > 1e-9 * scale {
-                return Err(Error::task(
-                    at(),
-                    format!("inertia of link {:?} is not symmetric", l.name),
-                ));
-            }
-            l.inertia = (l.inertia + l.inertia.transpose()) * 0.5;
-            let min_eig = l.inertia.symmetric_eigenvalues().min();
-            if min_eig < -1e-9 * scale {
-                return Err(Error::task(
-                    at(),
-                    format!(
-                        "inertia of link {:?} is not positive semi-definite (eigenvalue {min_eig})",
-                        l.name
-                    ),
-                ));
-            }
+            check_link(j, l)?;
         }
         let kin = joints
             .iter()
             .zip(&links)
-            .map(|(jt, l)| {
-                let q = rotation_taking_z_to(&jt.axis);
-                let rb = jt.before.rotation.to_rotation_matrix().into_inner() * q;
-                let pb = jt.before.translation.vector;
-                let ra = q.transpose() * jt.after.rotation.to_rotation_matrix().into_inner();
-                let pa = q.transpose() * jt.after.translation.vector;
-                let z_link = ra.transpose() * Vector3::z();
-                let prismatic = jt.joint_type == JointType::Prismatic;
-                let (s_w, s_v) = if prismatic {
-                    (Vector3::zeros(), z_link)
-                } else {
-                    // The axis passes through the joint-frame origin, at −raᵀ·pa in the link
-                    // frame; the link origin then moves with ω × (0 − r) = r × ω.
-                    let r = -(ra.transpose() * pa);
-                    (z_link, r.cross(&z_link))
-                };
-                let parts = [
-                    Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
-                    Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-                    Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-                ];
-                JointKinematics {
-                    prismatic,
-                    rb,
-                    pb,
-                    ra,
-                    pa,
-                    s_w,
-                    s_v,
-                    body: Body::from_com(l.mass, &l.com, &l.inertia),
-                    rot: parts.map(|e| rb * e * ra),
-                    pos: [
-                        pb + rb * parts[0] * pa,
-                        rb * parts[1] * pa,
-                        rb * parts[2] * pa,
-                    ],
-                }
-            })
+            .map(|(jt, l)| JointKinematics::of(jt, l))
             .collect();
         let mut robot = Robot {
             name: name.into(),
