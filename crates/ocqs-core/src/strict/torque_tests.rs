@@ -231,3 +231,19 @@ fn torque_rows_inside_the_constrained_design_reshape_instead_of_slowing() {
     assert!(t <= 16.10, "{t} s (kinematic {t0} s)");
     eprintln!("joint-1 3 N·m constrained: {t} s, kinematic {t0} s");
 }
+
+#[test]
+fn past_the_time_limit_the_torque_aware_design_gives_way() {
+    // with a time limit already spent, the kinematic design in hand is slowed uniformly (what
+    // the torque stage guarantees) and the sequential LP of the torque-aware design is not run
+    let task = Task::new(joint1_limited()).unwrap();
+    let mut o = opts(PathMode::Constrained);
+    o.time_limit = Some(1e-6);
+    let res = crate::plan::plan(&task, &o).unwrap();
+    assert!(res.verification.ok);
+    assert!(
+        !res.notes.iter().any(|n| n.contains("torque-aware")),
+        "{:?}",
+        res.notes
+    );
+}

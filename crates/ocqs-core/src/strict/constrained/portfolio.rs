@@ -55,7 +55,8 @@ pub fn plan_full_space(
         .map_or(true, |o| !(o.trajectory.duration() <= before));
     // the torque stage slowed the kinematic design: the torque rows inside the full-space
     // problem, started from it
-    if let (true, Ok(kin)) = (slowed, &kinematic) {
+    let in_time = !(full.is_ok() && crate::interrupt::stop_at_deadline());
+    if let (true, true, Ok(kin)) = (slowed, in_time, &kinematic) {
         let aware = crate::strict::nlp::plan_nlp_torque(task, &kin.trajectory)
             .and_then(|o| o.map(post).transpose());
         match aware {

@@ -409,6 +409,10 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
     let mut lps = 0;
     while lps < MAX_LPS && r > RADIUS_MIN {
         crate::interrupt::check()?;
+        // past the plan's time limit the point in hand is the answer (if it is feasible)
+        if crate::interrupt::stop_at_deadline() {
+            break;
+        }
         let viol = rows.violation();
         let phi = slp.time(&x) + rho * viol;
         let Some((d, model_at)) = slp.step(&x, &rows, r, rho) else {
