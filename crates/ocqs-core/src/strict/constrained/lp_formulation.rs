@@ -611,7 +611,7 @@ fn solve_clarabel(lay: &Layout, rows: &Rows) -> Option<(Vec<f64>, Vec<f64>)> {
 
 /// Clarabel's settings for the LPs of the design (quiet, no presolve: the rows are few and the
 /// fixed variables are needed by index).
-pub(super) fn settings() -> DefaultSettings<f64> {
+pub(crate) fn settings() -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
@@ -627,23 +627,35 @@ pub(super) fn csc(
     ent: &[Entry],
     val: impl Fn(&Entry) -> f64,
 ) -> CscMatrix<f64> {
-    let mut order: Vec<usize> = (0..ent.len()).collect();
-    order.sort_by_key(|&i| (ent[i].col, ent[i].row));
+    csc_triplets(
+        nrow,
+        ncol,
+        ent.iter().map(|e| (e.row, e.col, val(e))).collect(),
+    )
+}
+
+/// Compressed sparse column matrix from `(row, col, value)` entries (duplicates summed in the
+/// order given).
+pub(crate) fn csc_triplets(
+    nrow: usize,
+    ncol: usize,
+    mut ent: Vec<(usize, usize, f64)>,
+) -> CscMatrix<f64> {
+    // stable: duplicates keep their order, so their sum does not depend on the sort
+    ent.sort_by_key(|e| (e.1, e.0));
     let mut colptr = vec![0usize; ncol + 1];
     let mut rowval = Vec::with_capacity(ent.len());
     let mut nzval: Vec<f64> = Vec::with_capacity(ent.len());
-    let mut last: Option<(usize, usize)> = None;
-    for &i in &order {
-        let e = &ent[i];
-        let v = val(e);
-        if last == Some((e.col, e.row)) {
+    let mut last = None;
+    for (r, c, v) in ent {
+        if last == Some((r, c)) {
             *nzval.last_mut().expect("an entry was pushed") += v;
             continue;
         }
-        last = Some((e.col, e.row));
-        rowval.push(e.row);
+        last = Some((r, c));
+        rowval.push(r);
         nzval.push(v);
-        colptr[e.col + 1] += 1;
+        colptr[c + 1] += 1;
     }
     for c in 0..ncol {
         colptr[c + 1] += colptr[c];

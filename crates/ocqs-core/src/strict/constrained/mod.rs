@@ -24,6 +24,7 @@ mod portfolio;
 mod profile_design;
 
 pub use lp_design::TIGHTEN;
+pub(crate) use lp_formulation::{csc_triplets, settings as lp_settings};
 pub use portfolio::{plan, plan_at_durations, plan_full_space};
 // the tests and the measurement examples (through `crate::internals`) run the members alone
 pub use lp_design::{plan_lp, via_intervals, LpOptions};

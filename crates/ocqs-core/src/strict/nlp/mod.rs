@@ -353,7 +353,17 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
             ),
         ));
     }
-    let trajectory = trajectory(task, &d)?;
+    let note = format!(
+        "full-space design: {} interior-point iterations",
+        d.iterations
+    );
+    output(task, &d, "full-space design", note)
+}
+
+/// The checked output of a design: its trajectory re-integrated exactly, `strict::check`ed in
+/// the constrained mode, with one stage `stage` and the note `note`.
+fn output(task: &Task, d: &NlpDesign, stage: &str, note: String) -> Result<MethodOutput> {
+    let trajectory = trajectory(task, d)?;
     crate::strict::check(&trajectory, task, true)?;
     let total = trajectory.duration();
     let table = (0..task.n_joints())
@@ -366,12 +376,9 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
     Ok(MethodOutput {
         trajectory,
         table,
-        stages: vec![("full-space design".to_string(), total)],
+        stages: vec![(stage.to_string(), total)],
         search_history: vec![],
-        notes: vec![format!(
-            "full-space design: {} interior-point iterations",
-            d.iterations
-        )],
+        notes: vec![note],
     })
 }
 
@@ -385,29 +392,16 @@ pub fn plan_nlp_torque(task: &Task, start: &Trajectory) -> Result<Option<MethodO
         let vias: Vec<usize> = (0..task.n_via()).collect();
         crate::strict::torque::check_gravity_at_vias(task, lim, &vias)?;
     }
-    let Some((d, lps)) = torque_slp::design(task, start)? else {
+    let Some(d) = torque_slp::design(task, start)? else {
         return Ok(None);
     };
-    let trajectory = trajectory(task, &d)?;
-    crate::strict::check(&trajectory, task, true)?;
-    let total = trajectory.duration();
-    let table = (0..task.n_joints())
-        .map(|j| JointRow {
-            joint: j,
-            compensated_time: Some(total),
-            ..Default::default()
-        })
-        .collect();
-    Ok(Some(MethodOutput {
-        trajectory,
-        table,
-        stages: vec![("torque-aware full-space design".to_string(), total)],
-        search_history: vec![],
-        notes: vec![format!(
-            "torque-aware full-space design: torque rows at every knot and at least {} instants per segment, {lps} LPs",
-            torque_slp::MIN_INSTANTS
-        )],
-    }))
+    let note = format!(
+        "torque-aware full-space design: torque rows at every knot and at least {} instants per \
+         segment, {} LPs",
+        torque_slp::MIN_INSTANTS,
+        d.iterations
+    );
+    output(task, &d, "torque-aware full-space design", note).map(Some)
 }
 
 #[cfg(test)]

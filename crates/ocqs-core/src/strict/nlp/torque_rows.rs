@@ -192,12 +192,11 @@ impl TorqueRows {
         ev: &mut dyn TorqueEvaluator,
     ) -> Vec<LinearRow> {
         let nj = p.nj;
+        let vstep: Vec<f64> = p.scales.iter().map(|s| s.v).collect();
         let mut out = Vec::with_capacity(self.len(p));
         for idx in 0..self.at.len() {
             let st = self.state(p, lay, x, idx, true);
-            let jac = jacobians(ev, &st, &p.scales.iter().map(|s| s.v).collect::<Vec<_>>());
-            let mut tau = vec![0.0; nj];
-            ev.torques(&st.q, &st.qd, &st.qdd, &mut tau);
+            let (tau, jac) = jacobians(ev, &st, &vstep);
             for i in 0..nj {
                 let mut row = LinearRow {
                     value: tau[i] / self.limit[i],
@@ -219,9 +218,13 @@ impl TorqueRows {
     }
 }
 
-/// `[∂τ/∂θ, ∂τ/∂θ̇, ∂τ/∂θ̈]` at a knot's state, each `N × N` row-major (`[i·N + j]` =
-/// ∂τ_i/∂x_j); `vstep[j]` the step in θ̇_j (its velocity limit: any step is exact).
-fn jacobians(ev: &mut dyn TorqueEvaluator, st: &KnotState, vstep: &[f64]) -> [Vec<f64>; 3] {
+/// τ at a knot's state and `[∂τ/∂θ, ∂τ/∂θ̇, ∂τ/∂θ̈]` there, each `N × N` row-major
+/// (`[i·N + j]` = ∂τ_i/∂x_j); `vstep[j]` the step in θ̇_j (its velocity limit: any step is exact).
+fn jacobians(
+    ev: &mut dyn TorqueEvaluator,
+    st: &KnotState,
+    vstep: &[f64],
+) -> (Vec<f64>, [Vec<f64>; 3]) {
     let nj = st.q.len();
     let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; nj * nj]);
     let (mut tp, mut tm) = (vec![0.0; nj], vec![0.0; nj]);
@@ -252,7 +255,7 @@ fn jacobians(ev: &mut dyn TorqueEvaluator, st: &KnotState, vstep: &[f64]) -> [Ve
             }
         }
     }
-    out
+    (base, out)
 }
 
 #[cfg(test)]

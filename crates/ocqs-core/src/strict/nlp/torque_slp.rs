@@ -29,12 +29,11 @@ use super::torque_rows::{LinearRow, TorqueRows};
 use super::transcription::Hulls;
 use super::NlpDesign;
 use crate::error::{Error, Location, Result};
+use crate::strict::constrained::{csc_triplets, lp_settings};
 use crate::task::Task;
 use crate::trajectory::Trajectory;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 /// Least instants per segment with torque rows (besides every joint's knots).
 pub(super) const MIN_INSTANTS: usize = 16;
@@ -313,7 +312,7 @@ impl Slp<'_> {
             b.push(down);
             row += 1;
         }
-        let a = csc(row, nvar, ent);
+        let a = csc_triplets(row, nvar, ent);
         let pm = CscMatrix::<f64>::zeros((nvar, nvar));
         let mut q = vec![0.0; nvar];
         for qi in q.iter_mut().take(self.lay.h + self.p.nseg).skip(self.lay.h) {
@@ -323,14 +322,8 @@ impl Slp<'_> {
             *qi = rho;
         }
         let cones = [SupportedConeT::NonnegativeConeT(row)];
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(200)
-            .presolve_enable(false)
-            .build()
-            .expect("valid clarabel settings");
         let t0 = std::time::Instant::now();
-        let mut solver = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings).ok()?;
+        let mut solver = DefaultSolver::new(&pm, &q, &a, &b, &cones, lp_settings()).ok()?;
         solver.solve();
         let sol = &solver.solution;
         if std::env::var_os("OCQS_SLP_TRACE").is_some() {
@@ -353,29 +346,6 @@ impl Slp<'_> {
         let model: f64 = sol.x.iter().zip(&q).map(|(a, b)| a * b).sum();
         Some((sol.x[..n].to_vec(), model))
     }
-}
-
-/// Compressed sparse column matrix from `(row, col, value)` entries (duplicates summed).
-fn csc(nrow: usize, ncol: usize, mut ent: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
-    ent.sort_by_key(|e| (e.1, e.0));
-    let mut colptr = vec![0usize; ncol + 1];
-    let mut rowval = Vec::with_capacity(ent.len());
-    let mut nzval: Vec<f64> = Vec::with_capacity(ent.len());
-    let mut last = None;
-    for (r, c, v) in ent {
-        if last == Some((r, c)) {
-            *nzval.last_mut().expect("an entry was pushed") += v;
-            continue;
-        }
-        last = Some((r, c));
-        rowval.push(r);
-        nzval.push(v);
-        colptr[c + 1] += 1;
-    }
-    for c in 0..ncol {
-        colptr[c + 1] += colptr[c];
-    }
-    CscMatrix::new(nrow, ncol, colptr, rowval, nzval)
 }
 
 /// What the sequential LP reached.
@@ -489,7 +459,7 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
 
 /// The torque-aware design from the constrained trajectory `start` (radians, constant jerk per
 /// piece): `None` when the task has no torque limits.
-pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<(NlpDesign, usize)>> {
+pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<NlpDesign>> {
     let Some(limit) = task.limits().torque.as_deref() else {
         return Ok(None);
     };
@@ -517,15 +487,12 @@ pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<(NlpDesig
                 .collect()
         })
         .collect();
-    Ok(Some((
-        NlpDesign {
-            h,
-            coeffs,
-            grids,
-            iterations: out.lps,
-            solves: out.lps,
-            converged: true,
-        },
-        out.lps,
-    )))
+    Ok(Some(NlpDesign {
+        h,
+        coeffs,
+        grids,
+        iterations: out.lps,
+        solves: out.lps,
+        converged: true,
+    }))
 }
