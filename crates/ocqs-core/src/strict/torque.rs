@@ -275,10 +275,15 @@ impl<'a> Probe<'a> {
         Ok((c[j], shares))
     }
 
-    /// Every torque peak above the planning target: samples at `rate` Hz plus every break, and
-    /// each sampled local maximum of |τ_j|/limit_j at or above [`REFINE_FLOOR`] refined by golden
-    /// section over its two neighbouring sample intervals.
+    /// Every torque peak above the planning target `1 − MARGIN`: see [`Probe::scan_above`].
     fn scan(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
+        self.scan_above(traj, rate, 1.0 - MARGIN)
+    }
+
+    /// Every torque peak with |τ_j|/limit_j above `target`: samples at `rate` Hz plus every
+    /// break, and each sampled local maximum at or above [`REFINE_FLOOR`] refined by golden
+    /// section over its two neighbouring sample intervals.
+    fn scan_above(&mut self, traj: &Trajectory, rate: f64, target: f64) -> Result<Vec<Peak>> {
         let n = traj.n_joints();
         let times = traj.check_times(rate)?;
         let lim = self.lim;
@@ -344,7 +349,6 @@ impl<'a> Probe<'a> {
                 },
             )
             .collect();
-        let target = 1.0 - MARGIN;
         let mut peaks = Vec::new();
         for (&(j, _), res) in cands.iter().zip(refined) {
             let (t, rt) = res?;
@@ -397,6 +401,23 @@ impl<'a> Probe<'a> {
         }
         self.scan(traj, rate)
     }
+}
+
+/// Every torque peak of `traj` (radians) with |τ_j|/limit_j above `target`, refined as the
+/// torque stage refines them: at the coarse rate first and, when it finds none, at `rate` — what
+/// the torque-aware design adds its instants at (`strict::nlp::torque_slp`).
+pub(crate) fn peaks_above(
+    lim: TorqueLimits,
+    traj: &Trajectory,
+    rate: f64,
+    target: f64,
+) -> Result<Vec<Peak>> {
+    let mut probe = Probe::new(lim);
+    let coarse = probe.scan_above(traj, COARSE_RATE.min(rate), target)?;
+    if !coarse.is_empty() || rate <= COARSE_RATE {
+        return Ok(coarse);
+    }
+    probe.scan_above(traj, rate, target)
 }
 
 /// Gravity at the configurations every trajectory must pass (`rows` of the via points): beyond a

@@ -56,6 +56,8 @@ pub fn plan_full_space(
     // the torque stage slowed the kinematic design: the torque rows inside the full-space
     // problem, started from it
     let in_time = !(full.is_ok() && crate::interrupt::stop_at_deadline());
+    // a failure of the torque-aware design is said whichever design wins
+    let mut aware_failed = None;
     if let (true, true, Ok(kin)) = (slowed, in_time, &kinematic) {
         let aware = crate::strict::nlp::plan_nlp_torque(task, &kin.trajectory)
             .and_then(|o| o.map(post).transpose());
@@ -69,12 +71,7 @@ pub fn plan_full_space(
                 }
             }
             Ok(None) => {}
-            Err(e) => {
-                if let Ok(f) = full.as_mut() {
-                    f.notes
-                        .push(format!("torque-aware full-space design failed: {e}"));
-                }
-            }
+            Err(e) => aware_failed = Some(format!("torque-aware full-space design failed: {e}")),
         }
     }
     let single = (task.n_joints() == 1).then(|| {
@@ -113,6 +110,9 @@ pub fn plan_full_space(
             }
             (Err(e), Err(_)) => Err(nothing_found(e)),
         };
+    }
+    if let (Ok(b), Some(note)) = (best.as_mut(), aware_failed) {
+        b.notes.push(note);
     }
     best
 }

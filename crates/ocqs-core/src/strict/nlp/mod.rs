@@ -396,8 +396,8 @@ pub fn plan_nlp_torque(task: &Task, start: &Trajectory) -> Result<Option<MethodO
         return Ok(None);
     };
     let note = format!(
-        "torque-aware full-space design: torque rows at every knot and at least {} instants per \
-         segment, {} LPs",
+        "torque-aware full-space design: torque rows at every knot, no more than 1/{} of a \
+         segment apart, and at the peaks found between them; {} LPs",
         torque_slp::MIN_INSTANTS,
         d.iterations
     );

@@ -17,8 +17,9 @@
 //! τ is quadratic in θ̇), forward in `θ̈` (exact: τ is affine in θ̈). The chain rule through the
 //! knot polynomials then gives the row's gradient in `(ĥ_s, w)`.
 //!
-//! The rows hold at the knots only; between them the torque is checked by the planner's scan
-//! afterwards (`torque_slp.rs`), which refines the grid where it exceeds the rows' margin.
+//! The rows hold at their instants only; between them the torque is checked by the torque
+//! stage's scan after each solve (`torque_slp.rs`), which adds an instant where it exceeds the
+//! rows' margin and solves again.
 
 use super::ipm::{local_map, Layout};
 use super::problem::Problem;
@@ -41,9 +42,10 @@ pub(super) struct TorqueRows {
     pub bound: f64,
 }
 
-/// The instants of segment `s`: every joint's knots (as fractions), then the widest gaps halved
-/// until there are at least `min_instants`.
-fn instants(p: &Problem, s: usize, min_instants: usize) -> Vec<f64> {
+/// The instants of segment `s`: every joint's knots (as fractions) and the `extra` fractions
+/// (where an earlier solve's torque exceeded the rows between them), then the widest gaps halved
+/// until none is wider than `1/min_instants` of the segment.
+fn instants(p: &Problem, s: usize, min_instants: usize, extra: &[f64]) -> Vec<f64> {
     let mut f: Vec<f64> = vec![0.0, 1.0];
     for j in 0..p.nj {
         let mut c = 0.0;
@@ -52,15 +54,19 @@ fn instants(p: &Problem, s: usize, min_instants: usize) -> Vec<f64> {
             f.push(c.min(1.0));
         }
     }
+    f.extend(extra.iter().map(|e| e.clamp(0.0, 1.0)));
     f.sort_by(f64::total_cmp);
     f.dedup_by(|a, b| (*a - *b).abs() <= INSTANT_MERGE);
-    while f.len() < min_instants + 1 {
+    let widest = 1.0 / min_instants as f64;
+    loop {
         let i = (0..f.len() - 1)
             .max_by(|&a, &b| (f[a + 1] - f[a]).total_cmp(&(f[b + 1] - f[b])))
             .expect("two instants");
+        if f[i + 1] - f[i] <= widest {
+            return f;
+        }
         f.insert(i + 1, (f[i] + f[i + 1]) / 2.0);
     }
-    f
 }
 
 /// Instants closer than this (fraction of the segment) are one.
@@ -85,11 +91,19 @@ struct KnotState {
 
 impl TorqueRows {
     /// The rows of `p` for the limits `limit`, with the relative `margin` below them, at every
-    /// joint's knots and at least `min_instants` instants per segment.
-    pub fn new(p: &Problem, limit: &[f64], margin: f64, min_instants: usize) -> TorqueRows {
+    /// joint's knots, at the instants `extra` (`(segment, fraction)`), and between them no gap
+    /// wider than `1/min_instants` of the segment.
+    pub fn new(
+        p: &Problem,
+        limit: &[f64],
+        margin: f64,
+        min_instants: usize,
+        extra: &[(usize, f64)],
+    ) -> TorqueRows {
         let mut at = Vec::new();
         for s in 0..p.nseg {
-            let f = instants(p, s, min_instants);
+            let mine: Vec<f64> = extra.iter().filter(|e| e.0 == s).map(|e| e.1).collect();
+            let f = instants(p, s, min_instants, &mine);
             let last = if s + 1 == p.nseg {
                 f.len()
             } else {
@@ -264,6 +278,27 @@ mod tests {
     use crate::examples::puma600_spec;
     use crate::task::Task;
 
+    /// The instants hold every joint's knots and the extra fractions, and leave no gap wider
+    /// than `1/min_instants` of the segment, however the knots cluster.
+    #[test]
+    fn instants_leave_no_wide_gap() {
+        let task = Task::new(puma600_spec()).unwrap();
+        let kin = crate::strict::nlp::plan_nlp(&task, None, &Default::default()).unwrap();
+        let (p, _) = super::super::torque_slp::start_from(&task, &kin.trajectory);
+        for s in 0..p.nseg {
+            let f = instants(&p, s, 16, &[0.123_456]);
+            assert!(f.windows(2).all(|w| w[1] - w[0] <= 1.0 / 16.0), "{f:?}");
+            assert!(f.iter().any(|&x| (x - 0.123_456).abs() <= INSTANT_MERGE));
+            for j in 0..p.nj {
+                let mut c = 0.0;
+                for fm in &p.blocks[s * p.nj + j].frac {
+                    c += fm;
+                    assert!(f.iter().any(|&x| (x - c.min(1.0)).abs() <= INSTANT_MERGE));
+                }
+            }
+        }
+    }
+
     /// The linearised torque rows agree with central differences of their values along random
     /// directions (the chain rule through the state polynomials and the RNEA differences).
     #[test]
@@ -273,7 +308,7 @@ mod tests {
         let (p, x) = super::super::torque_slp::start_from(&task, &kin.trajectory);
         let lay = Layout::of(&p);
         let limit = task.limits().torque.clone().unwrap();
-        let rows = TorqueRows::new(&p, &limit, 0.0, 16);
+        let rows = TorqueRows::new(&p, &limit, 0.0, 16, &[]);
         let model = task.inverse_dynamics().unwrap();
         let mut ev = model.evaluator();
         let lin = rows.linearise(&p, &lay, &x, ev.as_mut());

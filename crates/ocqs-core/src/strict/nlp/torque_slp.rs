@@ -29,13 +29,16 @@ use super::torque_rows::{LinearRow, TorqueRows};
 use super::transcription::Hulls;
 use super::NlpDesign;
 use crate::error::{Error, Location, Result};
+use crate::options::DEFAULT_TORQUE_RATE;
 use crate::strict::constrained::{csc_triplets, lp_settings};
+use crate::strict::torque::{peaks_above, TorqueLimits};
 use crate::task::Task;
 use crate::trajectory::Trajectory;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-/// Least instants per segment with torque rows (besides every joint's knots).
+/// Torque rows are no further apart than `1/MIN_INSTANTS` of their segment (besides sitting at
+/// every joint's knots), so a segment has at least this many.
 pub(super) const MIN_INSTANTS: usize = 16;
 /// Relative margin of the torque rows below the limits (the torque between knots may exceed the
 /// knots' values; the planner's torque stage removes what is left by scaling).
@@ -60,8 +63,15 @@ const STATIONARY: f64 = 1e-9;
 /// Done when feasible and the predicted fall of the merit is below this share of the time (the
 /// time cannot fall by more than the linear model promises to first order).
 const DONE: f64 = 1e-7;
-/// LP solves at most.
+/// LP solves at most (over every refinement round).
 pub(super) const MAX_LPS: usize = 300;
+/// Solves again after adding instants where the torque between the rows exceeds
+/// `1 − TORQUE_MARGIN/2`, at most this many times.
+const REFINE_ROUNDS: usize = 4;
+/// Relative room left inside each jerk limit: the exact re-integration of the output
+/// (`strict::polish`) corrects the jerks by about the end conditions' residual, which after a
+/// sequential LP that stopped short is larger than the verifier's relative tolerance.
+const JERK_ROOM: f64 = 1e-5;
 
 /// A linear row over `x`: value and gradient entries.
 type Lin = LinearRow;
@@ -149,11 +159,17 @@ pub(super) fn start_from(task: &Task, traj: &Trajectory) -> (Problem, Vec<f64>) 
     (p, x)
 }
 
-/// Bounds of `x = (ĥ, z, u)`; the fixed via states have `lo = hi`.
+/// Bounds of `x = (ĥ, z, u)`: the fixed via states have `lo = hi`, the jerks keep
+/// [`JERK_ROOM`] inside their limits.
 fn box_bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
     let (mut lo, mut hi) = super::ipm::bounds(p, lay);
     lo.truncate(lay.s);
     hi.truncate(lay.s);
+    for i in lay.u..lay.s {
+        let room = JERK_ROOM * (hi[i] - lo[i]) / 2.0;
+        lo[i] += room;
+        hi[i] -= room;
+    }
     for i in [0, p.nseg] {
         for j in 0..p.nj {
             let z = lay.z + p.z_index(i, j);
@@ -355,8 +371,23 @@ pub(super) struct SlpOutcome {
     pub violation: f64,
 }
 
-/// The sequential LP on `p` from `x0` with the torque limits `limit` (N·m) of `task`'s robot.
-pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Result<SlpOutcome> {
+/// Where the torque rows sit: no gap wider than `1/min_per_segment` of a segment, and at the
+/// `extra` instants `(segment, fraction)` (besides every joint's knots; [`TorqueRows::new`]).
+pub(super) struct Instants {
+    pub min_per_segment: usize,
+    pub extra: Vec<(usize, f64)>,
+}
+
+/// The sequential LP on `p` from `x0` with the torque limits `limit` (N·m) of `task`'s robot
+/// and its rows at `at`, in at most `max_lps` LPs.
+pub(super) fn solve(
+    task: &Task,
+    p: &Problem,
+    x0: Vec<f64>,
+    limit: &[f64],
+    at: &Instants,
+    max_lps: usize,
+) -> Result<SlpOutcome> {
     let model = task.inverse_dynamics().ok_or_else(|| {
         Error::task(
             Location::field("robot"),
@@ -368,7 +399,7 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
     let mut slp = Slp {
         p,
         lay,
-        torque: TorqueRows::new(p, limit, TORQUE_MARGIN, MIN_INSTANTS),
+        torque: TorqueRows::new(p, limit, TORQUE_MARGIN, at.min_per_segment, &at.extra),
         ev: model.evaluator(),
         lo,
         hi,
@@ -377,7 +408,7 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
     let (mut x, mut r, mut rho) = (x0, RADIUS0, RHO0);
     let mut rows = slp.rows(&x, true);
     let mut lps = 0;
-    while lps < MAX_LPS && r > RADIUS_MIN {
+    while lps < max_lps && r > RADIUS_MIN {
         crate::interrupt::check()?;
         // past the plan's time limit the point in hand is the answer (if it is feasible)
         if crate::interrupt::stop_at_deadline() {
@@ -460,25 +491,66 @@ pub(super) fn solve(task: &Task, p: &Problem, x0: Vec<f64>, limit: &[f64]) -> Re
 /// The torque-aware design from the constrained trajectory `start` (radians, constant jerk per
 /// piece): `None` when the task has no torque limits.
 pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<NlpDesign>> {
-    let Some(limit) = task.limits().torque.as_deref() else {
+    design_with(task, start, MIN_INSTANTS, REFINE_ROUNDS)
+}
+
+/// [`design`] with rows at least `min_instants` per segment and at most `rounds` refinements:
+/// after each solve the torque between the rows is scanned as the torque stage scans it, and
+/// where it exceeds `1 − TORQUE_MARGIN/2` an instant is added and the design solved again from
+/// where it stopped.
+fn design_with(
+    task: &Task,
+    start: &Trajectory,
+    min_instants: usize,
+    rounds: usize,
+) -> Result<Option<NlpDesign>> {
+    let (Some(limit), Some(lim)) = (task.limits().torque.as_deref(), TorqueLimits::of(task)) else {
         return Ok(None);
     };
     let (p, x0) = start_from(task, start);
-    let out = solve(task, &p, x0, limit)?;
-    if out.violation > FEASIBLE.sqrt() {
-        return Err(Error::infeasible(
-            Location::field("torque"),
-            format!(
-                "torque-aware design: rows still violated by {:.3e} after {} LPs",
-                out.violation, out.lps
-            ),
-        ));
+    let mut at = Instants {
+        min_per_segment: min_instants,
+        extra: Vec::new(),
+    };
+    let (mut x, mut lps) = (x0, 0);
+    for round in 0..=rounds {
+        let out = solve(task, &p, x, limit, &at, MAX_LPS.saturating_sub(lps))?;
+        (x, lps) = (out.x, lps + out.lps);
+        if out.violation > FEASIBLE.sqrt() {
+            return Err(Error::infeasible(
+                Location::field("torque"),
+                format!(
+                    "torque-aware design: rows still violated by {:.3e} after {lps} LPs",
+                    out.violation
+                ),
+            ));
+        }
+        if round == rounds || lps >= MAX_LPS || crate::interrupt::stop_at_deadline() {
+            break;
+        }
+        let traj = super::trajectory(task, &design_at(&p, &x, task, lps))?;
+        let target = 1.0 - TORQUE_MARGIN / 2.0;
+        let peaks = peaks_above(lim, &traj, DEFAULT_TORQUE_RATE, target)?;
+        if peaks.is_empty() {
+            break;
+        }
+        let t_via: Vec<f64> = traj.via_times().iter().map(|r| r[0]).collect();
+        for pk in &peaks {
+            let s = t_via[1..p.nseg].partition_point(|&t| t <= pk.time);
+            let f = (pk.time - t_via[s]) / (t_via[s + 1] - t_via[s]);
+            at.extra.push((s, f));
+        }
     }
-    let lay = Layout::of(&p);
+    Ok(Some(design_at(&p, &x, task, lps)))
+}
+
+/// The design at the point `x` of `p`, reached in `lps` LPs.
+fn design_at(p: &Problem, x: &[f64], task: &Task, lps: usize) -> NlpDesign {
+    let lay = Layout::of(p);
     let nj = p.nj;
-    let h: Vec<f64> = (0..p.nseg).map(|s| out.x[lay.h + s] * p.time).collect();
+    let h: Vec<f64> = (0..p.nseg).map(|s| x[lay.h + s] * p.time).collect();
     let coeffs = (0..nj)
-        .map(|j| super::joint_pieces(&p, &lay, &out.x, task, j))
+        .map(|j| super::joint_pieces(p, &lay, x, task, j))
         .collect();
     let grids = (0..nj)
         .map(|j| {
@@ -487,12 +559,98 @@ pub(super) fn design(task: &Task, start: &Trajectory) -> Result<Option<NlpDesign
                 .collect()
         })
         .collect();
-    Ok(Some(NlpDesign {
+    NlpDesign {
         h,
         coeffs,
         grids,
-        iterations: out.lps,
-        solves: out.lps,
+        iterations: lps,
+        solves: lps,
         converged: true,
-    }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::puma600_spec;
+    use crate::strict::torque::MARGIN;
+
+    /// Task 8 of the torque suite (`examples/bench_torque_suite.rs -- 100 14 8`): the PUMA 600
+    /// through five random via points, joint 1 held to 0.83 of its kinematic peak torque.
+    fn suite_task_8() -> Task {
+        let mut spec = puma600_spec();
+        let rad = |v: &mut [f64]| v.iter_mut().for_each(|x| *x = x.to_radians());
+        let l = &mut spec.limits;
+        for v in [&mut l.velocity, &mut l.acceleration, &mut l.jerk] {
+            rad(v);
+        }
+        for r in l.position.as_mut().unwrap() {
+            rad(r);
+        }
+        l.torque.as_mut().unwrap()[0] = 9.503357131669073;
+        spec.angle_unit = "rad".into();
+        spec.via_points = vec![
+            vec![
+                1.9477816878176566,
+                -3.1671694358944458,
+                2.220894837966114,
+                1.823926134865735,
+                0.8023908944517626,
+                -1.609163235596716,
+            ],
+            vec![
+                0.48168712539228364,
+                -0.7830394414145099,
+                3.4437237354849466,
+                0.09709284502047888,
+                0.5028597815042128,
+                0.3864274576647482,
+            ],
+            vec![
+                1.2246460382905,
+                -3.093196051770787,
+                0.329679791696036,
+                -0.9874242316646504,
+                -0.8211738399960011,
+                2.5826252277201744,
+            ],
+            vec![
+                -2.0915646767026437,
+                -0.13750766790591484,
+                3.428068246273593,
+                1.9239483039214968,
+                0.2871914572933465,
+                1.300556271617065,
+            ],
+            vec![
+                -1.0313482445053004,
+                -0.345815483594321,
+                0.6188221117006782,
+                1.4342674800814914,
+                -1.0184598623813423,
+                0.3172852189787232,
+            ],
+        ];
+        Task::new(spec).unwrap()
+    }
+
+    /// On suite task 8 the torque peaks between the rows' instants (a wide gap between two
+    /// knots), so the design alone leaves a peak that the torque stage would slow down; the
+    /// refinement adds instants there until the torque stage's scan finds none.
+    #[test]
+    fn refinement_closes_the_torque_between_the_rows() {
+        let task = suite_task_8();
+        let kin = crate::strict::nlp::plan_nlp(&task, None, &Default::default()).unwrap();
+        let lim = TorqueLimits::of(&task).unwrap();
+        let peaks = |rounds: usize| {
+            let d = design_with(&task, &kin.trajectory, MIN_INSTANTS, rounds)
+                .unwrap()
+                .unwrap();
+            let traj = super::super::trajectory(&task, &d).unwrap();
+            peaks_above(lim, &traj, DEFAULT_TORQUE_RATE, 1.0 - MARGIN).unwrap()
+        };
+        assert!(!peaks(0).is_empty(), "the rows' instants were enough");
+        let left = peaks(REFINE_ROUNDS);
+        assert!(left.is_empty(), "{left:?}");
+    }
 }
