@@ -70,6 +70,14 @@ const ACCEPTABLE_MU: f64 = 10.0;
 const STALLED_DUAL: f64 = 1e-6;
 /// Relative change of the total duration below which an iterate counts as still.
 const STILL: f64 = 1e-12;
+/// Iterations in a row at one point (total and primal error unchanged) after which the solve
+/// is stuck: the line search can no longer move it.
+const STUCK_ITERATIONS: usize = 10;
+/// A solve that is stuck or out of iterations returns the last point of the barrier path it
+/// met — feasible ([`ACCEPTABLE_PRIMAL`]), its barrier problem solved ([`ACCEPTABLE_DUAL`]) —
+/// when that point's barrier parameter is below this: its durations are then within about μ of
+/// the optimum, and the output is re-integrated and checked like any other.
+const FALLBACK_MU: f64 = 1e-6;
 /// Largest relative change of a segment duration in one step.
 const H_STEP: f64 = 0.25;
 /// Fraction-to-the-boundary factor (at least; `1 − μ` when that is closer to one).
@@ -881,10 +889,26 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut history: Vec<f64> = Vec::with_capacity(KKT_MEMORY);
     let mut saved: Option<Iterate> = None;
     let mut stop = Termination::new();
+    // the last point of the barrier path met, for a solve that ends stuck or out of iterations
+    let mut on_path: Option<(Iterate, f64)> = None;
+    let mut stuck = Stuck::default();
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
         converged: false,
+    };
+    let fell_back = |on_path: Option<(Iterate, f64)>, it: Iterate, iter| match on_path {
+        Some((point, mu)) if mu <= FALLBACK_MU => {
+            if trace {
+                eprintln!("nlp {iter:3}: stuck or out of iterations: the barrier path's point at mu {mu:.2e}");
+            }
+            Outcome {
+                iterate: point,
+                iterations: iter,
+                converged: true,
+            }
+        }
+        _ => failed(it, iter),
     };
     for iter in 0..set.max_iter {
         // a time limit fails this solve: the rounds keep the last clean solution
@@ -923,6 +947,12 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 iterations: iter,
                 converged: true,
             };
+        }
+        if m.pinf <= ACCEPTABLE_PRIMAL && m.dinf <= ACCEPTABLE_DUAL {
+            on_path = Some((it.clone(), m.mu_avg));
+        }
+        if stuck.at(p, &sv.lay, &it, &m) {
+            return fell_back(on_path, it, iter);
         }
         match &mut mode {
             Mode::Free => {
@@ -968,7 +998,28 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
             }
         }
     }
-    failed(it, set.max_iter)
+    fell_back(on_path, it, set.max_iter)
+}
+
+/// How long the iterate has not moved (see [`STUCK_ITERATIONS`]).
+#[derive(Default)]
+struct Stuck {
+    last: Option<(f64, f64)>,
+    run: usize,
+}
+
+impl Stuck {
+    /// Whether `it` (with measures `m`) has been the same point for [`STUCK_ITERATIONS`].
+    fn at(&mut self, p: &Problem, lay: &Layout, it: &Iterate, m: &Measures) -> bool {
+        let now = (it.x[lay.h..lay.h + p.nseg].iter().sum::<f64>(), m.pinf);
+        self.run = if self.last == Some(now) {
+            self.run + 1
+        } else {
+            0
+        };
+        self.last = Some(now);
+        self.run >= STUCK_ITERATIONS
+    }
 }
 
 /// Work vectors of [`solve`], allocated once and reused by every iteration.

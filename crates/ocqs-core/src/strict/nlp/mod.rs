@@ -442,6 +442,33 @@ mod tests {
         }
     }
 
+    /// A jerk limit 5·10⁴ times the acceleration limit: the interior point meets the barrier
+    /// path close to the optimum and then sticks (its line search cannot move the point). Once a
+    /// failure that sent the plan to the older designs (13 s of LPs); now the path's last
+    /// point is the design, within 10⁻⁵ of the acceleration-limited time.
+    #[test]
+    fn a_stuck_interior_point_returns_the_last_point_of_its_barrier_path() {
+        let spec = crate::task::TaskSpec {
+            angle_unit: "rad".into(),
+            via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
+            limits: crate::task::LimitsSpec {
+                velocity: vec![1.0, 1.0],
+                acceleration: vec![2.0, 2.0],
+                jerk: vec![1e5, 1e5],
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let task = Task::new(spec).unwrap();
+        let out = plan_nlp(&task, None, &NlpOptions::default()).unwrap();
+        assert_verified(&out.trajectory, &task, PathMode::Constrained);
+        // joint 2 reverses at via point 1, so it stops there: 2 rad then 3 rad at 1 rad/s with
+        // 0.5 s ramps at 2 rad/s² (2.5 s + 3.5 s) is the floor for any jerk limit
+        let trapezoid = 6.0;
+        let t = out.trajectory.duration();
+        assert!(t >= trapezoid && t <= trapezoid * (1.0 + 1e-5), "{t} s");
+    }
+
     /// Limits 150 orders of magnitude above the move (issue 17's probe): every phase of the
     /// first grid's run is negligible; once an index panic, now a grid of equal pieces and a
     /// plan or a typed error.

@@ -63,15 +63,21 @@ const STATIONARY: f64 = 1e-9;
 /// Done when feasible and the predicted fall of the merit is below this share of the time (the
 /// time cannot fall by more than the linear model promises to first order).
 const DONE: f64 = 1e-7;
+/// The largest violation (normalised, ℓ1 over every row) of a point the design still hands on:
+/// the output is re-integrated exactly and checked, and the torque stage scans it, so this only
+/// bounds how far the re-integration has to move a point the LPs left short of feasible.
+const USABLE: f64 = 1e-4;
 /// LP solves at most (over every refinement round).
 pub(super) const MAX_LPS: usize = 300;
 /// Solves again after adding instants where the torque between the rows exceeds
 /// `1 − TORQUE_MARGIN/2`, at most this many times.
 const REFINE_ROUNDS: usize = 4;
-/// Relative room left inside each jerk limit: the exact re-integration of the output
-/// (`strict::polish`) corrects the jerks by about the end conditions' residual, which after a
-/// sequential LP that stopped short is larger than the verifier's relative tolerance.
-const JERK_ROOM: f64 = 1e-5;
+/// Relative room left inside every kinematic limit (the jerk bounds, the via states' boxes and
+/// the rows of velocity, acceleration and position): the exact re-integration of the output
+/// (`strict::polish`) corrects the jerks, and so the motion, by about the end conditions'
+/// residual, which after a sequential LP that stopped short is larger than the verifier's
+/// relative tolerance.
+const ROOM: f64 = 1e-5;
 
 /// A linear row over `x`: value and gradient entries.
 type Lin = LinearRow;
@@ -159,16 +165,24 @@ pub(super) fn start_from(task: &Task, traj: &Trajectory) -> (Problem, Vec<f64>) 
     (p, x)
 }
 
-/// Bounds of `x = (ĥ, z, u)`: the fixed via states have `lo = hi`, the jerks keep
-/// [`JERK_ROOM`] inside their limits.
+/// `[lo, hi]` with [`ROOM`] left inside it at both ends (as it is when unbounded).
+fn inside(lo: f64, hi: f64) -> (f64, f64) {
+    let room = ROOM * (hi - lo) / 2.0;
+    if room.is_finite() {
+        (lo + room, hi - room)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Bounds of `x = (ĥ, z, u)`: the fixed via states have `lo = hi`, the free ones and the jerks
+/// keep [`ROOM`] inside their limits.
 fn box_bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
     let (mut lo, mut hi) = super::ipm::bounds(p, lay);
     lo.truncate(lay.s);
     hi.truncate(lay.s);
-    for i in lay.u..lay.s {
-        let room = JERK_ROOM * (hi[i] - lo[i]) / 2.0;
-        lo[i] += room;
-        hi[i] -= room;
+    for i in lay.z..lay.s {
+        (lo[i], hi[i]) = inside(lo[i], hi[i]);
     }
     for i in [0, p.nseg] {
         for j in 0..p.nj {
@@ -221,8 +235,10 @@ fn kinematic_rows(p: &Problem, lay: &Layout, x: &[f64], grads: bool, out: &mut R
             Lin { value, grad }
         };
         out.ends.extend(b.rows.ends.iter().map(lin));
-        out.ranged
-            .extend(b.rows.rows.iter().map(|r| (lin(&r.poly), r.lo, r.hi)));
+        out.ranged.extend(b.rows.rows.iter().map(|r| {
+            let (lo, hi) = inside(r.lo, r.hi);
+            (lin(&r.poly), lo, hi)
+        }));
     }
 }
 
@@ -516,7 +532,7 @@ fn design_with(
     for round in 0..=rounds {
         let out = solve(task, &p, x, limit, &at, MAX_LPS.saturating_sub(lps))?;
         (x, lps) = (out.x, lps + out.lps);
-        if out.violation > FEASIBLE.sqrt() {
+        if out.violation > USABLE {
             return Err(Error::infeasible(
                 Location::field("torque"),
                 format!(
