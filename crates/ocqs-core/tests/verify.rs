@@ -866,3 +866,51 @@ fn the_extreme_scale_fuzz_reproducer_verifies() {
         assert!(r.verification.ok, "{path:?}: {}", r.verification);
     }
 }
+
+/// A long cruise from far away ending near zero (c0 = −7.5·10¹¹ rad, c1·h = +7.5·10¹¹ rad: a
+/// boundary velocity braked over 10⁶ s and brought back, issue 17's hostile task 192 of seed 18):
+/// Horner's value at the piece's end is only known to ulps of its terms, so a next piece that
+/// starts at the correctly rounded end is no position step, although the difference is far
+/// above `rtol` of the joint's range and of the values there.
+#[test]
+fn a_position_step_within_the_rounding_of_the_terms_is_not_a_jump() {
+    let (c0, v) = (-749541100859.29, 331253.9142798463);
+    // a cruise length that ends within 331 rad of zero, where the product rounds far from the
+    // exact sum
+    let h0 = -c0 / v;
+    let h = (0..1000)
+        .map(|k| h0 + 1e-6 * k as f64)
+        .max_by(|&a, &b| {
+            let miss = |h: f64| ((c0 + h * v) - v.mul_add(h, c0)).abs();
+            miss(a).total_cmp(&miss(b))
+        })
+        .unwrap();
+    let (left, exact) = (c0 + h * v, v.mul_add(h, c0));
+    assert!(
+        left.abs() < 400.0 && (left - exact).abs() > 1e-6,
+        "premise: {left}, {exact}"
+    );
+    let cruise = |q: f64, h: f64| (h, [q, v, 0.0, 0.0]);
+    let pieces = [cruise(c0, h), cruise(exact, 1.0)];
+    let breaks = vec![0.0, pieces[0].0, pieces[0].0 + pieces[1].0];
+    let p = Piecewise::new(breaks, pieces.iter().map(|x| x.1).collect()).unwrap();
+    let traj = Trajectory::new(vec![p], vec![], AngleUnit::Rad).unwrap();
+    let spec = TaskSpec {
+        angle_unit: "rad".into(),
+        via_points: vec![vec![0.0], vec![300.0]],
+        limits: LimitsSpec {
+            velocity: vec![1e6],
+            acceleration: vec![1.0],
+            jerk: vec![1.0],
+            ..LimitsSpec::default()
+        },
+        ..TaskSpec::default()
+    };
+    let v = run(&traj, &Task::new(spec).unwrap(), PathMode::Unconstrained);
+    let steps: Vec<_> = v
+        .violations
+        .iter()
+        .filter(|x| x.of == Some(Quantity::Position))
+        .collect();
+    assert!(steps.is_empty(), "{steps:?}");
+}

@@ -101,6 +101,25 @@ fn resolvable_step(ctx: &Context, order: usize, j: usize, t: f64) -> f64 {
     ctx.limit(order + 1, j) * time_resolution(t)
 }
 
+/// The rounding error bound of [`poly_eval`] of derivative `order` at `s`: Horner's scheme on a
+/// cubic errs by at most a few rounding units of the sum of its terms' magnitudes, not of its
+/// result — a long cruise from far away (c0 ≈ −c1·s, both huge) ends near 0 known only to ulps
+/// of its terms.
+fn horner_rounding(c: &[f64; 4], s: f64, order: usize) -> f64 {
+    let s = s.abs();
+    let terms = match order {
+        0 => c[0].abs() + s * (c[1].abs() + s * (c[2].abs() + s * c[3].abs())),
+        1 => c[1].abs() + s * (2.0 * c[2].abs() + s * 3.0 * c[3].abs()),
+        2 => 2.0 * c[2].abs() + 6.0 * c[3].abs() * s,
+        _ => 6.0 * c[3].abs(),
+    };
+    HORNER_ULPS * f64::EPSILON * terms
+}
+
+/// Rounding units of the terms' magnitude that bound Horner's error on a cubic (γ₆ = 6ε/(1−6ε),
+/// rounded up).
+const HORNER_ULPS: f64 = 8.0;
+
 /// Continuity of θ, θ̇ and θ̈ at every interior break of every joint: a step in derivative d is
 /// an infinite derivative d + 1 (an acceleration jump is a jerk violation of value inf). The
 /// tolerance is `rtol` relative to the larger of the quantity's scale (limit, or the joint's
@@ -123,7 +142,8 @@ pub(super) fn check_continuity(ctx: &Context, col: &mut Collector) {
                     ctx.limit(order, j)
                 };
                 let tol = ctx.opts.rtol * scale.max(left.abs()).max(right.abs())
-                    + resolvable_step(ctx, order, j, b[k]);
+                    + resolvable_step(ctx, order, j, b[k])
+                    + horner_rounding(&c[k - 1], h, order);
                 if (right - left).abs() > tol || !(right - left).is_finite() {
                     let q = Quantity::of_order(order + 1).unwrap_or(Quantity::Jerk);
                     let limit = ctx.reported_limit(order + 1, j, right - left);
