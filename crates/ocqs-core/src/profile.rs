@@ -20,7 +20,7 @@
 //! against an exhaustive search over bang-bang jerk sequences on a time lattice.
 
 /// Kinematic limits of one joint: `|v| ≤ velocity`, `|a| ≤ acceleration`, `|j| ≤ jerk` (all > 0).
-use crate::numeric::quadratic_roots;
+use crate::numeric::{quadratic_roots, CompensatedSum};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KinLimits {
@@ -53,6 +53,21 @@ impl State {
             v: self.v + t * (self.a + 0.5 * t * jerk),
             a: self.a + t * jerk,
         }
+    }
+
+    /// The state after one phase of a profile as it is laid out in time ([`Profile::append_pieces`]
+    /// and every instant found on the profile, e.g. the via passages): [`State::advance`], except
+    /// that a ramp meant to end at zero acceleration ends there exactly. Its rounding residual,
+    /// held through a long cruise, integrates to a position drift (½·a·h²): the next profile,
+    /// starting at its exact position, would show it as a jump, and an instant found on the
+    /// unrounded state would be off the pieces by the drift over the speed.
+    #[inline]
+    pub fn after_phase(self, jerk: f64, t: f64) -> State {
+        let mut s = self.advance(jerk, t);
+        if s.a.abs() <= ZERO_ACCELERATION_ULPS * f64::EPSILON * (self.a.abs() + (jerk * t).abs()) {
+            s.a = 0.0;
+        }
+        s
     }
 }
 
@@ -168,44 +183,47 @@ impl Profile {
         r
     }
 
-    /// Append one cubic piece per phase, starting at absolute time `t0`; returns the end time.
-    /// Phases too short to separate two breaks in floating point are merged into their successor
-    /// (their state change, below rounding, is carried by the exact state integration).
-    pub fn append_pieces(&self, t0: f64, breaks: &mut Vec<f64>, coeffs: &mut Vec<[f64; 4]>) -> f64 {
+    /// Append one cubic piece per phase, starting at the absolute time `clock` holds and
+    /// advancing it. The clock is a compensated sum, so the breaks of thousands of phases do not
+    /// drift from the exact sums of their durations; each break is that sum rounded, and each
+    /// piece is its phase's motion expanded at its rounded start break (not at the phase's exact
+    /// start a fraction of an ulp away), so that two pieces agree at the break between them
+    /// however the breaks rounded: a piece whose length is off its phase's by an ulp of a large
+    /// time would otherwise end off the next one by the speed times that ulp. Phases too short
+    /// to separate two breaks in floating point are merged into their successor (their state
+    /// change, below rounding, is carried by the exact state integration).
+    pub fn append_pieces(
+        &self,
+        clock: &mut CompensatedSum,
+        breaks: &mut Vec<f64>,
+        coeffs: &mut Vec<[f64; 4]>,
+    ) {
         if breaks.is_empty() {
-            breaks.push(t0);
+            breaks.push(clock.value());
         }
-        let mut t = t0;
         let mut s = self.start;
         for ph in &self.phases {
             if ph.duration <= 0.0 {
                 continue;
             }
-            let t_end = t + ph.duration;
-            if t_end > *breaks.last().unwrap_or(&t) {
-                coeffs.push([s.p, s.v, 0.5 * s.a, ph.jerk / 6.0]);
+            let from = *breaks.last().unwrap_or(&0.0);
+            // the piece's start break minus the phase's exact start (zero, or under an ulp or
+            // two of the time)
+            let lead = clock.offset(from);
+            clock.add(ph.duration);
+            let t_end = clock.value();
+            if t_end > from {
+                let c = s.advance(ph.jerk, lead);
+                coeffs.push([c.p, c.v, 0.5 * c.a, ph.jerk / 6.0]);
                 breaks.push(t_end);
             }
-            let a0 = s.a;
-            s = s.advance(ph.jerk, ph.duration);
-            // a ramp meant to end at zero acceleration ends there exactly: its rounding residual,
-            // held through a long cruise, integrates to a position drift (½·a·h²) that the next
-            // profile, starting at its exact position, shows as a jump
-            if s.a.abs()
-                <= ZERO_ACCELERATION_ULPS
-                    * f64::EPSILON
-                    * (a0.abs() + (ph.jerk * ph.duration).abs())
-            {
-                s.a = 0.0;
-            }
-            t = t_end;
+            s = s.after_phase(ph.jerk, ph.duration);
         }
-        t
     }
 }
 
 /// An acceleration within this many ulps of the terms that made it is zero (see
-/// [`Profile::append_pieces`]).
+/// [`State::after_phase`]).
 const ZERO_ACCELERATION_ULPS: f64 = 8.0;
 
 /// The least distance and the least time in which a joint moving at speed `u ≥ 0` with

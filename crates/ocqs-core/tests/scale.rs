@@ -4,6 +4,8 @@
 
 #[path = "support/hostile.rs"]
 mod hostile;
+#[path = "../examples/support/tasks.rs"]
+mod tasks;
 
 use ocqs_core::task::LimitsSpec;
 use ocqs_core::{plan, Error, Method, PathMode, PlanOptions, Task, TaskSpec};
@@ -34,6 +36,42 @@ fn strict(task: &Task, path: PathMode) -> ocqs_core::PlanResult {
         r.verification.violations.first()
     );
     r
+}
+
+/// Issue 17, item 2: the 10⁴-via unconstrained plan verifies (`VIAS=10000 PATHS=Unconstrained
+/// cargo run --release -p ocqs-core --example scale_sweep -- 1 5`; docs/robustness.md, "Large
+/// unconstrained tasks"): very long cruises and tens of thousands of phases. The via instants
+/// were found on profile states that kept a ramp's residual acceleration through a cruise the
+/// pieces hold at zero, and the pieces' naive running clock drifted from the durations' sum, so
+/// the pinned last piece ended off its via value.
+#[test]
+fn ten_thousand_via_points_plan_verified_unconstrained() {
+    let task = Task::new(tasks::random_task(&mut tasks::Rng(5), 6, 10_000, true)).unwrap();
+    strict(&task, PathMode::Unconstrained);
+}
+
+/// The hostile tasks of `scale_sweep -- 300 18` whose unconstrained plans were internal errors
+/// (via points missed: via instants off the pieces; position steps: pieces whose breaks round
+/// an ulp off their phases at a large time, or a long cruise from far away whose end the
+/// verifier could only compute to ulps of its terms), and one that a drift-free clock alone
+/// broke (a phase shorter than an ulp of its start time).
+#[test]
+fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
+    for i in [6u64, 17, 128, 192, 241, 265, 269, 299] {
+        let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut u = || rng.uniform(0.0, 1.0);
+        let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
+        let r = plan(
+            &task,
+            &PlanOptions::new(Method::Strict, PathMode::Unconstrained),
+        )
+        .unwrap_or_else(|e| panic!("task {i}: {e}"));
+        assert!(
+            r.verification.ok,
+            "task {i}: {:?}",
+            r.verification.violations.first()
+        );
+    }
 }
 
 #[test]

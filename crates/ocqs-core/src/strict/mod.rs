@@ -31,6 +31,7 @@ pub mod unconstrained;
 mod working_limits;
 
 use crate::error::{Error, Location, Result};
+use crate::numeric::CompensatedSum;
 use crate::options::PlanOptions;
 use crate::profile::{ramp, KinLimits, Phase, Profile, State};
 use crate::report::MethodOutput;
@@ -119,9 +120,9 @@ pub(crate) fn to_piecewise(
 ) -> Result<Piecewise> {
     let mut breaks = Vec::new();
     let mut coeffs = Vec::new();
-    let mut t = 0.0;
+    let mut clock = CompensatedSum::default();
     for s in segments {
-        t = s.append_pieces(t, &mut breaks, &mut coeffs);
+        s.append_pieces(&mut clock, &mut breaks, &mut coeffs);
     }
     if coeffs.is_empty() {
         breaks = vec![0.0, duration.max(f64::MIN_POSITIVE)];
