@@ -120,6 +120,8 @@ pub mod internals {
         plan_lp as plan_lp_design, plan_profiles as plan_profile_design,
         plan_with as plan_constrained_portfolio_with, via_intervals, LpOptions,
     };
+    /// The interior point's Newton systems (`examples/bench_kkt_faer.rs`).
+    pub use crate::strict::nlp::{capture_newton_systems, BlockSolver, KktSystem, NewtonSystem};
     pub use crate::strict::nlp::{
         plan_nlp, plan_nlp_torque, plan_nlp_torque_unconstrained, NlpOptions,
     };

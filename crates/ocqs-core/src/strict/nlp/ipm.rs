@@ -369,11 +369,11 @@ impl RowValues {
 
 /// A search direction.
 #[derive(Clone, Debug, Default)]
-struct Direction {
-    dx: Vec<f64>,
+pub(super) struct Direction {
+    pub dx: Vec<f64>,
     dzl: Vec<f64>,
     dzu: Vec<f64>,
-    dyc: Vec<f64>,
+    pub dyc: Vec<f64>,
     dyd: Vec<f64>,
 }
 
@@ -387,7 +387,7 @@ impl Direction {
 }
 
 /// The solver's state over the iterations.
-struct Solver<'a> {
+pub(super) struct Solver<'a> {
     p: &'a Problem,
     lay: Layout,
     lo: Vec<f64>,
@@ -405,7 +405,7 @@ struct Solver<'a> {
 }
 
 impl<'a> Solver<'a> {
-    fn new(p: &'a Problem) -> Solver<'a> {
+    pub(super) fn new(p: &'a Problem) -> Solver<'a> {
         let lay = Layout::of(p);
         let (lo, hi) = bounds(p, &lay);
         let m = p.reduced_size();
@@ -427,7 +427,7 @@ impl<'a> Solver<'a> {
     }
 
     /// Evaluate every block at `x`; the primal infeasibility `max(|c|, |d − s|)`.
-    fn evaluate(&mut self, x: &[f64]) -> f64 {
+    pub(super) fn evaluate(&mut self, x: &[f64]) -> f64 {
         let (p, lay) = (self.p, self.lay);
         let mut inf: f64 = 0.0;
         for (b, wk) in p.blocks.iter().zip(&mut self.works) {
@@ -445,7 +445,7 @@ impl<'a> Solver<'a> {
     /// Factor the linearisation at `it` (after [`Self::evaluate`]): every block's interior,
     /// then the reduced system, regularising the durations until it is definite. Returns the
     /// regularisation used, `None` on failure.
-    fn factorise(&mut self, it: &Iterate, delta_prev: f64) -> Option<f64> {
+    pub(super) fn factorise(&mut self, it: &Iterate, delta_prev: f64) -> Option<f64> {
         let (p, lay) = (self.p, self.lay);
         // reciprocal gaps (zero where there is no bound), shared by everything this iteration
         for i in 0..lay.n {
@@ -524,7 +524,7 @@ impl<'a> Solver<'a> {
     }
 
     /// The Newton direction for the per-bound barrier targets `ml`, `mu` (module doc).
-    fn direction(&mut self, it: &Iterate, ml: &[f64], mu: &[f64], out: &mut Direction) {
+    pub(super) fn direction(&mut self, it: &Iterate, ml: &[f64], mu: &[f64], out: &mut Direction) {
         let (p, lay) = (self.p, self.lay);
         let nx = lay.n;
         for i in 0..nx {
@@ -534,34 +534,7 @@ impl<'a> Solver<'a> {
         for (bi, b) in p.blocks.iter().enumerate() {
             let wk = &mut self.works[bi];
             let k = b.k();
-            let n = k + 5;
-            let hl = n - 1;
-            wk.gl.clear();
-            wk.gl.resize(n, 0.0);
-            let nr = b.rows.rows.len();
-            let q0 = lay.s + b.row_off;
-            let (sig, bterm, xs) = (
-                &self.sig[q0..q0 + nr],
-                &self.bterm[q0..q0 + nr],
-                &it.x[q0..q0 + nr],
-            );
-            for r in 0..nr {
-                let yt = sig[r] * (wk.d[r] - xs[r]) + bterm[r];
-                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-                for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
-                    wk.gl[a] += yt * g;
-                }
-                wk.gl[hl] += yt * wk.gh[r];
-            }
-            for e in 0..3 {
-                let y = it.yc[3 * bi + e];
-                for a in 0..n {
-                    wk.gl[a] += y * wk.cg[e * n + a];
-                }
-            }
-            for m in 0..k {
-                wk.gl[U0 + m] += self.bterm[lay.u + b.u_off + m];
-            }
+            local_gradient(wk, (b, bi), &lay, (&self.sig, &self.bterm), it);
             wk.ri.clear();
             wk.ri.extend((0..k).map(|m| -wk.gl[U0 + m]));
             wk.ri.extend(wk.c.iter().map(|c| -c));
@@ -638,6 +611,115 @@ impl<'a> Solver<'a> {
             d.dzl[i] = self.rl[i] * (ml[i] - it.zl[i] * d.dx[i]) - it.zl[i];
             d.dzu[i] = self.ru[i] * (mu[i] + it.zu[i] * d.dx[i]) - it.zu[i];
         }
+    }
+
+    /// Where each of `(ĥ, z, u)` sits among the unknowns of the whole Newton system of
+    /// [`Self::assemble`] (`usize::MAX` for the fixed via states), and how many there are:
+    /// the order of `x`, the fixed via states left out; the end-condition multipliers follow.
+    fn kkt_index(&self) -> (Vec<usize>, usize) {
+        let lay = self.lay;
+        let mut next = 0;
+        let idx = (0..lay.s)
+            .map(|i| {
+                let fixed_z = i >= lay.z && i < lay.u && !self.lo[i].is_finite();
+                if fixed_z {
+                    usize::MAX
+                } else {
+                    next += 1;
+                    next - 1
+                }
+            })
+            .collect();
+        (idx, next)
+    }
+
+    /// The whole Newton system the block elimination solves (module doc of `kkt.rs`: the
+    /// slacks and bound multipliers eliminated), over `(ĥ, z, u)` (the fixed via states left
+    /// out) and the end-condition multipliers `y_c`, with the regularisations of the last
+    /// [`Self::factorise`] (`delta_w` the one it returned) and the right-hand side of the
+    /// targets `ml`, `mu`: lower-triangle entries (to be summed where repeated) and the
+    /// right-hand side. Its solution is [`Self::kkt_solution`] of [`Self::direction`]'s.
+    pub(super) fn assemble(
+        &mut self,
+        it: &Iterate,
+        (ml, mu): (&[f64], &[f64]),
+        delta_w: f64,
+    ) -> super::capture::KktSystem {
+        let (p, lay) = (self.p, self.lay);
+        let (kidx, np) = self.kkt_index();
+        let dim = np + 3 * p.blocks.len();
+        for i in 0..lay.n {
+            self.bterm[i] = mu[i] * self.ru[i] - ml[i] * self.rl[i];
+        }
+        let mut entries = Vec::new();
+        let mut rhs = vec![0.0; dim];
+        for (bi, b) in p.blocks.iter().enumerate() {
+            let wk = &mut self.works[bi];
+            local_gradient(wk, (b, bi), &lay, (&self.sig, &self.bterm), it);
+            let map: Vec<usize> = local_map(p, &lay, b)
+                .map(|q| kidx[q])
+                .chain((0..3).map(|e| np + 3 * bi + e))
+                .collect();
+            wk.factor.kkt_entries(&wk.hm, &wk.cg, |i, j, v| {
+                let (a, c) = (map[i], map[j]);
+                if a != usize::MAX && c != usize::MAX {
+                    entries.push((a.max(c), a.min(c), v));
+                }
+            });
+            for (a, &q) in map.iter().take(b.k() + 5).enumerate() {
+                if q != usize::MAX {
+                    rhs[q] -= wk.gl[a];
+                }
+            }
+            for e in 0..3 {
+                rhs[np + 3 * bi + e] = -wk.c[e];
+            }
+        }
+        for q in 0..lay.u {
+            let Some(&k) = kidx.get(q).filter(|&&k| k != usize::MAX) else {
+                continue;
+            };
+            entries.push((k, k, self.sig[q] + delta_w));
+            rhs[k] -= self.bterm[q] + if q < lay.z { 1.0 } else { 0.0 };
+        }
+        // the block elimination's pivot order: block interiors, then the banded system's order
+        let mut order = Vec::with_capacity(dim);
+        for (bi, b) in p.blocks.iter().enumerate() {
+            order.extend((0..b.k()).map(|m| kidx[lay.u + b.u_off + m]));
+            order.extend((0..3).map(|e| np + 3 * bi + e));
+        }
+        let mut reduced = vec![usize::MAX; p.reduced_size()];
+        for s in 0..p.nseg {
+            reduced[p.h_pos(s)] = kidx[lay.h + s];
+        }
+        for i in (1..p.nseg).filter(|&i| p.z_free(i)) {
+            for j in 0..p.nj {
+                for c in 0..2 {
+                    reduced[p.z_pos(i, j, c)] = kidx[lay.z + p.z_index(i, j) + c];
+                }
+            }
+        }
+        order.extend(reduced);
+        super::capture::KktSystem {
+            dim,
+            primal: np,
+            entries,
+            rhs,
+            order,
+        }
+    }
+
+    /// The unknowns of [`Self::assemble`]'s system from a direction.
+    pub(super) fn kkt_solution(&self, d: &Direction) -> Vec<f64> {
+        let (kidx, np) = self.kkt_index();
+        let mut out = vec![0.0; np + d.dyc.len()];
+        for (i, &k) in kidx.iter().enumerate() {
+            if k != usize::MAX {
+                out[k] = d.dx[i];
+            }
+        }
+        out[np..].copy_from_slice(&d.dyc);
+        out
     }
 
     /// Largest steps in (0, 1] keeping primal gaps and multipliers above `(1 − τ)` of theirs.
@@ -738,6 +820,43 @@ impl<'a> Solver<'a> {
         let ynorm = ysum + it.yd.iter().chain(&it.yc).map(|y| y.abs()).sum::<f64>();
         let ymean = ynorm / (2 * lay.n + it.yc.len()) as f64;
         err / (ymean / DUAL_SCALE).max(1.0)
+    }
+}
+
+/// Block `bi`'s part of the gradient in the Newton system's right-hand side, into `wk.gl`
+/// (local variables): the rows' gradients weighted by `ỹ = Σ_s (d − s) + b_s`, the end
+/// conditions' by `y_c`, and the jerks' bound terms `b_u` (`sig`, `bterm` of every unknown).
+fn local_gradient(
+    wk: &mut BlockWork,
+    (b, bi): (&Block, usize),
+    lay: &Layout,
+    (sig, bterm): (&[f64], &[f64]),
+    it: &Iterate,
+) {
+    let k = b.k();
+    let n = k + 5;
+    let hl = n - 1;
+    wk.gl.clear();
+    wk.gl.resize(n, 0.0);
+    let nr = b.rows.rows.len();
+    let q0 = lay.s + b.row_off;
+    let (sig, bterm_s, xs) = (&sig[q0..q0 + nr], &bterm[q0..q0 + nr], &it.x[q0..q0 + nr]);
+    for r in 0..nr {
+        let yt = sig[r] * (wk.d[r] - xs[r]) + bterm_s[r];
+        let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
+        for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
+            wk.gl[a] += yt * g;
+        }
+        wk.gl[hl] += yt * wk.gh[r];
+    }
+    for e in 0..3 {
+        let y = it.yc[3 * bi + e];
+        for a in 0..n {
+            wk.gl[a] += y * wk.cg[e * n + a];
+        }
+    }
+    for m in 0..k {
+        wk.gl[U0 + m] += bterm[lay.u + b.u_off + m];
     }
 }
 
@@ -907,7 +1026,8 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 continue;
             }
         }
-        let Some(dw) = sv.factorise(&it, delta_w) else {
+        let delta_prev = delta_w;
+        let Some(dw) = sv.factorise(&it, delta_prev) else {
             if trace {
                 eprintln!("nlp: the linearisation could not be factored");
             }
@@ -927,6 +1047,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
         match &mut mode {
             Mode::Free => {
                 let (ap, ad) = free_direction(&mut sv, &it, &m, set, &mut buf);
+                super::capture::record(p, &it, delta_prev, (&buf.ml, &buf.mu_t), &buf.dir);
                 if history.len() == KKT_MEMORY {
                     history.remove(0);
                 }
@@ -954,6 +1075,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 }
                 let mu = *mu;
                 let (ap, ad) = monotone_direction(&mut sv, &it, mu, &mut buf);
+                super::capture::record(p, &it, delta_prev, (&buf.ml, &buf.mu_t), &buf.dir);
                 // a point outside its bounds (a non-finite step) ends the solve as failed
                 let Some(alpha) = filter_line_search(&mut sv, &it, mu, filter, ap, &mut buf) else {
                     return failed(it, iter);
@@ -1303,8 +1425,8 @@ mod tests {
     use crate::task::{LimitsSpec, TaskSpec};
     use nalgebra::{DMatrix, DVector};
 
-    fn small_problem(position: bool) -> (Problem, Vec<f64>) {
-        let task = Task::new(TaskSpec {
+    fn small_task(position: bool) -> Task {
+        Task::new(TaskSpec {
             angle_unit: "rad".into(),
             via_points: vec![
                 vec![0.0, 0.5],
@@ -1321,7 +1443,11 @@ mod tests {
             },
             ..Default::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    fn small_problem(position: bool) -> (Problem, Vec<f64>) {
+        let task = small_task(position);
         let grids = vec![vec![vec![0.2, 0.5, 0.3]; 3]; 2];
         // hull rows on some pieces only
         let hl = Hulls {
@@ -1522,6 +1648,177 @@ mod tests {
                     "unknown {q} of {nunk}: {} vs {}",
                     got[q],
                     want[q]
+                );
+            }
+        }
+    }
+
+    /// `b − A x` for the symmetric system given by its lower triangle.
+    fn residual_vec(k: &crate::strict::nlp::KktSystem, x: &[f64]) -> Vec<f64> {
+        let mut r = k.rhs.clone();
+        for &(i, j, v) in &k.entries {
+            r[i] -= v * x[j];
+            if i != j {
+                r[j] -= v * x[i];
+            }
+        }
+        r
+    }
+
+    /// `‖b − A x‖ / ‖b‖`.
+    fn residual(k: &crate::strict::nlp::KktSystem, x: &[f64]) -> f64 {
+        let n2 = |v: &[f64]| v.iter().map(|y| y * y).sum::<f64>().sqrt();
+        n2(&residual_vec(k, x)) / n2(&k.rhs)
+    }
+
+    /// A whole Newton system solved by faer's sparse LDLᵀ (no pivoting), as
+    /// `examples/bench_kkt_faer.rs` solves it: in the block elimination's pivot order, or with
+    /// faer's AMD ordering and iterative refinement (its tiny `−δ_c` pivots, met before the
+    /// jerks they couple to, make the unrefined solve inaccurate).
+    fn faer_solve(k: &crate::strict::nlp::KktSystem, block_order: bool) -> Vec<f64> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+        use faer::perm::PermRef;
+        use faer::sparse::linalg::cholesky::{
+            factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
+        };
+        use faer::sparse::{SparseColMat, Triplet};
+        use faer::{Conj, MatMut, Par, Side};
+        let trip: Vec<Triplet<usize, usize, f64>> = k
+            .entries
+            .iter()
+            .map(|&(i, j, v)| Triplet::new(i, j, v))
+            .collect();
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(k.dim, k.dim, &trip).unwrap();
+        let mut inv = vec![0; k.dim];
+        for (i, &o) in k.order.iter().enumerate() {
+            inv[o] = i;
+        }
+        let ord = if block_order {
+            SymmetricOrdering::Custom(PermRef::new_checked(&k.order, &inv, k.dim))
+        } else {
+            SymmetricOrdering::Amd
+        };
+        let sym = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            ord,
+            CholeskySymbolicParams::default(),
+        )
+        .unwrap();
+        let mut l = vec![0.0; sym.len_val()];
+        let mut mem = MemBuffer::new(
+            sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default())
+                .or(sym.solve_in_place_scratch::<f64>(1, Par::Seq)),
+        );
+        let ldlt = sym
+            .factorize_numeric_ldlt(
+                &mut l,
+                a.as_ref(),
+                Side::Lower,
+                LdltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .unwrap();
+        let mut solve = |v: &mut [f64]| {
+            ldlt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(v, k.dim, 1),
+                Par::Seq,
+                MemStack::new(&mut mem),
+            )
+        };
+        let mut x = k.rhs.clone();
+        solve(&mut x);
+        for _ in 0..10 {
+            if residual(k, &x) < 1e-14 {
+                break;
+            }
+            let mut r = residual_vec(k, &x);
+            solve(&mut r);
+            x.iter_mut().zip(&r).for_each(|(xi, ri)| *xi += ri);
+        }
+        x
+    }
+
+    /// `‖a − b‖ / ‖b‖` (Euclidean norms).
+    fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+        let d = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
+        (d / b.iter().map(|y| y * y).sum::<f64>()).sqrt()
+    }
+
+    /// The whole Newton system assembled for the sparse comparison (`Solver::assemble`) is
+    /// the one the block elimination solves: faer's sparse LDLᵀ of it gives the same direction
+    /// on a perturbed iterate of a small task; at every iteration of a design of the task
+    /// (whose captured systems reproduce the interior point's own directions exactly) both
+    /// solutions leave residuals at rounding level in the assembled system.
+    #[test]
+    fn assembled_kkt_matches_block_elimination() {
+        for position in [false, true] {
+            let (p, x0) = small_problem(position);
+            let mut sv = Solver::new(&p);
+            let lay = sv.lay;
+            let mut it = initial_iterate(&mut sv, &x0, &Settings::default());
+            let mut seed = 5u64;
+            for v in it.yc.iter_mut().chain(it.yd.iter_mut()) {
+                *v = 0.1 * (rnd(&mut seed) - 0.5);
+            }
+            for i in 0..lay.n {
+                it.zl[i] *= 0.5 + rnd(&mut seed);
+                it.zu[i] *= 0.5 + rnd(&mut seed);
+            }
+            let ml: Vec<f64> = (0..lay.n)
+                .map(|i| if sv.lo[i].is_finite() { 0.02 } else { 0.0 })
+                .collect();
+            let mu: Vec<f64> = (0..lay.n)
+                .map(|i| if sv.hi[i].is_finite() { 0.03 } else { 0.0 })
+                .collect();
+            sv.evaluate(&it.x);
+            let dw = sv.factorise(&it, 0.0).expect("factors");
+            let mut d = Direction::default();
+            sv.direction(&it, &ml, &mu, &mut d);
+            let kkt = sv.assemble(&it, (&ml, &mu), dw);
+            assert_eq!(kkt.dim, kkt.primal + it.yc.len());
+            let xb = sv.kkt_solution(&d);
+            assert!(residual(&kkt, &xb) < 1e-12, "position {position}");
+            for block_order in [true, false] {
+                let xf = faer_solve(&kkt, block_order);
+                let rel = relative_difference(&xf, &xb);
+                assert!(
+                    rel < 1e-8,
+                    "position {position}, block order {block_order}: relative difference \
+                     {rel:e}, residual {:e}",
+                    residual(&kkt, &xf)
+                );
+            }
+        }
+        let task = small_task(true);
+        let select: Vec<usize> = (0..1000).collect();
+        let (out, seen, systems) = crate::strict::nlp::capture_newton_systems(&select, || {
+            super::super::design(&task, None, &super::super::NlpOptions::default())
+        });
+        assert!(out.is_ok());
+        assert!(seen > 5 && systems.len() == seen, "{seen} iterations");
+        for sys in &systems {
+            let mut bs = sys.solver();
+            assert!(bs.factor());
+            bs.solve();
+            let got = bs.solution();
+            assert_eq!(got, bs.recorded(), "iteration {}", sys.index());
+            // the late iterations' systems are ill-conditioned (barrier weights ~ 1/μ): there
+            // two solves of the same system agree in leaving small residuals (a different
+            // system would leave residuals of order one), not to 1e-8 in their solutions
+            let kkt = bs.kkt();
+            let res = residual(&kkt, &got);
+            assert!(res < 1e-6, "iteration {}: residual {res:e}", sys.index());
+            for block_order in [true, false] {
+                let res = residual(&kkt, &faer_solve(&kkt, block_order));
+                assert!(
+                    res < 1e-6,
+                    "iteration {}: faer's residual {res:e}",
+                    sys.index()
                 );
             }
         }

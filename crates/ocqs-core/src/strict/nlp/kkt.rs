@@ -60,6 +60,8 @@ pub(super) struct BlockFactor {
     tmp: Vec<f64>,
     /// the dual regularisation used
     delta_c: f64,
+    /// the shift of the jerk Hessian's diagonal used (zero unless its Cholesky failed)
+    delta_u: f64,
 }
 
 impl BlockFactor {
@@ -104,6 +106,7 @@ impl BlockFactor {
                 self.luu[i * k + i] += delta;
             }
             if cholesky(&mut self.luu, k) {
+                self.delta_u = delta;
                 return true;
             }
             // positive definite in exact arithmetic (barrier terms on every jerk): a failure is
@@ -275,6 +278,28 @@ impl BlockFactor {
             *yi -= (0..5).map(|b| self.x[i * 5 + b] * db[b]).sum::<f64>();
         }
     }
+
+    /// The lower triangle of the block's whole system `[[H, Cᵀ], [C, −δ_c I]]` as the factor
+    /// solved it (with its regularisations), for `h`, `cg` as given to [`Self::factor`]: `push`
+    /// gets `(row, column, value)` over the local indices (the `L + 1` variables, then the 3
+    /// end-condition multipliers at `L + 1 …`). What the block elimination solves, assembled
+    /// for a general sparse solver (`ipm.rs`'s `Solver::assemble`, the tests).
+    pub fn kkt_entries(&self, h: &[f64], cg: &[f64], mut push: impl FnMut(usize, usize, f64)) {
+        let n = self.k + 5;
+        for i in 0..n {
+            for j in 0..=i {
+                let jerk_diagonal = i == j && (U0..U0 + self.k).contains(&i);
+                let shift = if jerk_diagonal { self.delta_u } else { 0.0 };
+                push(i, j, h[i * n + j] + shift);
+            }
+        }
+        for e in 0..3 {
+            for j in 0..n {
+                push(n + e, j, cg[e * n + j]);
+            }
+            push(n + e, n + e, -self.delta_c);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -306,14 +331,17 @@ mod tests {
         let mut f = BlockFactor::default();
         let mut schur = [0.0; 25];
         assert!(f.factor(k, &h, &cg, &mut schur));
-        // full system in the order: all n local vars, then 3 multipliers
+        // full system in the order: all n local vars, then 3 multipliers (what the sparse
+        // comparison of `ipm.rs` assembles, block by block)
         let mut full = DMatrix::<f64>::zeros(n + 3, n + 3);
-        full.view_mut((0, 0), (n, n)).copy_from(&hm);
-        full.view_mut((n, 0), (3, n)).copy_from(&cm);
-        full.view_mut((0, n), (n, 3)).copy_from(&cm.transpose());
-        for e in 0..3 {
-            full[(n + e, n + e)] = -f.delta_c;
-        }
+        f.kkt_entries(&h, &cg, |i, j, v| {
+            full[(i, j)] += v;
+            if i != j {
+                full[(j, i)] += v;
+            }
+        });
+        assert_eq!(full.view((0, 0), (n, n)), hm.view((0, 0), (n, n)));
+        assert_eq!(full.view((n, 0), (3, n)), cm);
         let rhs = DVector::<f64>::from_fn(n + 3, |_, _| rnd());
         let want = full.clone().lu().solve(&rhs).unwrap();
         // structured: interior rhs, reduced border solve (dense 5 × 5 here), back-substitution

@@ -10,8 +10,10 @@
 //!
 //! Files, in the order a plan goes through them: `transcription.rs` (one block's rows),
 //! `problem.rs` (the whole problem), `start.rs` (the start), `ipm.rs` (the iteration),
-//! `kkt.rs` + `dense.rs` (its linear algebra), then this file assembles the trajectory.
+//! `kkt.rs` + `dense.rs` (its linear algebra), then this file assembles the trajectory;
+//! `capture.rs` keeps the iterations' Newton systems for measurement.
 
+mod capture;
 mod dense;
 mod filter;
 mod ipm;
@@ -30,6 +32,7 @@ use crate::report::{JointRow, MethodOutput};
 use crate::task::Task;
 use crate::trajectory::{Piecewise, Trajectory};
 use crate::units::AngleUnit;
+pub use capture::{capture as capture_newton_systems, BlockSolver, KktSystem, NewtonSystem};
 use ipm::Layout;
 use problem::{Grids, HullSets, Problem};
 pub use torque_unconstrained::plan_nlp_torque_unconstrained;
