@@ -70,9 +70,11 @@ fn residual(k: &KktSystem, x: &[f64]) -> f64 {
     n2(&residual_vec(k, x)) / n2(&k.rhs)
 }
 
-/// Human-readable seconds.
+/// Human-readable seconds (`zero pivot` for a failed factorisation's NaN).
 fn fmt_time(t: f64) -> String {
-    if t >= 1e-1 {
+    if t.is_nan() {
+        "zero pivot".to_string()
+    } else if t >= 1e-1 {
         format!("{:.3} s", t)
     } else if t >= 1e-4 {
         format!("{:.3} ms", t * 1e3)
@@ -97,8 +99,9 @@ struct FaerRun {
 }
 
 /// faer's sparse LDLᵀ of `kkt` (ordering `order`, else AMD), `reps` times each part; the
-/// solve refined until its residual is at most `target`.
-fn faer_run(kkt: &KktSystem, order: Option<&[usize]>, target: f64, reps: usize) -> FaerRun {
+/// solve refined until its residual is at most `target`; `None` when the factorisation meets a
+/// zero pivot.
+fn faer_run(kkt: &KktSystem, order: Option<&[usize]>, target: f64, reps: usize) -> Option<FaerRun> {
     let trip: Vec<Triplet<usize, usize, f64>> = kkt
         .entries
         .iter()
@@ -142,9 +145,14 @@ fn faer_run(kkt: &KktSystem, order: Option<&[usize]>, target: f64, reps: usize) 
             MemStack::new(mem),
             Default::default(),
         )
-        .expect("numeric LDLᵀ");
+        .is_ok()
     };
-    let numeric = median_time(reps, || factor(&mut l, &mut mem));
+    if !factor(&mut l, &mut mem) {
+        return None;
+    }
+    let numeric = median_time(reps, || {
+        factor(&mut l, &mut mem);
+    });
     factor(&mut l, &mut mem);
     let ldlt = LdltRef::new(&sym, &l);
     let solve_in_place = |v: &mut [f64], mem: &mut MemBuffer| {
@@ -174,7 +182,7 @@ fn faer_run(kkt: &KktSystem, order: Option<&[usize]>, target: f64, reps: usize) 
         steps
     };
     let refined = median_time(reps, || steps = refine(&mut x, &mut mem));
-    FaerRun {
+    Some(FaerRun {
         symbolic,
         numeric,
         solve,
@@ -183,7 +191,7 @@ fn faer_run(kkt: &KktSystem, order: Option<&[usize]>, target: f64, reps: usize) 
         l_entries: sym.len_val(),
         supernodal: matches!(sym.raw(), SymbolicCholeskyRaw::Supernodal(_)),
         x,
-    }
+    })
 }
 
 /// One measured system: what the table prints.
@@ -221,8 +229,19 @@ fn measure(name: &str, iterations: usize, sys: &NewtonSystem, reps: usize) -> Ro
     let block_factor = median_time(reps, || assert!(bs.factor()));
     let block_solve = median_time(reps, || bs.solve());
     let res_block = residual(&kkt, &x_block);
-    let amd = faer_run(&kkt, None, res_block, reps);
-    let ordered = faer_run(&kkt, Some(&kkt.order), res_block, reps);
+    // a zero pivot is reported as NaN timings
+    let failed = || FaerRun {
+        symbolic: f64::NAN,
+        numeric: f64::NAN,
+        solve: f64::NAN,
+        steps: 0,
+        refined: f64::NAN,
+        l_entries: 0,
+        supernodal: false,
+        x: vec![f64::NAN; kkt.dim],
+    };
+    let amd = faer_run(&kkt, None, res_block, reps).unwrap_or_else(failed);
+    let ordered = faer_run(&kkt, Some(&kkt.order), res_block, reps).unwrap_or_else(failed);
     Row {
         name: name.to_string(),
         iteration: sys.index(),
