@@ -445,24 +445,29 @@ mod tests {
         }
     }
 
+    /// Issue 17's two-joint task (rad) with the same velocity, acceleration and jerk limits `v`,
+    /// `a`, `j` on both joints.
+    fn issue_17_task(v: f64, a: f64, j: f64) -> Task {
+        let spec = crate::task::TaskSpec {
+            via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
+            limits: crate::task::LimitsSpec {
+                velocity: vec![v, v],
+                acceleration: vec![a, a],
+                jerk: vec![j, j],
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        Task::new(spec).unwrap()
+    }
+
     /// A jerk limit 5·10⁴ times the acceleration limit: the interior point meets the barrier
     /// path close to the optimum and then sticks (its line search cannot move the point). Once a
     /// failure that sent the plan to the older designs (13 s of LPs); now the path's last
     /// point is the design, within 10⁻⁵ of the acceleration-limited time.
     #[test]
     fn a_stuck_interior_point_returns_the_last_point_of_its_barrier_path() {
-        let spec = crate::task::TaskSpec {
-            angle_unit: "rad".into(),
-            via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
-            limits: crate::task::LimitsSpec {
-                velocity: vec![1.0, 1.0],
-                acceleration: vec![2.0, 2.0],
-                jerk: vec![1e5, 1e5],
-                ..Default::default()
-            },
-            ..Default::default()
-        };
-        let task = Task::new(spec).unwrap();
+        let task = issue_17_task(1.0, 2.0, 1e5);
         let out = plan_nlp(&task, None, &NlpOptions::default()).unwrap();
         assert_verified(&out.trajectory, &task, PathMode::Constrained);
         // joint 2 reverses at via point 1, so it stops there: 2 rad then 3 rad at 1 rad/s with
@@ -477,17 +482,7 @@ mod tests {
     /// plan or a typed error.
     #[test]
     fn huge_velocity_limits_do_not_panic() {
-        let spec = crate::task::TaskSpec {
-            via_points: vec![vec![0.0, 0.0], vec![1.0, 2.0], vec![0.5, -1.0]],
-            limits: crate::task::LimitsSpec {
-                velocity: vec![1e150, 1e150],
-                acceleration: vec![1.0, 1.0],
-                jerk: vec![1.0, 1.0],
-                ..Default::default()
-            },
-            ..Default::default()
-        };
-        let task = Task::new(spec).unwrap();
+        let task = issue_17_task(1e150, 1.0, 1.0);
         let (frac, _) = phase_grid(&task, 0, 0, 6);
         assert_eq!(frac.len(), 6);
         assert!((frac.iter().sum::<f64>() - 1.0).abs() < 1e-12);
