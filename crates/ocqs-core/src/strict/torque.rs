@@ -390,16 +390,21 @@ impl<'a> Probe<'a> {
         Ok(best)
     }
 
-    /// Peaks at `COARSE_RATE` first (cheap while iterating); when there are none, at the full
-    /// `rate`, so a trajectory is accepted only by the fine scan.
+    /// Peaks above the planning target: [`Probe::violations_above`].
     fn violations(&mut self, traj: &Trajectory, rate: f64) -> Result<Vec<Peak>> {
+        self.violations_above(traj, rate, 1.0 - MARGIN)
+    }
+
+    /// Peaks above `target` at `COARSE_RATE` first (cheap while iterating); when there are
+    /// none, at the full `rate`, so a trajectory is accepted only by the fine scan.
+    fn violations_above(&mut self, traj: &Trajectory, rate: f64, target: f64) -> Result<Vec<Peak>> {
         if rate > COARSE_RATE {
-            let coarse = self.scan(traj, COARSE_RATE)?;
+            let coarse = self.scan_above(traj, COARSE_RATE, target)?;
             if !coarse.is_empty() {
                 return Ok(coarse);
             }
         }
-        self.scan(traj, rate)
+        self.scan_above(traj, rate, target)
     }
 }
 
@@ -412,12 +417,7 @@ pub(crate) fn peaks_above(
     rate: f64,
     target: f64,
 ) -> Result<Vec<Peak>> {
-    let mut probe = Probe::new(lim);
-    let coarse = probe.scan_above(traj, COARSE_RATE.min(rate), target)?;
-    if !coarse.is_empty() || rate <= COARSE_RATE {
-        return Ok(coarse);
-    }
-    probe.scan_above(traj, rate, target)
+    Probe::new(lim).violations_above(traj, rate, target)
 }
 
 /// Gravity at the configurations every trajectory must pass (`rows` of the via points): beyond a

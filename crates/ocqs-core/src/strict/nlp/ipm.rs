@@ -1009,17 +1009,20 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut saved: Option<Iterate> = None;
     let mut stop = Termination::new();
     // the last point of the barrier path met, for a solve that ends stuck or out of iterations
-    let mut on_path: Option<(Iterate, f64)> = None;
+    // (`None` also when that point's barrier is above `FALLBACK_MU`: it would not be returned)
+    let mut on_path: Option<Iterate> = None;
     let mut stuck = Stuck::default();
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
         converged: false,
     };
-    let fell_back = |on_path: Option<(Iterate, f64)>, it: Iterate, iter| match on_path {
-        Some((point, mu)) if mu <= FALLBACK_MU => {
+    let fell_back = |on_path: Option<Iterate>, it: Iterate, iter| match on_path {
+        Some(point) => {
             if trace {
-                eprintln!("nlp {iter:3}: stuck or out of iterations: the barrier path's point at mu {mu:.2e}");
+                eprintln!(
+                    "nlp {iter:3}: stuck or out of iterations: the barrier path's last point"
+                );
             }
             Outcome {
                 iterate: point,
@@ -1027,7 +1030,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 converged: true,
             }
         }
-        _ => failed(it, iter),
+        None => failed(it, iter),
     };
     for iter in 0..set.max_iter {
         // a time limit fails this solve: the rounds keep the last clean solution
@@ -1069,7 +1072,8 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
             };
         }
         if m.pinf <= ACCEPTABLE_PRIMAL && m.dinf <= ACCEPTABLE_DUAL {
-            on_path = Some((it.clone(), m.mu_avg));
+            // cloned only when it could be returned (the early path points never are)
+            on_path = (m.mu_avg <= FALLBACK_MU).then(|| it.clone());
         }
         if stuck.at(p, &sv.lay, &it, &m) {
             return fell_back(on_path, it, iter);
