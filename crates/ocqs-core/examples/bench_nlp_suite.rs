@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p ocqs-core --example bench_nlp_suite -- [tasks] [baseline file]`
 //! The baseline's durations are computed once and cached in the file (default
-//! `target/nlp_suite_baseline.txt`): the portfolio takes minutes.
+//! `target/nlp_suite_baseline.txt`): the portfolio takes minutes. `DUMP=file` writes each
+//! task's design duration and iterations.
 
 #[path = "support/tasks.rs"]
 mod tasks;
@@ -87,6 +88,15 @@ fn main() {
         })
         .collect();
     let wall = t0.elapsed().as_secs_f64();
+    // DUMP=file: every task's design duration (NaN when it failed) and iterations, to compare
+    // two versions of the design task by task
+    if let Some(path) = std::env::var_os("DUMP") {
+        let text: String = res
+            .iter()
+            .map(|(r, _, it)| format!("{:.12} {it}\n", r.as_ref().map_or(f64::NAN, |d| *d)))
+            .collect();
+        std::fs::write(path, text).expect("write the dump");
+    }
     let (mut ok, mut fail, mut below, mut worse) = (0, 0, 0, 0);
     let mut rel = Vec::new();
     for (i, ((t, moving), (r, dt, it))) in cases.iter().zip(&res).enumerate() {
@@ -138,6 +148,8 @@ fn main() {
             q(1.0)
         );
     }
+    let iterations: usize = res.iter().map(|r| r.2).sum();
+    println!("interior-point iterations: {iterations} in all");
     let mut times: Vec<f64> = res.iter().map(|r| r.1).collect();
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
     println!(

@@ -3,7 +3,8 @@
 //! unconstrained torque-aware experiment (`internals::plan_nlp_torque_unconstrained`).
 //!
 //! `cargo run --release -p ocqs-core --example bench_torque_design -- [JOINT LIMIT_NM]`
-//! (default: joint 1 at 3 N·m). Timings here are not speed claims (no peer in the process).
+//! (default: joint 1 at 3 N·m; `PATHS=unconstrained` or `constrained` plans one path mode).
+//! Timings here are not speed claims (no peer in the process).
 
 use ocqs_core::{examples, plan, Method, PathMode, PlanOptions, Task};
 use std::time::Instant;
@@ -17,7 +18,12 @@ fn main() -> ocqs_core::Result<()> {
         t[joint - 1] = limit;
     }
     let task = Task::new(spec)?;
+    // PATHS=unconstrained (or constrained): that path mode only
+    let only = std::env::var("PATHS").ok();
     for path in [PathMode::Constrained, PathMode::Unconstrained] {
+        if only.as_deref().is_some_and(|p| p != path.as_str()) {
+            continue;
+        }
         let t0 = Instant::now();
         let res = plan(&task, &PlanOptions::new(Method::Strict, path))?;
         println!(

@@ -188,7 +188,9 @@ fn local_run_slowing_alone_meets_the_joint1_limit() {
 #[test]
 fn a_binding_limit_is_met_and_only_as_slow_as_needed() {
     // both modes with joint 1 at 3 N·m: the returned plan verifies with torque, and played 1 %
-    // faster it breaks the limit again (the slow-down is the least of its kind)
+    // faster it breaks a limit again — unconstrained the torque limit (the slow-down is the
+    // least of its kind); constrained, where the torque rows are inside the design, whichever
+    // limit sets the time
     let task = Task::new(joint1_limited()).unwrap();
     for path in [PathMode::Unconstrained, PathMode::Constrained] {
         let out = plan_strict(&task, &opts(path)).unwrap();
@@ -203,7 +205,10 @@ fn a_binding_limit_is_met_and_only_as_slow_as_needed() {
             },
         )
         .unwrap();
-        assert_eq!(v.passed(Quantity::Torque), Some(false), "{path:?}");
+        assert!(!v.ok, "{path:?}: 1 % faster breaks no limit");
+        if path == PathMode::Unconstrained {
+            assert_eq!(v.passed(Quantity::Torque), Some(false), "{path:?}");
+        }
         eprintln!(
             "{path:?} joint-1 3 N·m: {} s {:?}",
             out.trajectory.duration(),

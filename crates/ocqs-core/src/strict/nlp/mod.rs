@@ -65,12 +65,21 @@ const HULL_ROUNDS: usize = 4;
 
 /// Barrier parameter and bound push of a warm start (the previous solution sits on its active
 /// bounds; it is moved this far inside them and its multipliers set to this complementarity).
-const WARM_MU: f64 = 1e-4;
-const WARM_PUSH: f64 = 1e-3;
+/// Re-centring well inside pays: on the 300-task suite (`examples/bench_nlp_suite.rs`) 1e-3 and
+/// 1e-2 took fewer iterations than 1e-4 and 1e-5, and 1e-6 more (docs/strict.md §4c).
+const WARM_MU: f64 = 1e-3;
+const WARM_PUSH: f64 = 1e-2;
 /// Iteration cap of a warm round: a refined grid started next to the last solution converges in
 /// a few tens of iterations or not at all (then the last clean solution is kept), so a failing
 /// round should not run to the cold solve's cap.
 const WARM_MAX_ITER: usize = 80;
+
+/// Tolerance of the split rounds' solves (`ipm::Settings::tol`; the scaled dual error's is
+/// [`SPLIT_DUAL_TOL`]). Their solution only decides the next grid and is then pushed
+/// [`WARM_MU`] inside its bounds for the next solve, so the digits a 1e-9 solve adds are thrown
+/// away; the hull-only rounds that end the design solve to the full tolerance.
+const SPLIT_TOL: f64 = 1e-6;
+const SPLIT_DUAL_TOL: f64 = 1e-4;
 
 /// What the design found.
 #[derive(Debug, Clone)]
@@ -220,6 +229,16 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         let (start, set) = match next.take() {
             None => (ipm::Start::Cold(start::start(&p)), cold),
             Some(it) => (ipm::Start::Warm(it), warm),
+        };
+        // a split round's solution only decides the next grid
+        let set = if round < opts.rounds {
+            ipm::Settings {
+                tol: SPLIT_TOL,
+                dual_tol: SPLIT_DUAL_TOL,
+                ..set
+            }
+        } else {
+            set
         };
         let out = ipm::solve(&p, start, &set);
         iterations += out.iterations;

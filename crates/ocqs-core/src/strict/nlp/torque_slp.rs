@@ -650,16 +650,16 @@ mod tests {
         Task::new(spec).unwrap()
     }
 
-    /// On suite task 8 the torque peaks between the rows' instants (a wide gap between two
-    /// knots), so the design alone leaves a peak that the torque stage would slow down; the
-    /// refinement adds instants there until the torque stage's scan finds none.
+    /// On suite task 8, with rows half as dense as the design's, the torque peaks between the
+    /// rows' instants, so the design alone leaves a peak that the torque stage would slow down;
+    /// the refinement adds instants there until the torque stage's scan finds none.
     #[test]
     fn refinement_closes_the_torque_between_the_rows() {
         let task = suite_task_8();
         let kin = crate::strict::nlp::plan_nlp(&task, None, &Default::default()).unwrap();
         let lim = TorqueLimits::of(&task).unwrap();
         let peaks = |rounds: usize| {
-            let d = design_with(&task, &kin.trajectory, MIN_INSTANTS, rounds)
+            let d = design_with(&task, &kin.trajectory, MIN_INSTANTS / 2, rounds)
                 .unwrap()
                 .unwrap();
             let traj = super::super::trajectory(&task, &d).unwrap();
