@@ -20,7 +20,9 @@
 //!    velocity and acceleration limit is planned `TIME_ULPS · ε · T · (next limit)` below the
 //!    task's, `T` an over-estimate of the duration (the stop-and-go time, [`DURATION_SLACK`]
 //!    times): the rounding then stays inside the task's limit. Margins below [`MIN_MARGIN`] of
-//!    the limit are not applied (ordinary tasks plan with their limits bit for bit).
+//!    the limit are not applied (ordinary tasks plan with their limits bit for bit); a ramp
+//!    whose margin would exceed [`MAX_MARGIN`] is lengthened until it does not (the jerk, or
+//!    acceleration, lowered: [`least_phase`]), never below what the boundary states need.
 
 use crate::profile::{least_stop, min_time_run, KinLimits, Side};
 use crate::task::Task;
@@ -88,8 +90,9 @@ pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
     if !(total.is_finite() && total > 0.0) {
         return w.out;
     }
-    if shortest.is_finite() && shortest > 0.0 {
-        let least_phase = RAMP_FLOOR * shortest;
+    let t_est = DURATION_SLACK * total;
+    let least_phase = least_phase(shortest, t_est);
+    if least_phase > 0.0 {
         for j in 0..nj {
             let l = w.lims[j];
             let least_a = least_factor(task, j, 2) / w.out.factors[j][1];
@@ -100,10 +103,15 @@ pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
                 TOO_SHORT,
             );
             let l = w.lims[j];
-            w.cap(j, 2, l.acceleration / (least_phase * l.jerk), TOO_SHORT);
+            let least_j = least_jerk_factor(task, j, &l);
+            w.cap(
+                j,
+                2,
+                (l.acceleration / (least_phase * l.jerk)).max(least_j),
+                TOO_SHORT,
+            );
         }
     }
-    let t_est = DURATION_SLACK * total;
     for j in 0..nj {
         for (q, d) in margins(&w.lims[j], t_est).into_iter().enumerate() {
             let least = least_factor(task, j, q + 1) / w.out.factors[j][q];
@@ -111,6 +119,57 @@ pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
         }
     }
     w.out
+}
+
+/// The shortest ramp `A/J` (or `V/A`) the planner may be asked to resolve: [`RAMP_FLOOR`] of the
+/// shortest segment, and at least the ramp whose rounding margin at the plan's end `t_est`
+/// ([`margins`]) is [`MAX_MARGIN`] of its limit. A shorter ramp, late in a long plan (another
+/// joint's brake from a huge boundary speed lasting 10⁸ s), lasts a few ulps of its start
+/// instant, and `J·ulp(t)` then exceeds any margin the acceleration can keep: planned at this
+/// length, the rounding stays inside the margin. 0 when neither bound is positive.
+fn least_phase(shortest: f64, t_est: f64) -> f64 {
+    let by_segment = if shortest.is_finite() && shortest > 0.0 {
+        RAMP_FLOOR * shortest
+    } else {
+        0.0
+    };
+    let by_resolution = TIME_ULPS * f64::EPSILON * t_est / MAX_MARGIN;
+    by_segment.max(by_resolution)
+}
+
+/// How many times the least jerk a boundary state needs ([`least_jerk_factor`]) a jerk limit
+/// is kept above when it is lowered: room for the velocity margin applied after it.
+const JERK_ROOM: f64 = 2.0;
+
+/// The least factor on joint `j`'s jerk limit (as in `l`) that leaves its boundary states
+/// feasible: moving at `u` with acceleration `w` along the motion, the speed reaches at least
+/// `u + w²/(2J)` (`w > 0`; else `w²/(2J) − u`, `strict::boundary::least_peak_speed`), so the
+/// jerk is kept at [`JERK_ROOM`] times the one that brings that to the velocity limit. A jerk
+/// lowered for the time axis must not make the task infeasible (soak task 1759 of seed 7: a
+/// start at 0.002 rad/s with 0.65 rad/s² along the motion then reached 0.056 rad/s, over its
+/// 0.020 rad/s limit, and the plan was refused for it).
+fn least_jerk_factor(task: &Task, j: usize, l: &KinLimits) -> f64 {
+    let ends = [
+        (task.start_velocity()[j], task.start_acceleration()[j]),
+        (-task.end_velocity()[j], task.end_acceleration()[j]),
+    ];
+    ends.iter()
+        .filter(|(v, a)| *v != 0.0 || *a != 0.0)
+        .map(|&(v, a)| {
+            let s = if v != 0.0 { v.signum() } else { a.signum() };
+            let (u, w) = (v.abs(), s * a);
+            let room = if w > 0.0 {
+                l.velocity - u
+            } else {
+                l.velocity + u
+            };
+            if room > 0.0 {
+                JERK_ROOM * w * w / (2.0 * room) / l.jerk
+            } else {
+                1.0
+            }
+        })
+        .fold(0.0f64, f64::max)
 }
 
 /// The limits as capped so far, and the factors that make them.
