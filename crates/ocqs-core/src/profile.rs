@@ -69,6 +69,18 @@ impl State {
         }
         s
     }
+
+    /// The state `t` seconds before this one under constant jerk `jerk`, with the zero
+    /// acceleration of [`State::after_phase`] (a phase laid out backward from its end: a ramp
+    /// that starts at zero acceleration starts there exactly).
+    #[inline]
+    pub fn before_phase(self, jerk: f64, t: f64) -> State {
+        let mut s = self.advance(jerk, -t);
+        if s.a.abs() <= ZERO_ACCELERATION_ULPS * f64::EPSILON * (self.a.abs() + (jerk * t).abs()) {
+            s.a = 0.0;
+        }
+        s
+    }
 }
 
 /// A start state and constant-jerk phases.

@@ -18,9 +18,10 @@
 //! 3. `turns`: the stops where the joint reverses — extra turns, a stop placed for a moving
 //!    boundary (`settle`), the coordinate descent over the turn accelerations;
 //! 4. `synchronise`: every joint brought to one duration (uniform scaling, a stretched run, a
-//!    dwell);
+//!    dwell); `anchor`: a run arriving from far beyond the via values laid out from its end;
 //! 5. `passage`: each joint's via instants, the first passages of its via values.
 
+mod anchor;
 mod boundary_lead;
 mod motion;
 mod passage;

@@ -8,6 +8,7 @@
 //! rest. Moving boundaries can leave gaps in the durations a joint can take; then the common time
 //! is raised to one every joint reaches ([`JointMotion::later_duration`]) and all start over.
 
+use super::anchor::anchored_at_end;
 use super::JointMotion;
 use crate::error::{Error, Location, Result};
 use crate::numeric::tolerance::ULP_RTOL;
@@ -86,17 +87,21 @@ impl JointMotion {
                 }
             }
         };
+        // a run (or the end's brake) arriving from far beyond the via values is laid out from
+        // its exact end (`anchor`)
+        let values = self.cut.values.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (r, run) in self.runs.iter().enumerate() {
             dwell_here(r, &mut out);
             let p = run.profile().oriented(self.pos[r], self.sign(r));
-            out.push(match scale {
+            let p = match scale {
                 Some(k) => p.time_scaled(k),
                 None => p,
-            });
+            };
+            out.extend(anchored_at_end(p, self.pos[r + 1], values));
         }
         dwell_here(self.runs.len(), &mut out);
-        if let Some(p) = &self.post {
-            out.push(p.clone());
+        if let (Some(p), Some(&qe)) = (&self.post, self.cut.values.last()) {
+            out.extend(anchored_at_end(p.clone(), qe, values));
         }
         out
     }
