@@ -54,10 +54,13 @@ fn ten_thousand_via_points_plan_verified_unconstrained() {
 /// (via points missed: via instants off the pieces; position steps: pieces whose breaks round
 /// an ulp off their phases at a large time, or a long cruise from far away whose end the
 /// verifier could only compute to ulps of its terms), and one that a drift-free clock alone
-/// broke (a phase shorter than an ulp of its start time).
+/// broke (a phase shorter than an ulp of its start time). Since 2026-12-22 also tasks 134 and
+/// 232 (acceleration ramps a few ulps of their start instant long, `J·ulp(t)` over the limit)
+/// and 184 (a run back from −5·10¹¹ rad, integrated from there, ended 1.7·10⁻⁴ rad off its
+/// stop).
 #[test]
 fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
-    for i in [6u64, 17, 128, 192, 241, 265, 269, 299] {
+    for i in [6u64, 17, 128, 134, 184, 192, 232, 241, 265, 269, 299] {
         let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut u = || rng.uniform(0.0, 1.0);
         let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
