@@ -87,8 +87,8 @@ impl JointMotion {
                 }
             }
         };
-        // a run (or the end's brake) arriving from far beyond the via values is laid out from
-        // its exact end (`anchor`)
+        // a run (or the end's brake) arriving from far beyond the via values, or drifting off
+        // its stop, is laid out from its exact end (`anchor`)
         let values = self.cut.values.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (r, run) in self.runs.iter().enumerate() {
             dwell_here(r, &mut out);
@@ -100,7 +100,9 @@ impl JointMotion {
             out.extend(anchored_at_end(p, self.pos[r + 1], values));
         }
         dwell_here(self.runs.len(), &mut out);
-        if let (Some(p), Some(&qe)) = (&self.post, self.cut.values.last()) {
+        if let Some(p) = &self.post {
+            // the end brake, played backward, ends at the last via value
+            let qe = self.cut.values.last().copied().unwrap_or(p.end().p);
             out.extend(anchored_at_end(p.clone(), qe, values));
         }
         out
