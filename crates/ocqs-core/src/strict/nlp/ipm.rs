@@ -1012,6 +1012,8 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     // (`None` also when that point's barrier is above `FALLBACK_MU`: it would not be returned)
     let mut on_path: Option<Iterate> = None;
     let mut stuck = Stuck::default();
+    // once a free step has been taken back, the solve stays monotone (see `next_barrier`)
+    let mut free_failed = false;
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
@@ -1043,6 +1045,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
             let worst = history.iter().copied().fold(0.0, f64::max);
             if !(m.kkt <= KKT_DECREASE * worst) {
                 it = prev;
+                free_failed = true;
                 let (entered, mu) = enter_monotone(&mut sv, &it, set, worst, &mut buf.scratch);
                 mode = entered;
                 history.clear();
@@ -1097,7 +1100,7 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                     &mut sv,
                     &it,
                     &m,
-                    (mu, filter, *entry),
+                    (mu, filter, *entry, !free_failed),
                     set,
                     &mut buf.scratch,
                     trace,
@@ -1350,13 +1353,16 @@ fn free_direction(
 }
 
 /// Monotone mode, before its step: if the barrier problem at `mu` is solved, either hand back
-/// to the free mode (returns `true`: the KKT error has fallen below [`MONOTONE_EXIT`] of
-/// `entry`) or lower μ by the Fiacco–McCormick update and forget the filter.
+/// to the free mode (returns `true`: `may_free` and the KKT error has fallen below
+/// [`MONOTONE_EXIT`] of `entry`) or lower μ by the Fiacco–McCormick update and forget the filter.
+/// (`may_free` is false once a free step of this solve was taken back: going back to the free
+/// mode after that costs a wasted factorisation each time its step is refused again, and on the
+/// suite of docs/strict.md §4c it never paid.)
 fn next_barrier(
     sv: &mut Solver,
     it: &Iterate,
     m: &Measures,
-    (mu, filter, entry): (&mut f64, &mut super::filter::Filter, f64),
+    (mu, filter, entry, may_free): (&mut f64, &mut super::filter::Filter, f64, bool),
     set: &Settings,
     scratch: &mut BlockWork,
     trace: bool,
@@ -1365,7 +1371,7 @@ fn next_barrier(
     if e_mu > BARRIER_SOLVED * *mu {
         return false;
     }
-    if m.kkt <= MONOTONE_EXIT * entry {
+    if may_free && m.kkt <= MONOTONE_EXIT * entry {
         if trace {
             eprintln!("      barrier problem at mu {mu:.2e} solved: free mode");
         }
