@@ -2,10 +2,13 @@
 //! both path modes, in release, counting outcomes. A benchmark script, not CI.
 //!
 //! ```text
-//! cargo run --release -p ocqs-core --example soak -- --tasks 100000 --seed 1 [--threads 1]
-//!     [--time-limit 10] [--hang 60] [--max-seconds S] [--out soak.md] [--log soak.tsv]
-//!     [--only I[,J...] [--combo K]]
+//! cargo run --release -p ocqs-core --example soak -- [--from 0] --tasks 100000 --seed 1
+//!     [--threads 1] [--time-limit 10] [--hang 60] [--max-seconds S] [--out soak.md]
+//!     [--log soak.tsv] [--only I[,J...] [--combo K]]
 //! ```
+//!
+//! `--from F` runs tasks `F..tasks`: a run split over processes (task i depends on the seed and
+//! i alone); `benches/soak_summary.py` sums their logs.
 //!
 //! Task i is `hostile::small_task` (the harnesses' definition: 1–3 joints, 2–5 via points,
 //! limits log-uniform over 12 decades around a base scale spanning 12, moving boundaries in
@@ -95,6 +98,8 @@ struct Record {
 }
 
 struct Args {
+    /// the first task index: a run split over processes covers `from..tasks` each
+    from: usize,
     tasks: usize,
     seed: u64,
     threads: usize,
@@ -110,6 +115,7 @@ struct Args {
 
 fn parse_args() -> Args {
     let mut a = Args {
+        from: 0,
         tasks: 1000,
         seed: 1,
         threads: 1,
@@ -122,7 +128,8 @@ fn parse_args() -> Args {
         combo: None,
     };
     let mut it = std::env::args().skip(1);
-    let usage = "usage: soak [--tasks N] [--seed S] [--threads T] [--time-limit SECONDS] \
+    let usage =
+        "usage: soak [--from F] [--tasks N] [--seed S] [--threads T] [--time-limit SECONDS] \
                  [--hang SECONDS] [--max-seconds S] [--out FILE.md] [--log FILE.tsv] \
                  [--only I[,J...] [--combo 0-5]]";
     while let Some(flag) = it.next() {
@@ -139,6 +146,7 @@ fn parse_args() -> Args {
             })
         }
         match flag.as_str() {
+            "--from" => a.from = num(&flag, value()),
             "--tasks" => a.tasks = num(&flag, value()),
             "--seed" => a.seed = num(&flag, value()),
             "--threads" => a.threads = num::<usize>(&flag, value()).max(1),
@@ -357,11 +365,15 @@ fn summary(args: &Args, records: &[Record], wall: f64, commit: &str) -> String {
         "Soak: {n} tasks, seed {}, {} thread(s), time_limit {} s per plan, commit {commit}\n",
         args.seed, args.threads, args.time_limit
     );
-    if n < args.tasks {
+    if args.from + n < args.tasks {
         let _ = writeln!(
             s,
-            "(--max-seconds {} reached: tasks 0..{n} of the {} asked for, every one finished)\n",
-            args.max_seconds, args.tasks
+            "(--max-seconds {} reached: tasks {}..{} of {}..{} asked for, every one finished)\n",
+            args.max_seconds,
+            args.from,
+            args.from + n,
+            args.from,
+            args.tasks
         );
     }
     let _ = writeln!(
@@ -592,7 +604,7 @@ fn main() {
         return;
     }
 
-    let next = AtomicUsize::new(0);
+    let next = AtomicUsize::new(args.from);
     let done = AtomicUsize::new(0);
     let finished = AtomicBool::new(false);
     // per worker: the task it is planning and since when (the watchdog reads it)
@@ -685,7 +697,7 @@ fn main() {
                     let el = t0.elapsed().as_secs_f64();
                     eprintln!(
                         "progress: {d}/{} tasks in {el:.0} s ({:.2}/s)",
-                        args.tasks,
+                        args.tasks.saturating_sub(args.from),
                         d as f64 / el
                     );
                 }
