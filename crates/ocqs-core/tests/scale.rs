@@ -28,11 +28,16 @@ fn issue_task(v: f64, a: f64, j: f64) -> Task {
 }
 
 fn strict(task: &Task, path: PathMode) -> ocqs_core::PlanResult {
+    strict_as(&format!("{path:?}"), task, path)
+}
+
+/// The strict plan of `task` in `path`, verified; `label` names it in a failure.
+fn strict_as(label: &str, task: &Task, path: PathMode) -> ocqs_core::PlanResult {
     let r = plan(task, &PlanOptions::new(Method::Strict, path))
-        .unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
     assert!(
         r.verification.ok,
-        "{path:?}: {:?}",
+        "{label}: {:?}",
         r.verification.violations.first()
     );
     r
@@ -64,16 +69,7 @@ fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
         let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut u = || rng.uniform(0.0, 1.0);
         let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
-        let r = plan(
-            &task,
-            &PlanOptions::new(Method::Strict, PathMode::Unconstrained),
-        )
-        .unwrap_or_else(|e| panic!("task {i}: {e}"));
-        assert!(
-            r.verification.ok,
-            "task {i}: {:?}",
-            r.verification.violations.first()
-        );
+        strict_as(&format!("task {i}"), &task, PathMode::Unconstrained);
     }
 }
 
@@ -82,16 +78,7 @@ fn strict_toml(name: &str, toml: &str) {
     let task = TaskSpec::from_toml_str(toml)
         .and_then(Task::new)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-    let r = plan(
-        &task,
-        &PlanOptions::new(Method::Strict, PathMode::Unconstrained),
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert!(
-        r.verification.ok,
-        "{name}: {:?}",
-        r.verification.violations.first()
-    );
+    strict_as(name, &task, PathMode::Unconstrained);
 }
 
 /// Soak tasks 1 and 793 of seed 7 (`soak --seed 7 --only I --combo 1`): one joint brakes a
