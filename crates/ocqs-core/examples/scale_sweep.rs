@@ -114,7 +114,17 @@ fn main() {
             let opts = ocqs_core::PlanOptions::new(Method::Strict, path);
             let out = ocqs_core::plan(&task, &opts);
             let key = match &out {
-                Ok(r) if r.verification.ok => "verified".to_string(),
+                Ok(r) if r.verification.ok => {
+                    let last_resort = r
+                        .notes
+                        .iter()
+                        .any(|n| n.contains("stop-and-go design planned"));
+                    if last_resort {
+                        "verified (stop-and-go design)".to_string()
+                    } else {
+                        "verified".to_string()
+                    }
+                }
                 Ok(r) => {
                     if only.is_some() {
                         println!("notes: {:?}", r.notes);
@@ -131,6 +141,8 @@ fn main() {
                     }
                     if internal {
                         "internal error".into()
+                    } else if m.contains("no constrained strict plan found") {
+                        "InfeasibleError: no design found a plan".into()
                     } else {
                         match e {
                             ocqs_core::Error::Task { .. } => "TaskError".into(),

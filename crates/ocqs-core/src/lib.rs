@@ -117,7 +117,7 @@ pub mod internals {
     pub use crate::strict::constrained::plan as plan_constrained_portfolio;
     /// The members of the constrained portfolio alone (`examples/exp_*.rs`).
     pub use crate::strict::constrained::{
-        plan_lp as plan_lp_design, plan_profiles as plan_profile_design,
+        plan_lp as plan_lp_design, plan_profiles as plan_profile_design, plan_stop_and_go,
         plan_with as plan_constrained_portfolio_with, via_intervals, LpOptions,
     };
     /// The interior point's Newton systems (`examples/bench_kkt_faer.rs`).

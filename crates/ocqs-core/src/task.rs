@@ -677,6 +677,11 @@ pub struct Task {
     /// The robot's inverse dynamics (shared by the copies of [`Task::with_intervals`]).
     model: Option<Arc<dyn InverseDynamics>>,
     spec: TaskSpec,
+    /// `[velocity, acceleration, jerk]` per joint: how far, relative to this task's limits, they
+    /// are below those of the task they were made from (the strict planner's working limits,
+    /// `strict::working_limits`): how far `strict::check` may let a plan exceed them. Empty for
+    /// a task given by a user.
+    working_slack: Vec<[f64; 3]>,
 }
 
 fn check_vector(field: &str, v: &[f64], n_joints: usize, positive: bool) -> Result<()> {
@@ -940,6 +945,7 @@ impl Task {
             angle_unit: unit,
             model,
             spec,
+            working_slack: Vec::new(),
         })
     }
 
@@ -1053,6 +1059,40 @@ impl Task {
             }
         }
         Task::with_model(spec, self.model.clone())
+    }
+
+    /// This task with the margins its limits keep below those of the task it was made from
+    /// (the field's doc).
+    pub(crate) fn with_working_slack(mut self, slack: Vec<[f64; 3]>) -> Task {
+        self.working_slack = slack;
+        self
+    }
+
+    /// The margins of [`Task::with_working_slack`] (empty: none).
+    pub(crate) fn working_slack(&self) -> &[[f64; 3]] {
+        &self.working_slack
+    }
+
+    /// Segment `i` alone: the two-via-point task from via point i to via point i+1 (with this
+    /// task's limits, robot and working slack), at rest at the ends that are interior via points
+    /// and with this task's boundary values at the path's ends. The stop-and-go design plans each.
+    pub(crate) fn segment(&self, i: usize) -> Result<Task> {
+        let mut spec = self.spec.clone();
+        spec.via_points = self.spec.via_points[i..=i + 1].to_vec();
+        spec.intervals = None;
+        spec.timing = Timing::default();
+        let last = self.n_via() - 2;
+        let b = &mut spec.boundary;
+        if i > 0 {
+            b.start_velocity = None;
+            b.start_acceleration = None;
+        }
+        if i < last {
+            b.end_velocity = None;
+            b.end_acceleration = None;
+        }
+        Ok(Task::with_model(spec, self.model.clone())?
+            .with_working_slack(self.working_slack.clone()))
     }
 
     /// A copy through other via points (rows via points, in the task's own unit), without

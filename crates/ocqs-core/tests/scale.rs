@@ -73,6 +73,62 @@ fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
     }
 }
 
+/// The hostile tasks of `scale_sweep -- 300 18` that no constrained design planned ("no
+/// constrained strict plan found": the full-space design did not converge, the older designs
+/// failed their checks) although their unconstrained plans verify: since 2026-12-22 the
+/// portfolio's last resort, the stop-and-go design (`strict/constrained/stop_and_go.rs`), plans
+/// them verified.
+#[test]
+fn hostile_tasks_of_seed_18_plan_verified_constrained() {
+    for i in [15u64, 61, 134, 209] {
+        let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut u = || rng.uniform(0.0, 1.0);
+        let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
+        strict_as(&format!("task {i}"), &task, PathMode::Constrained);
+    }
+}
+
+/// Soak tasks 4182 and 30198 of seed 1 (`soak --seed 1 --only I`; 20328 is a third case of the
+/// same): strict constrained plans returned with `verification.ok == false` (a velocity 10⁻⁶
+/// relative over, a jerk over in its last digits). `strict::check` allowed every joint the largest working-limit margin of any
+/// joint (and on the jerk, which gets none), so the full-space design's output, over the limit
+/// of a joint planned with its own limits, passed it. The slack is now per joint and per
+/// quantity, what its working limits keep below the task's (`WorkingLimits::slack`).
+#[test]
+fn the_check_allows_a_joint_only_its_own_working_margin() {
+    let tasks = [
+        (
+            4182,
+            "angle_unit = \"deg\"
+via_points = [[-9.44478190351594, -4.509107525654711], [12.04349375574491, -11.037744237278163], \
+[5.295992016074318, -3.497782440594115], [6.378383901841046, 2.619591241726499]]
+[limits]
+velocity = [4096941.276324331, 0.007278895600855503]
+acceleration = [3204.8070648962075, 0.008582747182558206]
+jerk = [1189889862.3212838, 23.257598868017986]",
+        ),
+        (
+            30198,
+            "angle_unit = \"deg\"
+via_points = [[-8438.85929390678, -5371.7034104257655, 13781.347441184098], \
+[-6844.8822729403055, 22896.391745651552, -1329.2652705831883], \
+[19056.326790608637, -21147.245393086847, -21326.890291482934], \
+[2286.516084519276, 2057.0920198248987, -14168.325904470283], \
+[17636.50539987101, -6795.974995235324, -1766.3376252518965]]
+[limits]
+velocity = [1140440531.342544, 573.6049951629349, 606123.7275090261]
+acceleration = [1730.470512198365, 11315926817.131643, 3564374.0017214213]
+jerk = [931321933.9155673, 0.11178832113152007, 281.95536146154535]",
+        ),
+    ];
+    for (i, toml) in tasks {
+        let task = TaskSpec::from_toml_str(toml)
+            .and_then(Task::new)
+            .unwrap_or_else(|e| panic!("task {i}: {e}"));
+        strict_as(&format!("soak task {i}"), &task, PathMode::Constrained);
+    }
+}
+
 /// A strict unconstrained plan of a task file, verified.
 fn strict_toml(name: &str, toml: &str) {
     let task = TaskSpec::from_toml_str(toml)

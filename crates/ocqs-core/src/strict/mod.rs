@@ -167,7 +167,7 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let unit = task.angle_unit();
     let in_unit = traj.to_unit(unit);
     let mut opts = VerifyOptions::new(path);
-    opts.limit_slack = working_limits::limit_slack(task, traj.duration());
+    opts.limit_slack = task.working_slack().to_vec();
     let v = crate::verify::verify_kinematics(&in_unit, task, &opts)?;
     let Some(first) = v.violations.first() else {
         return Ok(());

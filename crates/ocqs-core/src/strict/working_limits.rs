@@ -59,6 +59,19 @@ pub(crate) struct WorkingLimits {
     pub capped: Vec<(usize, &'static str, &'static str, f64, f64)>,
 }
 
+impl WorkingLimits {
+    /// How far, relative to joint j's working velocity, acceleration and jerk limits, a plan
+    /// may exceed them and still honour the task's own: `1/factor − 1` — what `strict::check`
+    /// allows, and no more (a joint planned with its own limits gets none: another joint's
+    /// margin would let its plan through over the task's limit).
+    pub fn slack(&self) -> Vec<[f64; 3]> {
+        self.factors
+            .iter()
+            .map(|f| f.map(|x| 1.0 / x - 1.0))
+            .collect()
+    }
+}
+
 /// The task the strict planner plans: `None` when it is the task itself (nothing to change),
 /// else a copy with the working limits, and what was capped.
 pub(crate) fn working_task(task: &Task) -> Option<(Task, WorkingLimits)> {
@@ -68,7 +81,9 @@ pub(crate) fn working_task(task: &Task) -> Option<(Task, WorkingLimits)> {
     }
     // a copy the task's own validation refuses (a boundary value on a limit, rounded) is planned
     // with the task's limits as they are
-    task.scaled_per_joint(&w.factors).ok().map(|t| (t, w))
+    task.scaled_per_joint(&w.factors)
+        .ok()
+        .map(|t| (t.with_working_slack(w.slack()), w))
 }
 
 /// The factors of [`working_task`].
@@ -205,16 +220,6 @@ pub(crate) const CANNOT_BIND: &str = "cannot bind on this task";
 
 /// Why a limit was capped: its phases would be shorter than the time axis can resolve.
 pub(crate) const TOO_SHORT: &str = "makes phases too short for the time axis";
-
-/// The slack `strict::check` allows a plan of the working limits above its velocity,
-/// acceleration and jerk limits: the margin the working limits keep for the time axis'
-/// resolution at `duration` (the planner's rounding may use it; the task's own limits, verified
-/// by `plan`, still hold).
-pub(crate) fn limit_slack(task: &Task, duration: f64) -> f64 {
-    (0..task.n_joints())
-        .flat_map(|j| margins(&task.kin_limits(j), duration))
-        .fold(0.0f64, f64::max)
-}
 
 /// The relative margins `[velocity, acceleration]` that cover the rounding of break times over
 /// `duration` seconds: each limit's next limit times [`TIME_ULPS`] ulps of the duration, as a

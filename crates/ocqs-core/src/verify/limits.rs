@@ -40,7 +40,7 @@ pub(super) fn check_limits(ctx: &Context, col: &mut Collector) {
                     (down, e.min, e.t_min)
                 };
                 col.pace_ratio(q, j, time, super::sane(ratio));
-                if ctx.over_limit(ratio) {
+                if ctx.over_limit(ratio, j, order) {
                     let limit = ctx.reported_limit(order, j, value);
                     let v = Violation::new(j, q, time, value * ctx.to_task, limit);
                     col.violate(k, ratio, v);

@@ -178,10 +178,10 @@ pub struct VerifyOptions {
     /// Relative tolerance: a value within `rtol` of its limit counts as on it. Via points and
     /// continuity use `rtol` relative to the joint's range (or to the limit of the quantity).
     pub rtol: f64,
-    /// Added to `rtol` for the limits of velocity, acceleration and jerk only: the strict
-    /// planner's own check of a plan made with working limits that keep this much margin
-    /// (`strict::working_limits`); 0 for every verification a user sees.
-    pub(crate) limit_slack: f64,
+    /// Added to `rtol` for joint j's velocity, acceleration and jerk limits (`limit_slack[j]`):
+    /// the strict planner's own check of a plan made with working limits that far below the
+    /// task's (`strict::working_limits`); empty (no slack) for every verification a user sees.
+    pub(crate) limit_slack: Vec<[f64; 3]>,
 }
 
 impl Default for VerifyOptions {
@@ -190,7 +190,7 @@ impl Default for VerifyOptions {
             path: PathMode::Unconstrained,
             torque_rate: crate::options::DEFAULT_TORQUE_RATE,
             rtol: 1e-9,
-            limit_slack: 0.0,
+            limit_slack: Vec::new(),
         }
     }
 }
@@ -458,9 +458,17 @@ impl<'a> Context<'a> {
         !(ratio <= 1.0 + self.opts.rtol)
     }
 
-    /// Is a velocity, acceleration or jerk ratio over its limit of 1 (with the limit slack)?
-    fn over_limit(&self, ratio: f64) -> bool {
-        !(ratio <= 1.0 + self.opts.rtol + self.opts.limit_slack)
+    /// Is joint j's ratio of the `order`-th derivative (1 velocity, 2 acceleration, 3 jerk) over
+    /// its limit of 1, with that joint's limit slack?
+    fn over_limit(&self, ratio: f64, j: usize, order: usize) -> bool {
+        let slack = self
+            .opts
+            .limit_slack
+            .get(j)
+            .and_then(|s| s.get(order - 1))
+            .copied()
+            .unwrap_or(0.0);
+        !(ratio <= 1.0 + self.opts.rtol + slack)
     }
 }
 

@@ -12,6 +12,8 @@
 //!   `lp_formulation.rs` (one joint's margin LP at fixed durations), `lp_sensitivity.rs` (the
 //!   margin's gradient from the duals), `lp_outer.rs` (the durations: global scaling and
 //!   sequential LP), `lp_refine.rs` (adaptive grids); the LP solver is `strict/lp_ipm.rs`;
+//! - `stop_and_go.rs`: the last resort — every joint at rest at every interior via point, each
+//!   segment the unconstrained strict plan of its two via points;
 //! - the spline design: the Lin et al. (1983) baseline of [`crate::lin1983`] (C2 cubic splines
 //!   with shared knot times, globally scaled to the binding limit).
 
@@ -22,6 +24,7 @@ mod lp_refine;
 mod lp_sensitivity;
 mod portfolio;
 mod profile_design;
+mod stop_and_go;
 
 pub use lp_design::TIGHTEN;
 pub(crate) use lp_formulation::{csc_triplets, settings as lp_settings};
@@ -30,6 +33,7 @@ pub use portfolio::{plan, plan_at_durations, plan_full_space};
 pub use lp_design::{plan_lp, via_intervals, LpOptions};
 pub use portfolio::plan_with;
 pub use profile_design::plan_profiles;
+pub use stop_and_go::plan_stop_and_go;
 
 #[cfg(test)]
 mod lp_tests;

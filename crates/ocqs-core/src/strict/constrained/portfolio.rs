@@ -1,8 +1,9 @@
 //! Strict planner, constrained path: **the portfolio** (`docs/strict.md` §4, §4b, §4c): the
 //! full-space design of `strict::nlp` first, and the older members — the LP design
 //! (`lp_design.rs`), the profile design (`profile_design.rs`) and the Lin et al. (1983) splines
-//! (`crate::lin1983`) — each checked exactly by `strict::check`; the fastest wins. Also the
-//! entry point at fixed segment durations (`retime`'s constrained timing options).
+//! (`crate::lin1983`) — each checked exactly by `strict::check`; the fastest wins; the
+//! stop-and-go design (`stop_and_go.rs`) when all fail. Also the entry point at fixed segment
+//! durations (`retime`'s constrained timing options).
 
 use super::lp_design::LpOptions;
 use super::profile_design::plan_profiles;
@@ -39,7 +40,8 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
 /// output fails the exact check — counted in the notes, never returned), and when the torque
 /// stage had to slow its output down, since a design that is slower kinematically can need less
 /// slowing (until torque rows are inside the full-space problem). With one joint every timing
-/// is common and the unconstrained planner joins too. The fastest result wins.
+/// is common and the unconstrained planner joins too. The fastest result wins. When every one
+/// of them fails, the stop-and-go design (`stop_and_go.rs`) is the last resort.
 pub fn plan_full_space(
     task: &Task,
     opts: &crate::strict::nlp::NlpOptions,
@@ -108,7 +110,7 @@ pub fn plan_full_space(
                     .push(format!("{reason}: the older designs planned it"));
                 Ok(b)
             }
-            (Err(e), Err(_)) => Err(nothing_found(e)),
+            (Err(e), Err(_)) => last_resort(task, e, post),
         };
     }
     if let (Ok(b), Some(note)) = (best.as_mut(), aware_failed) {
@@ -117,18 +119,40 @@ pub fn plan_full_space(
     best
 }
 
-/// The error when no constrained design found a plan: the full-space design's own error, said
-/// for what it is (a failure to find one, not a proof that none exists — the boundary states
-/// no trajectory meets are refused before planning, by `strict::boundary`).
-fn nothing_found(e: Error) -> Error {
+/// When no other design found a plan (`e` the full-space design's error): the stop-and-go
+/// design of `stop_and_go.rs`, through `post`, with a note saying why; else [`nothing_found`].
+fn last_resort(
+    task: &Task,
+    e: Error,
+    post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
+    crate::interrupt::check()?;
+    match super::stop_and_go::plan_stop_and_go(task).and_then(post) {
+        Ok(mut o) => {
+            o.notes.push(format!(
+                "no other constrained design found a plan ({e}; the LP \
+                 design, the profile design and the Lin 1983 splines found none either): the \
+                 stop-and-go design planned it, slower than a plan through the via points"
+            ));
+            Ok(o)
+        }
+        Err(last) => Err(nothing_found(e, &last)),
+    }
+}
+
+/// The error when no constrained design found a plan: the full-space design's own error and the
+/// stop-and-go design's (`last`), said for what it is (a failure to find one, not a proof that
+/// none exists — the boundary states no trajectory meets are refused before planning, by
+/// `strict::boundary`).
+fn nothing_found(e: Error, last: &Error) -> Error {
     match e {
         Error::Infeasible { at, message } => Error::infeasible(
             at,
             format!(
-                "no constrained strict plan found ({message}; the LP design, the profile design \
-                 and the Lin 1983 splines found none either): not a proof that none exists — \
-                 limits many orders of magnitude apart are beyond these designs' numerics \
-                 (docs/robustness.md)"
+                "no constrained strict plan found ({message}; the LP design, \
+                 the profile design and the Lin 1983 splines found none either; the stop-and-go \
+                 design: {last}): not a proof that none exists — limits many orders of \
+                 magnitude apart are beyond these designs' numerics (docs/robustness.md)"
             ),
         ),
         other => other,

@@ -62,12 +62,23 @@ pub fn plan(task: &Task) -> Result<MethodOutput> {
     plan_to(task, None)
 }
 
-/// Plan the unconstrained path with every joint synchronised to `target` seconds when given
-/// (at least the slowest joint's own time, else `Error::Infeasible` on `duration`), else to
-/// the slowest joint's time. With a target, a joint that cannot last exactly that long (moving
-/// boundaries leave gaps in the durations it can take) is `Error::Infeasible` naming it.
-pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
-    let nj = task.n_joints();
+/// Every joint's motion synchronised to one duration, before it becomes pieces.
+pub(crate) struct Synchronised {
+    pub joints: Vec<JointMotion>,
+    /// `profiles[j]`: joint j's profiles, one after the other, lasting `t` in all (empty: the
+    /// joint holds at `joints[j].constant`).
+    pub profiles: Vec<Vec<crate::profile::Profile>>,
+    /// The common duration.
+    pub t: f64,
+    /// Each joint's own least time.
+    pub own: Vec<f64>,
+    /// The time with every turn acceleration zero (a stage of the report).
+    pub stop_all: f64,
+}
+
+/// The steps of [`plan_to`] up to the synchronised profiles (the stop-and-go design of the
+/// constrained path joins such profiles segment after segment).
+pub(crate) fn synchronised(task: &Task, target: Option<f64>) -> Result<Synchronised> {
     let (joints, stop_all) = prepare(task)?;
     let own: Vec<f64> = joints.iter().map(|m| m.duration()).collect();
     let t_own = own.iter().copied().fold(0.0f64, f64::max);
@@ -89,6 +100,28 @@ pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
     // can take) raises t to a duration it certainly reaches, and all joints start over (not
     // with a target: that is the duration asked for)
     let (joints, profiles, t) = synchronise::synchronise_joints(&joints, t_own, target)?;
+    Ok(Synchronised {
+        joints,
+        profiles,
+        t,
+        own,
+        stop_all,
+    })
+}
+
+/// Plan the unconstrained path with every joint synchronised to `target` seconds when given
+/// (at least the slowest joint's own time, else `Error::Infeasible` on `duration`), else to
+/// the slowest joint's time. With a target, a joint that cannot last exactly that long (moving
+/// boundaries leave gaps in the durations it can take) is `Error::Infeasible` naming it.
+pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
+    let nj = task.n_joints();
+    let Synchronised {
+        joints,
+        profiles,
+        t,
+        own,
+        stop_all,
+    } = synchronised(task, target)?;
     let mut pieces = Vec::with_capacity(nj);
     let mut via_cols = Vec::with_capacity(nj);
     for (m, profs) in joints.iter().zip(&profiles) {
@@ -114,7 +147,10 @@ pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
         table,
         stages: vec![
             ("stops at turns, zero turn accelerations".into(), stop_all),
-            ("turn accelerations optimised".into(), t_own),
+            (
+                "turn accelerations optimised".into(),
+                own.iter().copied().fold(0.0f64, f64::max),
+            ),
             ("joints synchronised".into(), t),
         ],
         search_history: vec![],

@@ -1,0 +1,209 @@
+//! Strict planner, constrained path: the **stop-and-go design**, the portfolio's last resort
+//! (`docs/strict.md` §4d).
+//!
+//! Every joint comes to rest at every interior via point; segment i is the unconstrained strict
+//! plan (`strict::unconstrained`, its synchronised profiles) of the two-via-point task from via
+//! point i to via point i+1 (the task's boundary state at the path's ends, rest between), so all
+//! joints leave via point i together and the segment lasts as long as its slowest joint. With two via points each
+//! joint's timing is common, so each segment is a constrained motion, and rest states join
+//! them with continuous position, velocity and acceleration. It is slower than the other
+//! designs wherever a joint could keep moving through a via point (the floors of
+//! `bounds::constrained` say how much), but it is planned by the per-joint runs that stay
+//! sound over the widest range of limits: it turns a task the other designs cannot plan into a
+//! verified plan instead of an error.
+
+use crate::error::{Error, Location, Result};
+use crate::numeric::CompensatedSum;
+use crate::profile::Profile;
+use crate::report::{JointRow, MethodOutput};
+use crate::strict::unconstrained::{synchronised, Synchronised};
+use crate::strict::{check, dwell, to_piecewise};
+use crate::task::Task;
+use crate::trajectory::Trajectory;
+use crate::units::AngleUnit;
+
+/// Plan the constrained path stopping at every interior via point; the output passes
+/// `strict::check`. An error of a segment's plan names that segment's via points.
+pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
+    let segments = plan_segments(task)?;
+    let trajectory = concatenate(task, &segments)?;
+    check(&trajectory, task, true)?;
+    let total = trajectory.duration();
+    let table = (0..task.n_joints())
+        .map(|j| JointRow {
+            joint: j,
+            compensated_time: Some(total),
+            ..Default::default()
+        })
+        .collect();
+    Ok(MethodOutput {
+        trajectory,
+        table,
+        stages: vec![("stop-and-go design".to_string(), total)],
+        search_history: vec![],
+        notes: vec![
+            "stop-and-go design: every joint rests at every interior via point".to_string(),
+        ],
+    })
+}
+
+/// Each segment's synchronised profiles (the unconstrained strict planner's steps before its
+/// pieces), `None` for a segment where no joint moves and both ends are at rest (it lasts no
+/// time).
+fn plan_segments(task: &Task) -> Result<Vec<Option<Synchronised>>> {
+    let nseg = task.n_via() - 1;
+    (0..nseg)
+        .map(|i| {
+            crate::interrupt::check()?;
+            let seg = task.segment(i)?;
+            if is_still(&seg) {
+                return Ok(None);
+            }
+            synchronised(&seg, None)
+                .map(Some)
+                .map_err(|e| at_segment(e, i))
+        })
+        .collect()
+}
+
+/// Whether no joint moves in a two-via-point task and its boundary values are zero.
+fn is_still(seg: &Task) -> bool {
+    let v = seg.via_points();
+    let zero = |x: &[f64]| x.iter().all(|&y| y == 0.0);
+    v[0] == v[1]
+        && zero(seg.start_velocity())
+        && zero(seg.end_velocity())
+        && zero(seg.start_acceleration())
+        && zero(seg.end_acceleration())
+}
+
+/// A segment's error, said for the whole task: the via point it ends at.
+fn at_segment(e: Error, i: usize) -> Error {
+    match e {
+        Error::Infeasible { message, .. } => Error::infeasible(
+            Location::field("via_points").via_point(i + 1),
+            format!("stop-and-go design, segment {i} → {}: {message}", i + 1),
+        ),
+        other => other,
+    }
+}
+
+/// The segments one after the other: each joint's profiles joined into one sequence (a joint
+/// that does not move in a segment dwells for it) and made pieces on one drift-free clock, as
+/// the unconstrained planner does (`strict::to_piecewise`: pieces shorter than the time axis'
+/// resolution at their instant are merged, not lost); via point i at the start of segment i
+/// for every joint.
+fn concatenate(task: &Task, segments: &[Option<Synchronised>]) -> Result<Trajectory> {
+    let nj = task.n_joints();
+    let mut profiles: Vec<Vec<Profile>> = vec![Vec::new(); nj];
+    let mut clock = CompensatedSum::default();
+    let mut via_times = vec![vec![0.0; nj]];
+    for (i, seg) in segments.iter().enumerate() {
+        if let Some(s) = seg {
+            clock.add(s.t);
+            for (j, profs) in s.profiles.iter().enumerate() {
+                if profs.is_empty() {
+                    profiles[j].push(dwell(task.via_points()[i][j], s.t));
+                } else {
+                    profiles[j].extend(profs.iter().cloned());
+                }
+            }
+        }
+        via_times.push(vec![clock.value(); nj]);
+    }
+    let total = clock.value();
+    let joints = profiles
+        .iter()
+        .enumerate()
+        .map(|(j, p)| to_piecewise(p, task.via_points()[0][j], total, j))
+        .collect::<Result<Vec<_>>>()?;
+    Trajectory::new(joints, via_times, AngleUnit::Rad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::puma600_kinematic_spec;
+    use crate::profile::{min_time_run, Side};
+    use crate::strict::tests::assert_verified;
+    use crate::task::BoundarySpec;
+    use crate::units::PathMode;
+
+    /// The sum over segments of the slowest joint's rest-to-rest least time, from the runs
+    /// directly: what a stop-and-go motion through rest via points lasts.
+    fn rest_to_rest_total(task: &Task) -> f64 {
+        (1..task.n_via())
+            .map(|i| {
+                (0..task.n_joints())
+                    .map(|j| {
+                        let d = (task.via_points()[i][j] - task.via_points()[i - 1][j]).abs();
+                        let lim = crate::strict::joint_limits(task, j);
+                        min_time_run(Side::rest(), Side::rest(), d, &lim)
+                            .map_or(0.0, |r| r.duration())
+                    })
+                    .fold(0.0f64, f64::max)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn stops_at_every_via_point_and_lasts_the_slowest_joints_runs() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let out = plan_stop_and_go(&task).unwrap();
+        let traj = &out.trajectory;
+        assert_verified(traj, &task, PathMode::Constrained);
+        let expected = rest_to_rest_total(&task);
+        assert!(
+            (traj.duration() - expected).abs() <= 1e-9 * expected,
+            "{} vs {expected}",
+            traj.duration()
+        );
+        // every joint at rest at every via instant (the interior ones included)
+        for row in traj.via_times() {
+            let t = row[0];
+            assert!(row.iter().all(|&x| x == t));
+            for order in 1..=2 {
+                let v = traj.eval(t, order).unwrap();
+                assert!(
+                    v.iter().all(|x| x.abs() < 1e-9),
+                    "order {order} at {t}: {v:?}"
+                );
+            }
+        }
+    }
+
+    /// Above the constrained floor, and above the full-space design's plan (a motion that may
+    /// keep moving through the via points can only be faster).
+    #[test]
+    fn lies_between_the_floor_and_above_the_plan_through_the_via_points() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let stop = plan_stop_and_go(&task).unwrap().trajectory.duration();
+        let floor = crate::bounds::lower_bound(&task).constrained;
+        let opts = crate::strict::nlp::NlpOptions::default();
+        let full = crate::strict::nlp::plan_nlp(&task, None, &opts).unwrap();
+        let full = full.trajectory.duration();
+        assert!(
+            floor <= full && full < stop,
+            "floor {floor}, full {full}, stop {stop}"
+        );
+    }
+
+    #[test]
+    fn moving_boundaries_and_a_repeated_via_point_plan_verified() {
+        let mut spec = puma600_kinematic_spec();
+        let n = spec.via_points[0].len();
+        // a via point repeated: a segment where no joint moves lasts no time
+        let v = spec.via_points[2].clone();
+        spec.via_points.insert(2, v);
+        spec.boundary = BoundarySpec {
+            start_velocity: Some(vec![1.0; n]),
+            end_velocity: Some(vec![-1.0; n]),
+            ..BoundarySpec::default()
+        };
+        let task = Task::new(spec).unwrap();
+        let out = plan_stop_and_go(&task).unwrap();
+        assert_verified(&out.trajectory, &task, PathMode::Constrained);
+        let t = out.trajectory.via_times();
+        assert_eq!(t[2][0], t[3][0]);
+    }
+}
