@@ -13,10 +13,10 @@ import sys
 from collections import Counter, defaultdict
 
 OUTCOMES = [
-    "verified", "flagged", "TaskError", "Infeasible", "Memory",
+    "verified", "flagged", "TaskError", "Infeasible", "Memory", "not representable",
     "strict unverified", "internal error", "other error", "verdict mismatch", "panic", "overrun",
 ]
-DEFECTS = set(OUTCOMES[5:])
+DEFECTS = set(OUTCOMES[6:])
 COMBOS = [(m, p) for m in ("strict", "paper", "lin1983") for p in ("constrained", "unconstrained")]
 
 

@@ -56,6 +56,9 @@ enum Class {
     TaskError,
     Infeasible,
     Memory,
+    /// A strict plan refused by its check by less than double precision resolves at its scale
+    /// (`strict/representable.rs`): an `Infeasible`, counted apart so that it is seen.
+    Unrepresentable,
     // defects from here on
     StrictUnverified,
     Internal,
@@ -65,12 +68,13 @@ enum Class {
     Overrun,
 }
 
-const CLASSES: [(Class, &str); 11] = [
+const CLASSES: [(Class, &str); 12] = [
     (Class::Verified, "verified"),
     (Class::Flagged, "flagged"),
     (Class::TaskError, "TaskError"),
     (Class::Infeasible, "Infeasible"),
     (Class::Memory, "Memory"),
+    (Class::Unrepresentable, "not representable"),
     (Class::StrictUnverified, "strict unverified"),
     (Class::Internal, "internal error"),
     (Class::OtherError, "other error"),
@@ -222,6 +226,8 @@ fn error_class(e: &Error) -> (Class, String) {
     };
     let class = if msg.starts_with("internal") {
         Class::Internal
+    } else if msg.starts_with("not representable") {
+        Class::Unrepresentable
     } else {
         match e {
             Error::Task { .. } => Class::TaskError,
@@ -466,7 +472,7 @@ fn summary(args: &Args, records: &[Record], wall: f64, commit: &str) -> String {
         .filter(|r| {
             matches!(
                 r.class,
-                Class::TaskError | Class::Infeasible | Class::Memory
+                Class::TaskError | Class::Infeasible | Class::Memory | Class::Unrepresentable
             )
         })
         .collect();

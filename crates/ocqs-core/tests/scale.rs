@@ -129,6 +129,38 @@ jerk = [931321933.9155673, 0.11178832113152007, 281.95536146154535]",
     }
 }
 
+/// Soak task 3577 of seed 1: a start speed of 9·10⁷ °/s carries joint 2 about 10¹⁰ ° past via
+/// values 10⁻⁶ ° apart, and back through them at 10⁸ °/s, where its pieces resolve positions only
+/// to ~10⁻⁴ °. Its check failed as "internal"; it is a verified plan or an `Infeasible` saying it
+/// is not representable at this scale, never an internal error (`strict/representable.rs`).
+#[test]
+fn a_miss_below_the_double_precision_resolution_is_said_so() {
+    let toml = "angle_unit = \"deg\"
+via_points = [[-0.000001426514805370582, -0.0000000010879334428797724], \
+[0.000002096596139354254, -0.0000006458524085132018], \
+[0.0000013203235235379246, -0.0000018143820752905188]]
+[limits]
+velocity = [0.23745832751888674, 590776180.5454512]
+acceleration = [1.5782490315348232, 1288036.3302483072]
+jerk = [199201.92457487667, 34756.06421079644]
+[boundary]
+start_velocity = [-0.01068749473882108, 90851357.77418774]
+end_velocity = [0.08840238031914015, -161990468.49948668]
+start_acceleration = [-0.5796456362163755, -545136.6377158056]
+end_acceleration = [0.1788513894962077, -220331.0560528942]";
+    let task = TaskSpec::from_toml_str(toml).and_then(Task::new).unwrap();
+    match plan(
+        &task,
+        &PlanOptions::new(Method::Strict, PathMode::Unconstrained),
+    ) {
+        Ok(r) => assert!(r.verification.ok, "{:?}", r.verification.violations.first()),
+        Err(Error::Infeasible { message, .. }) => {
+            assert!(message.starts_with("not representable"), "{message}")
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
 /// A strict unconstrained plan of a task file, verified.
 fn strict_toml(name: &str, toml: &str) {
     let task = TaskSpec::from_toml_str(toml)

@@ -26,6 +26,7 @@ mod lp_ipm;
 pub mod nlp;
 pub(crate) mod polish;
 mod repeated;
+mod representable;
 pub mod torque;
 pub mod unconstrained;
 mod working_limits;
@@ -157,7 +158,9 @@ pub(crate) fn dwell(p: f64, t: f64) -> Profile {
 /// θ, θ̇, θ̈ at every break within the time axis' resolution; via points in order, together on the
 /// constrained path; boundary values). A failure is a bug, reported as an internal
 /// [`Error::infeasible`] rather than returned — except a position range the motion must leave,
-/// which is the task's (a boundary velocity that cannot be brought to rest in time).
+/// which is the task's (a boundary velocity that cannot be brought to rest in time), and a
+/// position missed by less than the trajectory resolves in double precision, which is its scale's
+/// (`representable.rs`).
 pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let path = if constrained {
         PathMode::Constrained
@@ -188,12 +191,13 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
         Some(i) => at.via_point(i),
         None => at,
     };
+    let found = first.describe(unit);
+    if let Some(why) = representable::beyond_resolution(in_unit.joints(), first, unit.as_str()) {
+        return Err(Error::infeasible(at, format!("{why} ({found})")));
+    }
     Err(Error::infeasible(
         at,
-        format!(
-            "internal: strict output fails its check: {}",
-            first.describe(unit)
-        ),
+        format!("internal: strict output fails its check: {found}"),
     ))
 }
 
