@@ -26,6 +26,19 @@ pub struct JointRow {
     pub vanished_intervals: Option<usize>,
 }
 
+impl JointRow {
+    /// The rows of a constrained design, whose Table 3 has one column: the common total.
+    pub(crate) fn common_total(n_joints: usize, total: f64) -> Vec<JointRow> {
+        (0..n_joints)
+            .map(|joint| JointRow {
+                joint,
+                compensated_time: Some(total),
+                ..JointRow::default()
+            })
+            .collect()
+    }
+}
+
 /// One candidate path of the §III.6 search (enough to draw the paper's figure 7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SearchRecord {

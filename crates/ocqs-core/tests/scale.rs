@@ -55,6 +55,13 @@ fn ten_thousand_via_points_plan_verified_unconstrained() {
     strict(&task, PathMode::Unconstrained);
 }
 
+/// Task `i` of `scale_sweep -- 300 18` (seed 18; `hostile::small_task`).
+fn sweep_task(i: u64) -> Task {
+    let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut u = || rng.uniform(0.0, 1.0);
+    Task::new(hostile::small_task(&mut u)).expect("a valid task")
+}
+
 /// The hostile tasks of `scale_sweep -- 300 18` whose unconstrained plans were internal errors
 /// (via points missed: via instants off the pieces; position steps: pieces whose breaks round
 /// an ulp off their phases at a large time, or a long cruise from far away whose end the
@@ -66,10 +73,11 @@ fn ten_thousand_via_points_plan_verified_unconstrained() {
 #[test]
 fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
     for i in [6u64, 17, 128, 134, 184, 192, 232, 241, 265, 269, 299] {
-        let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let mut u = || rng.uniform(0.0, 1.0);
-        let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
-        strict_as(&format!("task {i}"), &task, PathMode::Unconstrained);
+        strict_as(
+            &format!("task {i}"),
+            &sweep_task(i),
+            PathMode::Unconstrained,
+        );
     }
 }
 
@@ -81,10 +89,7 @@ fn hostile_tasks_of_seed_18_plan_verified_unconstrained() {
 #[test]
 fn hostile_tasks_of_seed_18_plan_verified_constrained() {
     for i in [15u64, 61, 134, 209] {
-        let mut rng = tasks::Rng(18 ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let mut u = || rng.uniform(0.0, 1.0);
-        let task = Task::new(hostile::small_task(&mut u)).expect("a valid task");
-        strict_as(&format!("task {i}"), &task, PathMode::Constrained);
+        strict_as(&format!("task {i}"), &sweep_task(i), PathMode::Constrained);
     }
 }
 

@@ -168,13 +168,7 @@ fn resting_at_repeated(
     );
     Ok(MethodOutput {
         trajectory,
-        table: (0..nj)
-            .map(|joint| JointRow {
-                joint,
-                compensated_time: Some(total),
-                ..Default::default()
-            })
-            .collect(),
+        table: JointRow::common_total(nj, total),
         stages: vec![(
             "LP design in blocks, rest at repeated via points".into(),
             total,

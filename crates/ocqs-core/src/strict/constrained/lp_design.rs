@@ -408,16 +408,9 @@ fn assemble(task: &Task, d: LpDesign) -> Result<MethodOutput> {
         .collect::<Result<Vec<_>>>()?;
     let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
     let trajectory = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
-    let table = (0..nj)
-        .map(|j| JointRow {
-            joint: j,
-            compensated_time: Some(total),
-            ..Default::default()
-        })
-        .collect();
     Ok(MethodOutput {
         trajectory,
-        table,
+        table: JointRow::common_total(nj, total),
         stages: d.stages,
         search_history: vec![],
         notes: vec![format!(

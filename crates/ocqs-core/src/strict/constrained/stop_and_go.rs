@@ -29,16 +29,9 @@ pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
     let trajectory = concatenate(task, &segments)?;
     check(&trajectory, task, true)?;
     let total = trajectory.duration();
-    let table = (0..task.n_joints())
-        .map(|j| JointRow {
-            joint: j,
-            compensated_time: Some(total),
-            ..Default::default()
-        })
-        .collect();
     Ok(MethodOutput {
         trajectory,
-        table,
+        table: JointRow::common_total(task.n_joints(), total),
         stages: vec![("stop-and-go design".to_string(), total)],
         search_history: vec![],
         notes: vec![

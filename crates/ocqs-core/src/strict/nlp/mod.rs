@@ -388,16 +388,9 @@ fn output(task: &Task, d: &NlpDesign, stage: &str, note: String) -> Result<Metho
     let trajectory = trajectory(task, d)?;
     crate::strict::check(&trajectory, task, true)?;
     let total = trajectory.duration();
-    let table = (0..task.n_joints())
-        .map(|j| JointRow {
-            joint: j,
-            compensated_time: Some(total),
-            ..Default::default()
-        })
-        .collect();
     Ok(MethodOutput {
         trajectory,
-        table,
+        table: JointRow::common_total(task.n_joints(), total),
         stages: vec![(stage.to_string(), total)],
         search_history: vec![],
         notes: vec![note],
