@@ -239,9 +239,12 @@ fn error_class(e: &Error) -> (Class, String) {
     (class, one_line(&e.to_string()))
 }
 
+/// Set by `--only`: a task shown alone keeps its whole message.
+static FULL_DETAIL: AtomicBool = AtomicBool::new(false);
+
 fn one_line(s: &str) -> String {
     let s = s.split_whitespace().collect::<Vec<_>>().join(" ");
-    if s.chars().count() > 200 {
+    if s.chars().count() > 200 && !FULL_DETAIL.load(Ordering::Relaxed) {
         s.chars().take(200).collect::<String>() + "…"
     } else {
         s
@@ -604,6 +607,7 @@ fn main() {
         PANIC_AT.with(|p| *p.borrow_mut() = at);
     }));
     if let Some(only) = &args.only {
+        FULL_DETAIL.store(true, Ordering::Relaxed);
         for &i in only {
             show_one(&args, i);
         }
