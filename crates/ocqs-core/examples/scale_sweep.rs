@@ -3,7 +3,8 @@
 //! (the CI property test is `tests/scale.rs`).
 //!
 //! `cargo run --release -p ocqs-core --example scale_sweep -- [TASKS] [SEED]`; `ONLY=i` plans
-//! task i alone and prints its task file.
+//! task i alone and prints its task file; `SHOW_ALL=1` prints every error; `DURATIONS=1` every
+//! verified plan's duration (to compare two builds task by task).
 
 #[path = "../tests/support/hostile.rs"]
 mod hostile;
@@ -115,6 +116,9 @@ fn main() {
             let out = ocqs_core::plan(&task, &opts);
             let key = match &out {
                 Ok(r) if r.verification.ok => {
+                    if std::env::var_os("DURATIONS").is_some() {
+                        println!("duration task {i} {path:?} {:.12e}", r.duration);
+                    }
                     let last_resort = r
                         .notes
                         .iter()

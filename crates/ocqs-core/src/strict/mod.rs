@@ -27,6 +27,7 @@ pub mod nlp;
 pub(crate) mod polish;
 mod repeated;
 mod representable;
+pub(crate) mod slow_repair;
 pub mod torque;
 pub mod unconstrained;
 mod working_limits;

@@ -383,10 +383,10 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
 }
 
 /// The checked output of a design: its trajectory re-integrated exactly, `strict::check`ed in
-/// the constrained mode, with one stage `stage` and the note `note`.
+/// the constrained mode (slowed uniformly when it is a solver's residual over a limit:
+/// `strict::slow_repair`), with one stage `stage` and the note `note`.
 fn output(task: &Task, d: &NlpDesign, stage: &str, note: String) -> Result<MethodOutput> {
-    let trajectory = trajectory(task, d)?;
-    crate::strict::check(&trajectory, task, true)?;
+    let trajectory = crate::strict::slow_repair::checked_or_slowed(trajectory(task, d)?, task)?;
     let total = trajectory.duration();
     Ok(MethodOutput {
         trajectory,
