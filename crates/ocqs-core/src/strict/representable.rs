@@ -36,9 +36,9 @@ pub(crate) fn position_resolution(p: &Piecewise) -> f64 {
         .fold(0.0f64, f64::max)
 }
 
-/// The position error a violation stands for (the trajectory's unit): a via value missed, a
-/// position jump at a break, a boundary position off; `None` for the others (a limit exceeded,
-/// a velocity or acceleration jump), which no position resolution explains.
+/// The position error a violation stands for (the trajectory's unit): a via value missed or a
+/// position jump at a break; `None` for the others (a limit exceeded, a velocity or
+/// acceleration jump, a boundary value), which no position resolution explains.
 fn position_miss(v: &Violation) -> Option<f64> {
     match (v.quantity, v.of, v.jump) {
         (_, Some(Quantity::Position), Some(jump)) => Some(jump.abs()),

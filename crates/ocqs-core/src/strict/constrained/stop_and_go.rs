@@ -4,12 +4,12 @@
 //! Every joint comes to rest at every interior via point; segment i is the unconstrained strict
 //! plan (`strict::unconstrained`, its synchronised profiles) of the two-via-point task from via
 //! point i to via point i+1 (the task's boundary state at the path's ends, rest between), so all
-//! joints leave via point i together and the segment lasts as long as its slowest joint. With two via points each
-//! joint's timing is common, so each segment is a constrained motion, and rest states join
-//! them with continuous position, velocity and acceleration. It is slower than the other
-//! designs wherever a joint could keep moving through a via point (the floors of
-//! `bounds::constrained` say how much), but it is planned by the per-joint runs that stay
-//! sound over the widest range of limits: it turns a task the other designs cannot plan into a
+//! joints leave via point i together and the segment lasts as long as its slowest joint. With
+//! two via points each joint's timing is common, so each segment is a constrained motion, and
+//! rest states join them with continuous position, velocity and acceleration. It is slower than
+//! the other designs wherever a joint could keep moving through a via point (the floors of
+//! `bounds::constrained` say how much), but it is planned by the per-joint runs that stay sound
+//! over the widest range of limits: it turns a task the other designs cannot plan into a
 //! verified plan instead of an error.
 
 use crate::error::{Error, Location, Result};
