@@ -1061,6 +1061,17 @@ impl Task {
         Task::with_model(spec, self.model.clone())
     }
 
+    /// The first joint whose boundary velocity or acceleration is nonzero (a uniform time
+    /// scaling would change it); `None` when every boundary state is at rest.
+    pub(crate) fn moving_boundary(&self) -> Option<usize> {
+        (0..self.n_joints()).find(|&j| {
+            self.start_velocity[j] != 0.0
+                || self.end_velocity[j] != 0.0
+                || self.start_acceleration[j] != 0.0
+                || self.end_acceleration[j] != 0.0
+        })
+    }
+
     /// This task with the margins its limits keep below those of the task it was made from
     /// (the field's doc).
     pub(crate) fn with_working_slack(mut self, slack: Vec<[f64; 3]>) -> Task {
@@ -1077,33 +1088,40 @@ impl Task {
     /// task's limits, robot and working slack), at rest at the ends that are interior via points
     /// and with this task's boundary values at the path's ends. The stop-and-go design plans each.
     pub(crate) fn segment(&self, i: usize) -> Result<Task> {
+        let last = self.n_via() - 2;
+        let seg = self.through(self.spec.via_points[i..=i + 1].to_vec(), |b| {
+            if i > 0 {
+                b.start_velocity = None;
+                b.start_acceleration = None;
+            }
+            if i < last {
+                b.end_velocity = None;
+                b.end_acceleration = None;
+            }
+        })?;
+        Ok(seg.with_working_slack(self.working_slack.clone()))
+    }
+
+    /// A copy through `via_points` (task unit) without intervals or timing, its boundary table
+    /// edited by `boundary`, validated like the original (the robot shared).
+    fn through(
+        &self,
+        via_points: Vec<Vec<f64>>,
+        boundary: impl FnOnce(&mut BoundarySpec),
+    ) -> Result<Task> {
         let mut spec = self.spec.clone();
-        spec.via_points = self.spec.via_points[i..=i + 1].to_vec();
+        spec.via_points = via_points;
         spec.intervals = None;
         spec.timing = Timing::default();
-        let last = self.n_via() - 2;
-        let b = &mut spec.boundary;
-        if i > 0 {
-            b.start_velocity = None;
-            b.start_acceleration = None;
-        }
-        if i < last {
-            b.end_velocity = None;
-            b.end_acceleration = None;
-        }
-        Ok(Task::with_model(spec, self.model.clone())?
-            .with_working_slack(self.working_slack.clone()))
+        boundary(&mut spec.boundary);
+        Task::with_model(spec, self.model.clone())
     }
 
     /// A copy through other via points (rows via points, in the task's own unit), without
     /// intervals or timing, validated like the original: the strict planner's torque stage plans
     /// the unconstrained path as a constrained one through the instants of its via passages.
     pub(crate) fn with_via_points(&self, via_points: Vec<Vec<f64>>) -> Result<Task> {
-        let mut spec = self.spec.clone();
-        spec.via_points = via_points;
-        spec.intervals = None;
-        spec.timing = Timing::default();
-        Task::with_model(spec, self.model.clone())
+        self.through(via_points, |_| {})
     }
 
     /// A copy with other intervals (validated like the original).

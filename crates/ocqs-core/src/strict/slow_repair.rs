@@ -44,15 +44,7 @@ pub(crate) fn checked_or_slowed(traj: Trajectory, task: &Task) -> Result<Traject
 /// The factor that brings every limit excess of `traj` under its limit, when each is at most
 /// [`REPAIR_MAX`], nothing else is violated and the boundary states are at rest.
 fn slow_down(traj: &Trajectory, task: &Task) -> Option<f64> {
-    let at_rest = [
-        task.start_velocity(),
-        task.end_velocity(),
-        task.start_acceleration(),
-        task.end_acceleration(),
-    ]
-    .iter()
-    .all(|v| v.iter().all(|&x| x == 0.0));
-    if !at_rest {
+    if task.moving_boundary().is_some() {
         return None;
     }
     let in_unit = traj.to_unit(task.angle_unit());
@@ -82,18 +74,7 @@ mod tests {
 
     /// `plan` played `k` times as long (`k < 1`: faster; `Trajectory::stretched` only slows).
     fn played(plan: &Trajectory, k: f64) -> Trajectory {
-        let end = plan.duration() * k;
-        let joints = plan
-            .joints()
-            .iter()
-            .map(|p| p.time_scaled(k, end).unwrap())
-            .collect();
-        let via = plan
-            .via_times()
-            .iter()
-            .map(|r| r.iter().map(|t| (t * k).min(end)).collect())
-            .collect();
-        Trajectory::new(joints, via, plan.angle_unit()).unwrap()
+        crate::strict::torque::time_scaled(plan, k).unwrap()
     }
 
     fn puma_plan() -> (Task, Trajectory) {

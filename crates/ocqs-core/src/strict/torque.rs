@@ -442,7 +442,8 @@ pub(crate) fn check_gravity_at_vias(task: &Task, lim: TorqueLimits, rows: &[usiz
     Ok(())
 }
 
-/// `t → k t` for a whole trajectory (k ≥ 1): v, a, j divided by k, k², k³; via times × k.
+/// `t → k t` for a whole trajectory (the planner slows with k ≥ 1; any k > 0 scales): v, a, j
+/// divided by k, k², k³; via times × k.
 pub(crate) fn time_scaled(traj: &Trajectory, k: f64) -> Result<Trajectory> {
     let joints = traj
         .joints()
@@ -463,16 +464,6 @@ pub(crate) fn time_scaled(traj: &Trajectory, k: f64) -> Result<Trajectory> {
         .map(|row| row.iter().map(|t| t * k).collect())
         .collect();
     Trajectory::new(joints, via, traj.angle_unit())
-}
-
-/// The joint whose boundary velocity or acceleration is nonzero (uniform scaling would change it).
-fn moving_boundary(task: &Task) -> Option<usize> {
-    (0..task.n_joints()).find(|&j| {
-        task.start_velocity()[j] != 0.0
-            || task.end_velocity()[j] != 0.0
-            || task.start_acceleration()[j] != 0.0
-            || task.end_acceleration()[j] != 0.0
-    })
 }
 
 /// The uniform time scaling `t → k t` (eq. 56's largest K*) that brings a trajectory (radians)
@@ -504,7 +495,7 @@ pub(crate) fn global_scaling(
         if peaks.is_empty() {
             return Ok((cur, k));
         }
-        if let Some(j) = moving_boundary(task) {
+        if let Some(j) = task.moving_boundary() {
             return Err(Error::infeasible(
                 Location::field("torque").joint(j),
                 "the torque limits need the motion slowed, and uniform time scaling would change \

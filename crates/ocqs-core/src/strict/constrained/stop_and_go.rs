@@ -62,12 +62,7 @@ fn plan_segments(task: &Task) -> Result<Vec<Option<Synchronised>>> {
 /// Whether no joint moves in a two-via-point task and its boundary values are zero.
 fn is_still(seg: &Task) -> bool {
     let v = seg.via_points();
-    let zero = |x: &[f64]| x.iter().all(|&y| y == 0.0);
-    v[0] == v[1]
-        && zero(seg.start_velocity())
-        && zero(seg.end_velocity())
-        && zero(seg.start_acceleration())
-        && zero(seg.end_acceleration())
+    v[0] == v[1] && seg.moving_boundary().is_none()
 }
 
 /// A segment's error, said for the whole task: the via point it ends at.
