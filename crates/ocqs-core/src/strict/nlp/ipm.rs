@@ -25,7 +25,8 @@
 use super::dense::Band;
 use super::kkt::{border, BlockFactor};
 use super::problem::{Block, Problem};
-use super::transcription::{Poly, U0};
+use super::separable::{Jet, SepWork};
+use super::transcription::{Poly, A0, U0, V0};
 
 /// Settings of [`solve`].
 #[derive(Clone, Copy, Debug)]
@@ -189,14 +190,17 @@ fn powers(h: f64) -> [f64; 4] {
 struct BlockWork {
     /// local variables `(v0, a0, u, v1, a1, ĥ)`
     w: Vec<f64>,
-    /// row values
+    /// row values and their first and second derivatives in `ĥ` (the gradient over the other
+    /// variables is the separable form's, `separable.rs`)
     d: Vec<f64>,
-    /// row gradients on their supports (`Block::row_ptr`), and in `ĥ`; the supports'
-    /// derivatives in `ĥ` and the second derivatives in `ĥ` (the curvature)
-    g: Vec<f64>,
     gh: Vec<f64>,
-    gh_w: Vec<f64>,
     ghh: Vec<f64>,
+    sep: SepWork,
+    /// per-row weights of [`Self::add_row_gradients`], and row changes (scratch)
+    ys: Vec<f64>,
+    dd: Vec<f64>,
+    /// one Hessian column (n, scratch)
+    col: Vec<f64>,
     /// end conditions and their gradients (3 × n, dense)
     c: [f64; 3],
     cg: Vec<f64>,
@@ -207,45 +211,6 @@ struct BlockWork {
     ri: Vec<f64>,
     /// local gradient (n)
     gl: Vec<f64>,
-}
-
-/// A row's first and second derivatives at a point: the gradient on its support, and in `ĥ`
-/// (the only variable it is nonlinear in) the derivative of each support entry and the second
-/// derivative.
-struct RowDerivatives<'a> {
-    /// ∂/∂w on the support
-    g: &'a mut [f64],
-    /// ∂²/∂ĥ∂w on the support
-    gh_w: &'a mut [f64],
-}
-
-/// Value of `poly`, its gradient on the support (terms sorted by variable) and its `ĥ`
-/// derivatives; returns `(value, ∂/∂ĥ, ∂²/∂ĥ²)`.
-fn value_grad(poly: &Poly, hp: &[f64; 4], w: &[f64], out: RowDerivatives) -> (f64, f64, f64) {
-    let (mut val, mut gh, mut ghh) = (poly.konst, 0.0, 0.0);
-    let mut slot = usize::MAX;
-    let mut last = usize::MAX;
-    for t in &poly.terms {
-        if t.var != last {
-            slot = slot.wrapping_add(1);
-            last = t.var;
-            out.g[slot] = 0.0;
-            out.gh_w[slot] = 0.0;
-        }
-        let pw = t.pow as usize;
-        let ch = t.coef * hp[pw];
-        val += ch * w[t.var];
-        out.g[slot] += ch;
-        if pw > 0 {
-            let d1 = t.coef * pw as f64 * hp[pw - 1];
-            gh += d1 * w[t.var];
-            out.gh_w[slot] += d1;
-            if pw > 1 {
-                ghh += t.coef * (pw * (pw - 1)) as f64 * hp[pw - 2] * w[t.var];
-            }
-        }
-    }
-    (val, gh, ghh)
 }
 
 /// Add the curvature `y ∇²(poly)` to the local Hessian `hm` (`n × n`; only the `ĥ` row and
@@ -277,19 +242,11 @@ impl BlockWork {
         self.w.extend(local_map(p, lay, b).map(|q| x[q]));
         let hp = powers(self.w[n - 1]);
         let nr = b.rows.rows.len();
-        self.d.resize(nr, 0.0);
-        self.gh.resize(nr, 0.0);
-        self.ghh.resize(nr, 0.0);
-        self.g.resize(b.sup.len(), 0.0);
-        self.gh_w.resize(b.sup.len(), 0.0);
-        for (r, row) in b.rows.rows.iter().enumerate() {
-            let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-            let der = RowDerivatives {
-                g: &mut self.g[lo..hi],
-                gh_w: &mut self.gh_w[lo..hi],
-            };
-            (self.d[r], self.gh[r], self.ghh[r]) = value_grad(&row.poly, &hp, &self.w, der);
+        for v in [&mut self.d, &mut self.gh, &mut self.ghh] {
+            v.resize(nr, 0.0);
         }
+        let out = [&mut self.d[..], &mut self.gh[..], &mut self.ghh[..]];
+        self.sep.evaluate(&b.rows.sep, &b.rows.phi, &self.w, out);
         self.cg.clear();
         self.cg.resize(3 * n, 0.0);
         for e in 0..3 {
@@ -308,6 +265,57 @@ impl BlockWork {
         }
     }
 
+    /// `gl += Σ_r ys_r ∇d_r` over the local variables and `ĥ` (after [`Self::evaluate`]).
+    fn add_row_gradients(&mut self, b: &Block) {
+        let ys = &self.ys;
+        let weights = |r: usize, j: &Jet| [ys[r] * j.v0[0], ys[r] * j.a0[0], ys[r] * j.u[0]];
+        self.sep
+            .transpose(&b.rows.sep, &b.rows.phi, weights, &mut self.gl);
+        let hl = self.gl.len() - 1;
+        self.gl[hl] += ys.iter().zip(&self.gh).map(|(y, g)| y * g).sum::<f64>();
+    }
+
+    /// Add `Σ_r σ_r g_r g_rᵀ + y_r ∇²d_r` to the lower triangle of `hm` in its `v̂0`, `â0` and
+    /// `ĥ` columns (the jerk–jerk part is [`SepWork::add_jerk_gram`]'s): each column is a
+    /// weighted `Gᵀ` product, the rows being linear in everything but `ĥ`.
+    fn add_border_columns(&mut self, b: &Block, sig: &[f64], yd: &[f64]) {
+        let n = b.k() + 5;
+        let hl = n - 1;
+        let gh = &self.gh;
+        for partner in [V0, A0, hl] {
+            self.col.clear();
+            self.col.resize(n, 0.0);
+            let weights = |r: usize, j: &Jet| {
+                let (s, y) = (sig[r], yd[r]);
+                match partner {
+                    V0 => [
+                        s * j.v0[0] * j.v0[0],
+                        s * j.v0[0] * j.a0[0],
+                        s * j.v0[0] * j.u[0],
+                    ],
+                    A0 => [0.0, s * j.a0[0] * j.a0[0], s * j.a0[0] * j.u[0]],
+                    _ => [
+                        s * gh[r] * j.v0[0] + y * j.v0[1],
+                        s * gh[r] * j.a0[0] + y * j.a0[1],
+                        s * gh[r] * j.u[0] + y * j.u[1],
+                    ],
+                }
+            };
+            self.sep
+                .transpose(&b.rows.sep, &b.rows.phi, weights, &mut self.col);
+            // lower triangle: v̂0 and â0 precede the jerks, ĥ is last
+            for (a, &v) in self.col.iter().enumerate().take(U0 + b.k()) {
+                if partner == hl {
+                    self.hm[hl * n + a] += v;
+                } else if a >= partner {
+                    self.hm[a * n + partner] += v;
+                }
+            }
+        }
+        let curv = (0..gh.len()).map(|r| sig[r] * gh[r] * gh[r] + yd[r] * self.ghh[r]);
+        self.hm[hl * n + hl] += curv.sum::<f64>();
+    }
+
     /// Form the local Hessian `Σ_s g gᵀ + W + Σ_u` (rows' slack weights `sig_s`, the jerks'
     /// bound weights `sig_u`, multipliers `yd`, `yc`), factor the interior and return the
     /// border's Schur complement; `None` on a numerical failure.
@@ -321,30 +329,12 @@ impl BlockWork {
     ) -> Option<[f64; 25]> {
         let k = b.k();
         let n = k + 5;
-        let hl = n - 1;
-        let hp = powers(self.w[hl]);
+        let hp = powers(self.w[n - 1]);
         self.hm.clear();
         self.hm.resize(n * n, 0.0);
-        for r in 0..b.rows.rows.len() {
-            let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-            let sr = sig_s[r];
-            let sup = &b.sup[lo..hi];
-            let g = &self.g[lo..hi];
-            let gh = self.gh[r];
-            // Σ_d g gᵀ and the curvature y ∇²d (only its ĥ row and column are nonzero)
-            let y = yd[r];
-            let ghw = &self.gh_w[lo..hi];
-            // the lower triangle only (the support is sorted, ĥ is the last index)
-            for (ia, &a) in sup.iter().enumerate() {
-                let ga = sr * g[ia];
-                let rowa = &mut self.hm[a * n..a * n + a + 1];
-                for (&c, &gc) in sup[..=ia].iter().zip(&g[..=ia]) {
-                    rowa[c] += ga * gc;
-                }
-                self.hm[hl * n + a] += ga * gh + y * ghw[ia];
-            }
-            self.hm[hl * n + hl] += sr * gh * gh + y * self.ghh[r];
-        }
+        self.sep
+            .add_jerk_gram(&b.rows.sep, &b.rows.phi, sig_s, &mut self.hm, n);
+        self.add_border_columns(b, sig_s, yd);
         for e in 0..3 {
             add_curvature(&b.rows.ends[e], yc[e], &hp, &self.w, &mut self.hm, n);
         }
@@ -600,13 +590,11 @@ impl<'a> Solver<'a> {
             dl[U0..U0 + k].copy_from_slice(&wk.ri[..k]);
             let nr = b.rows.rows.len();
             let q0 = lay.s + b.row_off;
+            wk.dd.resize(nr, 0.0);
+            wk.sep.times(&b.rows.sep, &b.rows.phi, dl, &mut wk.dd);
             for r in 0..nr {
                 let q = q0 + r;
-                let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-                let mut dd = wk.gh[r] * dl[n - 1];
-                for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
-                    dd += g * dl[a];
-                }
+                let dd = wk.dd[r] + wk.gh[r] * dl[n - 1];
                 let ds = dd + wk.d[r] - it.x[q];
                 d.dx[q] = ds;
                 d.dyd[b.row_off + r] = self.sig[q] * ds - it.yd[b.row_off + r] + self.bterm[q];
@@ -796,13 +784,11 @@ impl<'a> Solver<'a> {
             let n = b.k() + 5;
             wk.gl.clear();
             wk.gl.resize(n, 0.0);
-            for rr in 0..b.rows.rows.len() {
-                let y = it.yd[b.row_off + rr];
-                let (lo, hi) = (b.row_ptr[rr], b.row_ptr[rr + 1]);
-                for (ia, &a) in b.sup[lo..hi].iter().enumerate() {
-                    wk.gl[a] += y * wk.g[lo + ia];
-                }
-                wk.gl[n - 1] += y * wk.gh[rr];
+            let yd = &it.yd[b.row_off..b.row_off + b.rows.rows.len()];
+            wk.ys.clear();
+            wk.ys.extend_from_slice(yd);
+            wk.add_row_gradients(b);
+            for (rr, y) in yd.iter().enumerate() {
                 // slack stationarity: −y − zl + zu
                 r[lay.s + b.row_off + rr] -= y;
             }
@@ -843,20 +829,15 @@ fn local_gradient(
 ) {
     let k = b.k();
     let n = k + 5;
-    let hl = n - 1;
     wk.gl.clear();
     wk.gl.resize(n, 0.0);
     let nr = b.rows.rows.len();
     let q0 = lay.s + b.row_off;
     let (sig, bterm_s, xs) = (&sig[q0..q0 + nr], &bterm[q0..q0 + nr], &it.x[q0..q0 + nr]);
-    for r in 0..nr {
-        let yt = sig[r] * (wk.d[r] - xs[r]) + bterm_s[r];
-        let (lo, hi) = (b.row_ptr[r], b.row_ptr[r + 1]);
-        for (&a, &g) in b.sup[lo..hi].iter().zip(&wk.g[lo..hi]) {
-            wk.gl[a] += yt * g;
-        }
-        wk.gl[hl] += yt * wk.gh[r];
-    }
+    wk.ys.clear();
+    wk.ys
+        .extend((0..nr).map(|r| sig[r] * (wk.d[r] - xs[r]) + bterm_s[r]));
+    wk.add_row_gradients(b);
     for e in 0..3 {
         let y = it.yc[3 * bi + e];
         for a in 0..n {
@@ -1543,10 +1524,9 @@ mod tests {
             // dense gradient of each row from its support
             let mut dense = vec![0.0; nr * n];
             for r in 0..nr {
-                for q in b.row_ptr[r]..b.row_ptr[r + 1] {
-                    dense[r * n + b.sup[q]] += wk.g[q];
-                }
-                dense[r * n + n - 1] = wk.gh[r];
+                let row = &mut dense[r * n..(r + 1) * n];
+                wk.sep
+                    .dense_gradient(&b.rows.sep[r], r, &b.rows.phi, wk.gh[r], row);
             }
             for (a, q) in local_map(&p, &lay, b).enumerate() {
                 let eps = 1e-6;
@@ -1656,12 +1636,14 @@ mod tests {
                     let mut wk = BlockWork::default();
                     wk.evaluate(&p, &lay, b, &o.x);
                     let map: Vec<usize> = local_map(&p, &lay, b).collect();
+                    let mut g = vec![0.0; n];
                     for r in 0..b.rows.rows.len() {
                         let y = o.yd[b.row_off + r];
-                        for q in b.row_ptr[r]..b.row_ptr[r + 1] {
-                            rx[map[b.sup[q]]] += y * wk.g[q];
+                        wk.sep
+                            .dense_gradient(&b.rows.sep[r], r, &b.rows.phi, wk.gh[r], &mut g);
+                        for (a, ga) in g.iter().enumerate() {
+                            rx[map[a]] += y * ga;
                         }
-                        rx[map[n - 1]] += y * wk.gh[r];
                         let qs = lay.s + b.row_off + r;
                         rx[qs] -= y;
                         dres[b.row_off + r] = wk.d[r] - o.x[qs];

@@ -19,9 +19,10 @@
 //! other pivots have the right signs by construction), so a failed banded Cholesky is the
 //! inertia test: the duration diagonal is then regularised (the curvature `W` only couples
 //! `ĥ_s` with the block's variables; every other direction is barrier-positive).
-//! Cost per block `O(K³)` plus `O(K²)` per row, linear in the via points.
+//! Cost per block: `O(K² + rows)` to form its Hessian (the rows' separable form,
+//! `separable.rs`) and `K³/6` for its Cholesky; linear in the via points.
 
-use super::dense::{backward, cholesky, cholesky_solve, forward};
+use super::dense::{cholesky, cholesky_solve, forward};
 use super::transcription::{A0, U0, V0};
 
 /// Border of a block, as local indices: `v0, a0, v1, a1, ĥ` (for `K` pieces, `L = K + 4`).
@@ -56,7 +57,7 @@ pub(super) struct BlockFactor {
     y: Vec<f64>,
     /// `X = M_ii⁻¹ M_ib`, (k + 3) × 5 row-major
     x: Vec<f64>,
-    /// scratch of length k + 3
+    /// scratch of length k
     tmp: Vec<f64>,
     /// the dual regularisation used
     delta_c: f64,
@@ -218,22 +219,29 @@ impl BlockFactor {
     /// rows `L⁻ᵀ (Y − Z W)`.
     fn interior_columns(&mut self, k: usize, w: &[[f64; 5]; 3]) {
         self.x.resize((k + 3) * 5, 0.0);
-        self.tmp.resize(k + 3, 0.0);
-        for b in 0..5 {
-            let t = &mut self.tmp[..k];
-            t.copy_from_slice(&self.y[b * k..(b + 1) * k]);
-            for e in 0..3 {
-                for i in 0..k {
-                    t[i] -= self.z[e * k + i] * w[e][b];
+        for i in 0..k {
+            for b in 0..5 {
+                let zw = (0..3).map(|e| self.z[e * k + i] * w[e][b]).sum::<f64>();
+                self.x[i * 5 + b] = self.y[b * k + i] - zw;
+            }
+        }
+        // Lᵀ X = T for the five columns at once: each strided entry of L is loaded once and
+        // the five sums are independent (one column at a time was latency-bound)
+        for i in (0..k).rev() {
+            let mut s: [f64; 5] = std::array::from_fn(|b| self.x[i * 5 + b]);
+            for m in i + 1..k {
+                let l = self.luu[m * k + i];
+                for b in 0..5 {
+                    s[b] -= l * self.x[m * 5 + b];
                 }
             }
-            backward(&self.luu, k, t);
-            for i in 0..k {
-                self.x[i * 5 + b] = t[i];
+            let d = self.luu[i * k + i];
+            for b in 0..5 {
+                self.x[i * 5 + b] = s[b] / d;
             }
-            for e in 0..3 {
-                self.x[(k + e) * 5 + b] = w[e][b];
-            }
+        }
+        for e in 0..3 {
+            self.x[(k + e) * 5..(k + e + 1) * 5].copy_from_slice(&w[e]);
         }
     }
 
@@ -242,7 +250,8 @@ impl BlockFactor {
     pub fn solve_interior(&mut self, r: &mut [f64]) {
         let k = self.k;
         let (r1, r2) = r.split_at_mut(k);
-        self.tmp[..k].copy_from_slice(r1);
+        self.tmp.resize(k, 0.0);
+        self.tmp.copy_from_slice(r1);
         cholesky_solve(&self.luu, k, &mut self.tmp[..k]);
         let mut x2 = [0.0; 3];
         for e in 0..3 {

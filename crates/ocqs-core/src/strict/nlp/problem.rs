@@ -28,10 +28,6 @@ pub(super) struct Block {
     pub frac: Vec<f64>,
     pub hulls: Hulls,
     pub rows: BlockRows,
-    /// the limit rows' gradient supports besides `ĥ`: row r's distinct local variables are
-    /// `sup[row_ptr[r]..row_ptr[r + 1]]`, in the order of its (sorted) terms
-    pub row_ptr: Vec<usize>,
-    pub sup: Vec<usize>,
     /// offset of this block's jerks in the problem's jerk vector
     pub u_off: usize,
     /// offset of this block's rows in the problem's row vector
@@ -40,26 +36,12 @@ pub(super) struct Block {
 
 impl Block {
     fn new(joint: usize, seg: usize, frac: Vec<f64>, hulls: Hulls, rows: BlockRows) -> Block {
-        let mut row_ptr = vec![0];
-        let mut sup = Vec::new();
-        for r in &rows.rows {
-            let mut last = usize::MAX;
-            for t in &r.poly.terms {
-                if t.var != last {
-                    sup.push(t.var);
-                    last = t.var;
-                }
-            }
-            row_ptr.push(sup.len());
-        }
         Block {
             joint,
             seg,
             frac,
             hulls,
             rows,
-            row_ptr,
-            sup,
             u_off: 0,
             row_off: 0,
         }

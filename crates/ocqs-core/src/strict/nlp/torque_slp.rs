@@ -650,7 +650,7 @@ mod tests {
         Task::new(spec).unwrap()
     }
 
-    /// On suite task 8, with rows half as dense as the design's, the torque peaks between the
+    /// On suite task 8, with rows a quarter as dense as the design's, the torque peaks between the
     /// rows' instants, so the design alone leaves a peak that the torque stage would slow down;
     /// the refinement adds instants there until the torque stage's scan finds none.
     #[test]
@@ -659,7 +659,7 @@ mod tests {
         let kin = crate::strict::nlp::plan_nlp(&task, None, &Default::default()).unwrap();
         let lim = TorqueLimits::of(&task).unwrap();
         let peaks = |rounds: usize| {
-            let d = design_with(&task, &kin.trajectory, MIN_INSTANTS / 2, rounds)
+            let d = design_with(&task, &kin.trajectory, MIN_INSTANTS / 4, rounds)
                 .unwrap()
                 .unwrap();
             let traj = super::super::trajectory(&task, &d).unwrap();

@@ -22,6 +22,8 @@
 //! position range the knots and the cubic's interior control points (`p_k + v_k τ/3`,
 //! `p_{k+1} − v_{k+1} τ/3`). The jerk limit is a bound on `u` (exact).
 
+use super::separable::{phis, SepRow};
+
 /// Index of `v0` in a block's local variables.
 pub(super) const V0: usize = 0;
 /// Index of `a0`.
@@ -160,6 +162,9 @@ pub(super) struct BlockRows {
     pub ends: [Poly; 3],
     pub rows: Vec<Row>,
     pub kinds: Vec<RowKind>,
+    /// the limit rows in separable form (`separable.rs`), one per row, and the pieces' `φ_i`
+    pub sep: Vec<SepRow>,
+    pub phi: Vec<[f64; 3]>,
 }
 
 impl BlockRows {
@@ -222,6 +227,47 @@ pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> V
                     coef: rp * ((fm - ck).powi(3) - (fm - ck1).powi(3)) / 6.0,
                 });
             }
+            [p, v, a]
+        })
+        .collect()
+}
+
+/// The knot states `(p_m, v_m, a_m)` of [`knot_polys`] as separable rows (`separable.rs`,
+/// module doc: the jerk coefficients `ra ĥ 2C_i`, `rv ĥ² (2C_i F + B_i)`, `rp ĥ³ (C_i F² + B_i F
+/// + A_i)` at the knot's cumulative fraction `F`).
+fn knot_seps(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> Vec<[SepRow; 3]> {
+    let k = frac.len();
+    let mut cum = vec![0.0; k + 1];
+    for m in 0..k {
+        cum[m + 1] = cum[m] + frac[m];
+    }
+    cum[k] = 1.0;
+    let (ra, rv, rp) = (
+        sc.j * time / sc.a,
+        sc.j * time * time / sc.v,
+        sc.j * time.powi(3) / sc.p,
+    );
+    (0..=k)
+        .map(|lead| {
+            let f = cum[lead];
+            let row = |deg, beta, v0, a0, konst| SepRow {
+                deg,
+                lead,
+                beta,
+                gamma: 0.0,
+                v0,
+                a0,
+                konst,
+            };
+            let p = row(
+                3,
+                [rp * f * f, rp * f, rp],
+                sc.v * time / sc.p * f,
+                sc.a * time * time / sc.p * f * f / 2.0,
+                (p0 - sc.p_ref) / sc.p,
+            );
+            let v = row(2, [2.0 * rv * f, rv, 0.0], 1.0, sc.a * time / sc.v * f, 0.0);
+            let a = row(1, [2.0 * ra, 0.0, 0.0], 0.0, 1.0, 0.0);
             [p, v, a]
         })
         .collect()
@@ -303,50 +349,57 @@ pub(super) fn block_rows(
         vk.clone().plus(&Poly::var(v1, -1.0, 0), 1.0, 0),
         ak.clone().plus(&Poly::var(a1, -1.0, 0), 1.0, 0),
     ];
-    let mut rows = Vec::new();
-    let mut kinds = Vec::new();
-    let mut push = |poly: Poly, b: [f64; 2], kind: RowKind| {
+    let seps = knot_seps(frac, sc, time, q0);
+    let phi = phis(frac);
+    let (mut rows, mut sep, mut kinds) = (Vec::new(), Vec::new(), Vec::new());
+    let mut push = |(poly, s): (Poly, SepRow), b: [f64; 2], kind: RowKind| {
         rows.push(Row {
             poly,
             lo: b[0],
             hi: b[1],
         });
+        sep.push(s);
         kinds.push(kind);
     };
-    for (m, [_, v, a]) in knots.iter().enumerate().take(k).skip(1) {
-        push(a.clone(), sc.a_box, RowKind::Acc(m));
-        push(v.clone(), sc.v_box, RowKind::Vel(m));
+    for m in 1..k {
+        let ([_, v, a], [_, sv, sa]) = (&knots[m], &seps[m]);
+        push((a.clone(), *sa), sc.a_box, RowKind::Acc(m));
+        push((v.clone(), *sv), sc.v_box, RowKind::Vel(m));
     }
     // velocity control points: v_k + (A/V)(f_k/4) τ-term · a_k, with τ = T ĥ f_k
-    let ra = sc.a * time / sc.v;
+    let (ra, v_box) = (sc.a * time / sc.v, sc.v_box);
     for kk in (0..k).filter(|&kk| hulls.velocity[kk]) {
-        let [_, vk0, ak0] = &knots[kk];
-        let vk1 = &knots[kk + 1][1];
+        let ([_, vk0, ak0], vk1) = (&knots[kk], &knots[kk + 1][1]);
+        let ([_, sv0, sa0], sv1) = (&seps[kk], &seps[kk + 1][1]);
         let quarter = ra * frac[kk] / 4.0;
-        let c1 = vk0.clone().plus(ak0, quarter, 1);
-        let c2 = Poly::default()
-            .plus(vk0, 0.75, 0)
-            .plus(vk1, 0.25, 0)
+        for (w0, w1) in [(1.0, 0.0), (0.75, 0.25), (0.5, 0.5)] {
+            let c = match w1 {
+                0.0 => vk0.clone(),
+                _ => Poly::default().plus(vk0, w0, 0).plus(vk1, w1, 0),
+            }
             .plus(ak0, quarter, 1);
-        let c3 = Poly::default()
-            .plus(vk0, 0.5, 0)
-            .plus(vk1, 0.5, 0)
-            .plus(ak0, quarter, 1);
-        for c in [c1, c2, c3] {
-            push(c, sc.v_box, RowKind::VelHull(kk));
+            let sr = sv0
+                .scaled(w0)
+                .plus(sv1, w1, 0, &phi)
+                .plus(sa0, quarter, 1, &phi);
+            push((c, sr), v_box, RowKind::VelHull(kk));
         }
     }
     if let Some(pb) = sc.p_box {
         let rp = sc.v * time / sc.p;
-        for (m, [p, _, _]) in knots.iter().enumerate().take(k).skip(1) {
-            push(p.clone(), pb, RowKind::Pos(m));
+        for m in 1..k {
+            push((knots[m][0].clone(), seps[m][0]), pb, RowKind::Pos(m));
         }
         for kk in (0..k).filter(|&kk| hulls.position[kk]) {
             let third = rp * frac[kk] / 3.0;
-            let [p0, v0, _] = &knots[kk];
-            let [p1, v1k, _] = &knots[kk + 1];
-            push(p0.clone().plus(v0, third, 1), pb, RowKind::PosHull(kk));
-            push(p1.clone().plus(v1k, -third, 1), pb, RowKind::PosHull(kk));
+            for (at, sign) in [(kk, 1.0), (kk + 1, -1.0)] {
+                let ([p, v, _], [sp, sv, _]) = (&knots[at], &seps[at]);
+                let row = (
+                    p.clone().plus(v, sign * third, 1),
+                    sp.plus(sv, sign * third, 1, &phi),
+                );
+                push(row, pb, RowKind::PosHull(kk));
+            }
         }
     }
     BlockRows {
@@ -354,6 +407,8 @@ pub(super) fn block_rows(
         ends,
         rows,
         kinds,
+        sep,
+        phi,
     }
 }
 
