@@ -166,6 +166,44 @@ end_acceleration = [0.1788513894962077, -220331.0560528942]";
     }
 }
 
+/// Soak task 70945 of seed 1 and sweep task 170 of seed 18: a joint cruising at its velocity
+/// limit for 10¹²–10¹³ s, then a phase shorter than an ulp of that instant, which its piece runs
+/// over a whole ulp: the velocity 1.3× (2.2×) over its limit for one ulp. Their checks failed as
+/// "internal"; the excess is below the velocity's resolution there (its acceleration over a few
+/// ulps of the instant), so it is an `Infeasible` saying it is not representable at this scale
+/// (`strict/representable.rs`), or a verified plan.
+#[test]
+fn a_velocity_over_for_an_ulp_at_a_large_time_is_said_so() {
+    let toml = "angle_unit = \"rad\"
+via_points = [[1392.474498640429, 1363.2675867263454], [407.02839279768625, -1110.106904991207]]
+[limits]
+velocity = [0.0000000006431578918016453, 0.00010905733541931844]
+acceleration = [0.000021086187162030724, 0.000001583731894616898]
+jerk = [0.09905355683655327, 0.000016006079869119936]
+[boundary]
+start_velocity = [0.00000000029082391224404, 0.000038463958200930426]
+end_velocity = [-0.00000000010778277107762218, -0.000016933178288969968]
+start_acceleration = [0.0000037250827178234562, -0.00000030941917069510476]
+end_acceleration = [-0.000001127791450682213, 0.00000045242121563804073]";
+    let soak = TaskSpec::from_toml_str(toml).and_then(Task::new).unwrap();
+    for (name, task) in [
+        ("soak task 70945", soak),
+        ("sweep task 170", sweep_task(170)),
+    ] {
+        let opts = PlanOptions::new(Method::Strict, PathMode::Unconstrained);
+        match plan(&task, &opts) {
+            Ok(r) => assert!(r.verification.ok, "{name}: {:?}", r.verification.violations),
+            Err(Error::Infeasible { message, .. }) => {
+                assert!(
+                    message.starts_with("not representable"),
+                    "{name}: {message}"
+                )
+            }
+            Err(e) => panic!("{name}: {e}"),
+        }
+    }
+}
+
 /// A strict unconstrained plan of a task file, verified.
 fn strict_toml(name: &str, toml: &str) {
     let task = TaskSpec::from_toml_str(toml)

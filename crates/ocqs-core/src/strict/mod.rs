@@ -159,9 +159,9 @@ pub(crate) fn dwell(p: f64, t: f64) -> Profile {
 /// θ, θ̇, θ̈ at every break within the time axis' resolution; via points in order, together on the
 /// constrained path; boundary values). A failure is a bug, reported as an internal
 /// [`Error::infeasible`] rather than returned — except a position range the motion must leave,
-/// which is the task's (a boundary velocity that cannot be brought to rest in time), and a
-/// position missed by less than the trajectory resolves in double precision, which is its scale's
-/// (`representable.rs`).
+/// which is the task's (a boundary velocity that cannot be brought to rest in time), and
+/// violations that all miss (a position) or exceed (a velocity or acceleration) by less than
+/// the trajectory resolves in double precision, which are its scale's (`representable.rs`).
 pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
     let path = if constrained {
         PathMode::Constrained
@@ -193,7 +193,7 @@ pub fn check(traj: &Trajectory, task: &Task, constrained: bool) -> Result<()> {
         None => at,
     };
     let found = first.describe(unit);
-    if let Some(why) = representable::beyond_resolution(in_unit.joints(), first, unit.as_str()) {
+    if let Some(why) = representable::beyond_resolution(in_unit.joints(), &v.violations, unit) {
         return Err(Error::infeasible(at, format!("{why} ({found})")));
     }
     Err(Error::infeasible(
