@@ -347,8 +347,9 @@ impl BlockWork {
             }
         }
         let mut schur = [0.0; 25];
+        let stages = Some((&b.rows.phi[..], &self.sep.gram[..], sig_u));
         self.factor
-            .factor(k, &self.hm, &self.cg, &mut schur)
+            .factor(k, &self.hm, &self.cg, &mut schur, stages)
             .then_some(schur)
     }
 }
@@ -681,7 +682,8 @@ impl<'a> Solver<'a> {
         // the block elimination's pivot order: block interiors, then the banded system's order
         let mut order = Vec::with_capacity(dim);
         for (bi, b) in p.blocks.iter().enumerate() {
-            order.extend((0..b.k()).map(|m| kidx[lay.u + b.u_off + m]));
+            // the jerks last to first: the Riccati sweep's order (`riccati.rs`)
+            order.extend((0..b.k()).rev().map(|m| kidx[lay.u + b.u_off + m]));
             order.extend((0..3).map(|e| np + 3 * bi + e));
         }
         let mut reduced = vec![usize::MAX; p.reduced_size()];
@@ -1860,7 +1862,7 @@ mod tests {
                 let res = residual(&kkt, &faer_solve(&kkt, block_order));
                 assert!(
                     res < 1e-6,
-                    "iteration {}: faer's residual {res:e}",
+                    "iteration {}: faer's residual {res:e} (block order {block_order})",
                     sys.index()
                 );
             }

@@ -19,10 +19,13 @@
 //! other pivots have the right signs by construction), so a failed banded Cholesky is the
 //! inertia test: the duration diagonal is then regularised (the curvature `W` only couples
 //! `ĥ_s` with the block's variables; every other direction is barrier-positive).
+//! The jerk Hessian `H_uu` is factored by a Riccati sweep over the block's knot states
+//! (`riccati.rs`, `O(K)`; the dense Cholesky when that fails its check), in reverse order.
 //! Cost per block: `O(K² + rows)` to form its Hessian (the rows' separable form,
-//! `separable.rs`) and `K³/6` for its Cholesky; linear in the via points.
+//! `separable.rs`), `O(K)` to factor and solve; linear in the via points.
 
 use super::dense::{cholesky, cholesky_solve, forward};
+use super::riccati::{RiccatiFactor, StageTerms};
 use super::transcription::{A0, U0, V0};
 
 /// Border of a block, as local indices: `v0, a0, v1, a1, ĥ` (for `K` pieces, `L = K + 4`).
@@ -42,62 +45,43 @@ const DELTA_C: f64 = 1e-13;
 /// Attempts at the dual regularisation before the block is reported as failed.
 const DELTA_C_TRIES: usize = 4;
 
-/// A block's factored interior and its coupling to the border.
+/// A factor `F` of a block's jerk Hessian, `H_uu = F Fᵀ`: the Riccati sweep's (`riccati.rs`,
+/// `O(K)`, `F` upper triangular) when the stage terms are given and it passes its check, else
+/// the dense Cholesky factor (`F = L` lower triangular).
 #[derive(Clone, Debug, Default)]
-pub(super) struct BlockFactor {
+struct JerkFactor {
     k: usize,
-    /// Cholesky factor of `H_uu` (k × k)
+    /// the dense factor (k × k), when `use_riccati` is false
     luu: Vec<f64>,
-    /// `C_u` (3 × k)
-    cu: Vec<f64>,
-    /// Cholesky factor of `C_u H_uu⁻¹ C_uᵀ + δ_c I`
-    ls: [f64; 9],
-    /// `L⁻¹ C_uᵀ` (3 columns of length k) and `L⁻¹ H_ub` (5 columns)
-    z: Vec<f64>,
-    y: Vec<f64>,
-    /// `X = M_ii⁻¹ M_ib`, (k + 3) × 5 row-major
-    x: Vec<f64>,
-    /// scratch of length k
-    tmp: Vec<f64>,
-    /// the dual regularisation used
-    delta_c: f64,
-    /// the shift of the jerk Hessian's diagonal used (zero unless its Cholesky failed)
+    riccati: RiccatiFactor,
+    use_riccati: bool,
+    /// `H_uu`'s diagonal
+    diag: Vec<f64>,
+    /// the shift of the diagonal used (zero unless the dense Cholesky failed)
     delta_u: f64,
 }
 
-impl BlockFactor {
-    /// Factor the block whose full local Hessian is `h` (`(L+1)²`, row-major over the local
-    /// variables and `ĥ`) and end-condition gradients `cg` (`3 × (L+1)`); write the border's
-    /// Schur complement (5 × 5) into `schur`. `false` if `H_uu` is not definite (cannot happen
-    /// with barrier terms on every jerk; a numerical failure).
-    ///
-    /// With L Lᵀ = H_uu, Z = L⁻¹ C_uᵀ, Y = L⁻¹ H_ub, S = ZᵀZ + δ_c I, E = ZᵀY − C_b:
-    ///   X = M_ii⁻¹ [H_ub; C_b] = [L⁻ᵀ (Y − Z S⁻¹ E); S⁻¹ E],
-    ///   Schur = H_bb − [H_ub; C_b]ᵀ X = H_bb − YᵀY + Eᵀ S⁻¹ E
-    /// (forward substitutions for all eight columns, backward ones for the five of X).
-    pub fn factor(&mut self, k: usize, h: &[f64], cg: &[f64], schur: &mut [f64; 25]) -> bool {
+impl JerkFactor {
+    /// Factor the jerk block of the local Hessian `h` (`(k+5)²`, row-major); `false` if even
+    /// the shifted dense Cholesky fails.
+    fn factor(&mut self, k: usize, h: &[f64], stages: Option<Stages>) -> bool {
         self.k = k;
-        if !self.factor_jerks(k, h) {
-            return false;
-        }
-        let s = self.end_condition_columns(k, cg);
-        if !self.factor_end_conditions(&s) {
-            return false;
-        }
-        self.border_columns(k, h);
-        let w = self.border_schur(k, h, cg, schur);
-        self.interior_columns(k, &w);
-        true
+        self.delta_u = 0.0;
+        let n = k + 5;
+        self.diag.clear();
+        self.diag.extend((0..k).map(|i| h[(U0 + i) * n + U0 + i]));
+        self.use_riccati =
+            stages.is_some_and(|(phi, st, extra)| self.riccati.factor(phi, st, extra));
+        self.use_riccati || self.factor_dense(h)
     }
 
-    /// `L`, the Cholesky factor of the jerk Hessian `H_uu`, into `luu`; `false` if it fails
-    /// even with the diagonal shifted.
-    fn factor_jerks(&mut self, k: usize, h: &[f64]) -> bool {
+    /// The dense Cholesky factor into `luu`, the diagonal shifted until it succeeds (at most
+    /// [`DELTA_C_TRIES`] times).
+    fn factor_dense(&mut self, h: &[f64]) -> bool {
+        let k = self.k;
         let n = k + 5;
         self.luu.resize(k * k, 0.0);
-        let maxdiag = (0..k)
-            .map(|i| h[(U0 + i) * n + U0 + i])
-            .fold(f64::MIN_POSITIVE, f64::max);
+        let maxdiag = self.diag.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
         let mut delta = 0.0;
         for _ in 0..=DELTA_C_TRIES {
             for i in 0..k {
@@ -121,6 +105,116 @@ impl BlockFactor {
         false
     }
 
+    /// `F y = b` in place.
+    fn solve_factor(&self, b: &mut [f64]) {
+        if self.use_riccati {
+            self.riccati.solve_factor(b);
+        } else {
+            forward(&self.luu, self.k, b);
+        }
+    }
+
+    /// `Fᵀ X = T` in place for the five columns of the row-major `k × 5` matrix `x`.
+    fn solve_factor_t_5(&self, x: &mut [f64]) {
+        let k = self.k;
+        if self.use_riccati {
+            let mut col = vec![0.0; k];
+            for b in 0..5 {
+                col.iter_mut()
+                    .enumerate()
+                    .for_each(|(i, c)| *c = x[i * 5 + b]);
+                self.riccati.solve_factor_t(&mut col);
+                col.iter().enumerate().for_each(|(i, c)| x[i * 5 + b] = *c);
+            }
+            return;
+        }
+        // each strided entry of L loaded once, the five sums independent (one column at a
+        // time was latency-bound)
+        for i in (0..k).rev() {
+            let mut s: [f64; 5] = std::array::from_fn(|b| x[i * 5 + b]);
+            for m in i + 1..k {
+                let l = self.luu[m * k + i];
+                for b in 0..5 {
+                    s[b] -= l * x[m * 5 + b];
+                }
+            }
+            let d = self.luu[i * k + i];
+            for b in 0..5 {
+                x[i * 5 + b] = s[b] / d;
+            }
+        }
+    }
+
+    /// `H_uu x = b` in place.
+    fn solve(&self, b: &mut [f64]) {
+        if self.use_riccati {
+            self.riccati.solve_factor(b);
+            self.riccati.solve_factor_t(b);
+        } else {
+            cholesky_solve(&self.luu, self.k, b);
+        }
+    }
+}
+
+/// A jerk Hessian as the Riccati sweep takes it (`riccati.rs`): the pieces' `φ`, the lead
+/// knots' stage terms and the jerks' own diagonal weights.
+pub(super) type Stages<'a> = (&'a [[f64; 3]], &'a [StageTerms], &'a [f64]);
+
+/// A block's factored interior and its coupling to the border.
+#[derive(Clone, Debug, Default)]
+pub(super) struct BlockFactor {
+    k: usize,
+    /// the factor of `H_uu`
+    jerks: JerkFactor,
+    /// `C_u` (3 × k)
+    cu: Vec<f64>,
+    /// Cholesky factor of `C_u H_uu⁻¹ C_uᵀ + δ_c I`
+    ls: [f64; 9],
+    /// `L⁻¹ C_uᵀ` (3 columns of length k) and `L⁻¹ H_ub` (5 columns)
+    z: Vec<f64>,
+    y: Vec<f64>,
+    /// `X = M_ii⁻¹ M_ib`, (k + 3) × 5 row-major
+    x: Vec<f64>,
+    /// scratch of length k
+    tmp: Vec<f64>,
+    /// the dual regularisation used
+    delta_c: f64,
+}
+
+impl BlockFactor {
+    /// Factor the block whose full local Hessian is `h` (`(L+1)²`, row-major over the local
+    /// variables and `ĥ`) and end-condition gradients `cg` (`3 × (L+1)`); write the border's
+    /// Schur complement (5 × 5) into `schur`. `false` if `H_uu` is not definite (cannot happen
+    /// with barrier terms on every jerk; a numerical failure).
+    ///
+    /// With L Lᵀ = H_uu (L the `JerkFactor`'s F, upper triangular for the Riccati sweep's),
+    /// Z = L⁻¹ C_uᵀ, Y = L⁻¹ H_ub, S = ZᵀZ + δ_c I, E = ZᵀY − C_b:
+    ///   X = M_ii⁻¹ [H_ub; C_b] = [L⁻ᵀ (Y − Z S⁻¹ E); S⁻¹ E],
+    ///   Schur = H_bb − [H_ub; C_b]ᵀ X = H_bb − YᵀY + Eᵀ S⁻¹ E
+    /// (forward substitutions for all eight columns, backward ones for the five of X).
+    /// `stages`: the jerk Hessian's, for an `O(K)` factor (`riccati.rs`).
+    pub fn factor(
+        &mut self,
+        k: usize,
+        h: &[f64],
+        cg: &[f64],
+        schur: &mut [f64; 25],
+        stages: Option<Stages>,
+    ) -> bool {
+        self.k = k;
+        if !self.jerks.factor(k, h, stages) {
+            return false;
+        }
+        let s = self.end_condition_columns(k, cg);
+        if !self.factor_end_conditions(&s) {
+            return false;
+        }
+        self.border_columns(k, h);
+        let w = self.border_schur(k, h, cg, schur);
+        self.interior_columns(k, &w);
+        true
+    }
+
     /// `C_u` and `Z = L⁻¹ C_uᵀ` (the end conditions' jerk gradients, 3 columns); returns
     /// `ZᵀZ = C_u H_uu⁻¹ C_uᵀ` (3 × 3).
     fn end_condition_columns(&mut self, k: usize, cg: &[f64]) -> [f64; 9] {
@@ -132,7 +226,7 @@ impl BlockFactor {
                 self.cu[e * k + i] = cg[e * n + U0 + i];
             }
             self.z[e * k..(e + 1) * k].copy_from_slice(&self.cu[e * k..(e + 1) * k]);
-            forward(&self.luu, k, &mut self.z[e * k..(e + 1) * k]);
+            self.jerks.solve_factor(&mut self.z[e * k..(e + 1) * k]);
         }
         let mut s = [0.0; 9];
         for e in 0..3 {
@@ -174,7 +268,7 @@ impl BlockFactor {
             for i in 0..k {
                 col[i] = h[(U0 + i) * n + lb];
             }
-            forward(&self.luu, k, col);
+            self.jerks.solve_factor(col);
         }
     }
 
@@ -225,21 +319,7 @@ impl BlockFactor {
                 self.x[i * 5 + b] = self.y[b * k + i] - zw;
             }
         }
-        // Lᵀ X = T for the five columns at once: each strided entry of L is loaded once and
-        // the five sums are independent (one column at a time was latency-bound)
-        for i in (0..k).rev() {
-            let mut s: [f64; 5] = std::array::from_fn(|b| self.x[i * 5 + b]);
-            for m in i + 1..k {
-                let l = self.luu[m * k + i];
-                for b in 0..5 {
-                    s[b] -= l * self.x[m * 5 + b];
-                }
-            }
-            let d = self.luu[i * k + i];
-            for b in 0..5 {
-                self.x[i * 5 + b] = s[b] / d;
-            }
-        }
+        self.jerks.solve_factor_t_5(&mut self.x[..k * 5]);
         for e in 0..3 {
             self.x[(k + e) * 5..(k + e + 1) * 5].copy_from_slice(&w[e]);
         }
@@ -252,7 +332,7 @@ impl BlockFactor {
         let (r1, r2) = r.split_at_mut(k);
         self.tmp.resize(k, 0.0);
         self.tmp.copy_from_slice(r1);
-        cholesky_solve(&self.luu, k, &mut self.tmp[..k]);
+        self.jerks.solve(&mut self.tmp);
         let mut x2 = [0.0; 3];
         for e in 0..3 {
             x2[e] = (0..k)
@@ -264,7 +344,7 @@ impl BlockFactor {
         for i in 0..k {
             r1[i] -= (0..3).map(|e| self.cu[e * k + i] * x2[e]).sum::<f64>();
         }
-        cholesky_solve(&self.luu, k, r1);
+        self.jerks.solve(r1);
         r2.copy_from_slice(&x2);
     }
 
@@ -298,7 +378,11 @@ impl BlockFactor {
         for i in 0..n {
             for j in 0..=i {
                 let jerk_diagonal = i == j && (U0..U0 + self.k).contains(&i);
-                let shift = if jerk_diagonal { self.delta_u } else { 0.0 };
+                let shift = if jerk_diagonal {
+                    self.jerks.delta_u
+                } else {
+                    0.0
+                };
                 push(i, j, h[i * n + j] + shift);
             }
         }
@@ -339,7 +423,7 @@ mod tests {
         let cg: Vec<f64> = (0..3 * n).map(|q| cm[(q / n, q % n)]).collect();
         let mut f = BlockFactor::default();
         let mut schur = [0.0; 25];
-        assert!(f.factor(k, &h, &cg, &mut schur));
+        assert!(f.factor(k, &h, &cg, &mut schur, None));
         // full system in the order: all n local vars, then 3 multipliers (what the sparse
         // comparison of `ipm.rs` assembles, block by block)
         let mut full = DMatrix::<f64>::zeros(n + 3, n + 3);

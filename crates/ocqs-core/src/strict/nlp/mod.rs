@@ -20,6 +20,7 @@ mod ipm;
 mod kkt;
 mod problem;
 mod refine;
+mod riccati;
 mod separable;
 mod start;
 mod torque_rows;

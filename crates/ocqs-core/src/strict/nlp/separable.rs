@@ -129,8 +129,9 @@ pub(super) struct SepWork {
     prefix: Vec<[f64; 3]>,
     /// per lead: `Σ ω β` and `Σ ω γ` (scratch)
     bucket: Vec<[f64; 4]>,
-    /// per lead: `Σ σ β βᵀ` (six entries), `Σ σ γ β`, `Σ σ γ²` (scratch)
-    gram: Vec<[f64; 10]>,
+    /// per lead knot: `Σ σ β βᵀ` (six entries), `Σ σ γ β`, `Σ σ γ²` of the last
+    /// [`Self::add_jerk_gram`] (the Riccati sweep's stage terms, `riccati.rs`)
+    pub gram: Vec<[f64; 10]>,
 }
 
 /// The rows' jerk part `β · Φ(lead) + γ u_lead` for the prefix sums `Φ` of `u`.
