@@ -270,3 +270,48 @@ proptest! {
         }
     }
 }
+
+/// Soak task 12253 (seed 1, `soak --seed 1 --only 12253`): the end state, braked to rest in
+/// reversed time, stops before the start, past the only run's turn, which the per-joint layout
+/// cannot take. The constrained strict plan passes the via points and is returned in its place,
+/// verified on the unconstrained path, noted, and above the unconstrained floors.
+#[test]
+fn a_brake_past_a_turn_returns_the_constrained_plan() {
+    let spec = TaskSpec::from_toml_str(
+        r#"
+angle_unit = "deg"
+via_points = [[-250.10049697455156], [-259.88793667009804]]
+[limits]
+velocity = [3445701.986181252]
+acceleration = [963025.535680001]
+jerk = [5742.177452452828]
+[boundary]
+start_velocity = [355065.6575262613]
+end_velocity = [1066799.9127303748]
+start_acceleration = [-22138.339832217036]
+end_acceleration = [217220.40896207892]
+"#,
+    )
+    .unwrap();
+    let task = Task::new(spec).unwrap();
+    let refused = super::unconstrained::plan(&task).unwrap_err();
+    assert!(
+        super::unconstrained::is_brake_past_turn(&refused),
+        "{refused}"
+    );
+    let res = crate::plan::plan(&task, &opts()).unwrap();
+    assert!(res.verification.ok, "{:?}", res.verification.violations);
+    assert!(
+        res.notes
+            .iter()
+            .any(|n| n.contains("could not brake the boundary velocity")),
+        "{:?}",
+        res.notes
+    );
+    let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
+    assert!(
+        res.duration >= floor * (1.0 - 1e-7),
+        "{} < {floor}",
+        res.duration
+    );
+}

@@ -47,7 +47,9 @@ use crate::verify::{Quantity, VerifyOptions};
 /// With a robot and torque limits, the mode's trajectory then goes through `torque::apply`
 /// (§III.7): returned unchanged when it meets them, else slowed locally or uniformly until it
 /// does; without them the mode's output is returned as it is. In the constrained mode every
-/// portfolio member goes through it, and the fastest result wins.
+/// portfolio member goes through it, and the fastest result wins. On the unconstrained path a
+/// boundary brake the per-joint planner cannot lay out is answered by the constrained plan,
+/// noted, when there is one ([`constrained_in_place`]).
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     // a boundary state no trajectory meets is the task's, whatever the mode (the constrained
     // designs would only report that they found nothing), said in the task's own limits
@@ -79,12 +81,43 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
 fn plan_with(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     let torque = |out| torque::apply(task, options.path, options.torque_rate, out);
     match options.path {
-        PathMode::Unconstrained => torque(unconstrained::plan(task)?),
+        PathMode::Unconstrained => match unconstrained::plan(task) {
+            Err(e) if unconstrained::is_brake_past_turn(&e) => {
+                constrained_in_place(task, options, e)
+            }
+            out => torque(out?),
+        },
         // every member of the portfolio goes through the torque stage before they are compared
         PathMode::Constrained => {
             constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
         }
     }
+}
+
+/// The constrained strict plan in place of an unconstrained one the per-joint planner refused
+/// with `refused`, a brake it cannot lay out ([`unconstrained::is_brake_past_turn`]): a
+/// constrained plan passes every via point, all joints at once, so it is a valid unconstrained
+/// plan too, though possibly slower than the unconstrained optimum. Kept only when it passes
+/// the unconstrained check; otherwise `refused` stands, since the constrained designs failing
+/// is no proof either.
+fn constrained_in_place(
+    task: &Task,
+    options: &PlanOptions,
+    refused: Error,
+) -> Result<MethodOutput> {
+    // the torque stage in constrained mode keeps the joints together at the via points
+    let torque = |out| torque::apply(task, PathMode::Constrained, options.torque_rate, out);
+    let planned = constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
+        .and_then(|out| check(&out.trajectory, task, false).map(|()| out));
+    let Ok(mut out) = planned else {
+        return Err(refused);
+    };
+    out.notes.push(format!(
+        "the unconstrained per-joint planner could not brake the boundary velocity ({refused}): \
+         this is the constrained strict plan (every joint at each via point at the same instant), \
+         valid on the unconstrained path but possibly slower than an unconstrained optimum"
+    ));
+    Ok(out)
 }
 
 /// The symmetric limits the runs of joint `j` are planned with ([`Task::kin_limits`]: the

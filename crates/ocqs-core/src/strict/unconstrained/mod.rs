@@ -29,7 +29,7 @@ mod synchronise;
 mod turns;
 
 pub(crate) use boundary_lead::reversed;
-pub(crate) use motion::JointMotion;
+pub(crate) use motion::{is_brake_past_turn, JointMotion};
 
 use crate::error::{Error, Location, Result};
 use crate::report::{JointRow, MethodOutput};

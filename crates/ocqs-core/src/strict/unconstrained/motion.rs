@@ -14,6 +14,23 @@ use crate::profile::{min_time_run, KinLimits, Profile, Run, Side, State};
 use crate::strict::joint_limits;
 use crate::task::Task;
 
+/// The start's brake to rest stops beyond the first turn and the layout cannot consume that
+/// turn: a limitation of this planner's layout (one brake, then the via runs), not a proof that
+/// no unconstrained motion exists ([`is_brake_past_turn`]).
+const BRAKE_PAST_NEXT_TURN: &str = "braking the boundary velocity to rest carries the joint past \
+     its next turn (planner limitation: the acceleration opposes the velocity)";
+
+/// [`BRAKE_PAST_NEXT_TURN`] at the end (the brake of the time-reversed end state).
+const BRAKE_PAST_PREVIOUS_TURN: &str = "braking the boundary velocity (time reversed) carries the \
+     joint past its previous turn (planner limitation: the acceleration opposes the velocity)";
+
+/// Whether `e` is one of the brake refusals above, which another planner may still get past
+/// (`strict::plan_strict` then tries the constrained one); every other error stands as it is.
+pub(crate) fn is_brake_past_turn(e: &Error) -> bool {
+    matches!(e, Error::Infeasible { message, .. }
+        if message == BRAKE_PAST_NEXT_TURN || message == BRAKE_PAST_PREVIOUS_TURN)
+}
+
 /// One joint's motion: an optional brake at the start, runs between stops, an optional brake
 /// (played backward) at the end.
 #[derive(Debug, Clone)]
@@ -227,8 +244,7 @@ impl JointMotion {
                     if !force || stops[1] == pos0 {
                         return Err(Error::infeasible(
                             Location::field(START.0).joint(self.j),
-                            "braking the boundary velocity to rest carries the joint past its \
-                             next turn (planner limitation: the acceleration opposes the velocity)",
+                            BRAKE_PAST_NEXT_TURN,
                         ));
                     }
                     consumed_first = n0 >= 2;
@@ -360,9 +376,7 @@ impl Layout {
             if !force || n < 2 || self.placeholders.contains(&(n - 1)) {
                 return Err(Error::infeasible(
                     Location::field(END.0).joint(j),
-                    "braking the boundary velocity (time reversed) carries the joint \
-                     past its previous turn (planner limitation: the acceleration \
-                     opposes the velocity)",
+                    BRAKE_PAST_PREVIOUS_TURN,
                 ));
             }
             pos.remove(n - 1);
