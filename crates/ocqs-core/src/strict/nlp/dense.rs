@@ -25,6 +25,28 @@ pub(super) fn cholesky(a: &mut [f64], n: usize) -> bool {
     true
 }
 
+/// `P v` for a symmetric 3 × 3 `P` packed by rows of its lower triangle
+/// (`[p00, p10, p11, p20, p21, p22]`; only the first six entries of `p` are read).
+pub(super) fn packed_times(p: &[f64], v: &[f64; 3]) -> [f64; 3] {
+    [
+        p[0] * v[0] + p[1] * v[1] + p[3] * v[2],
+        p[1] * v[0] + p[2] * v[1] + p[4] * v[2],
+        p[3] * v[0] + p[4] * v[1] + p[5] * v[2],
+    ]
+}
+
+/// `v vᵀ`, packed as [`packed_times`] reads it.
+pub(super) fn packed_outer(v: &[f64; 3]) -> [f64; 6] {
+    [
+        v[0] * v[0],
+        v[1] * v[0],
+        v[1] * v[1],
+        v[2] * v[0],
+        v[2] * v[1],
+        v[2] * v[2],
+    ]
+}
+
 /// Solve `L y = b` in place (forward substitution), `l` from [`cholesky`].
 pub(super) fn forward(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {

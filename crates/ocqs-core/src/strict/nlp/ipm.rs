@@ -1505,10 +1505,7 @@ mod tests {
     }
 
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64
+        super::super::test_uniform(seed)
     }
 
     /// The analytic row and end-condition gradients agree with central differences of the values.

@@ -421,6 +421,15 @@ pub fn plan_nlp_torque(task: &Task, start: &Trajectory) -> Result<Option<MethodO
     output(task, &d, "torque-aware full-space design", note).map(Some)
 }
 
+/// A reproducible uniform draw in [0, 1) for the module tests (a 64-bit LCG).
+#[cfg(test)]
+fn test_uniform(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

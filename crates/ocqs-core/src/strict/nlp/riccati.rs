@@ -22,33 +22,14 @@
 //! therefore checked on one solve (the scaled residual of `H x = b` for a fixed `x`, `O(K)`)
 //! and the caller falls back to the dense Cholesky when the check fails.
 
+use super::dense::{packed_outer as outer, packed_times as sym_times};
+
 /// Largest scaled residual `|H x̂ − b|_i / (√H_ii · max_j √H_jj |x̂_j|)` of the check solve that
 /// a factor may leave (a backward-stable Cholesky's is a small multiple of `K ε`).
 const BACKWARD_TOLERANCE: f64 = 1e-11;
 
 fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// `P v` for a packed symmetric `P` (`[p00, p10, p11, p20, p21, p22]`).
-fn sym_times(p: &[f64], v: &[f64; 3]) -> [f64; 3] {
-    [
-        p[0] * v[0] + p[1] * v[1] + p[3] * v[2],
-        p[1] * v[0] + p[2] * v[1] + p[4] * v[2],
-        p[3] * v[0] + p[4] * v[1] + p[5] * v[2],
-    ]
-}
-
-/// `v vᵀ` packed as [`sym_times`] reads it.
-fn outer(v: &[f64; 3]) -> [f64; 6] {
-    [
-        v[0] * v[0],
-        v[1] * v[0],
-        v[1] * v[1],
-        v[2] * v[0],
-        v[2] * v[1],
-        v[2] * v[2],
-    ]
 }
 
 /// The stage terms of one lead knot: `G` (packed, six entries), `g` (three) and the rows' `γ²`
@@ -208,11 +189,9 @@ mod tests {
     use super::super::dense::{cholesky, cholesky_solve};
     use super::*;
 
+    /// Uniform in [−1, 1).
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        2.0 * super::super::test_uniform(seed) - 1.0
     }
 
     /// A random block: `k` pieces' `φ`, two rows leading at every knot (weights over `spread`

@@ -22,6 +22,7 @@
 //! `H_{i,i'} = φ_i · (S_{i'} φ_{i'} + T_{i'})` for `i < i'`, with `S_{i'}` the 3 × 3 suffix sum
 //! of `σ β βᵀ` over the rows that lead after `i'` and `T_{i'}` the rows leading at `i'`.
 
+use super::dense::{packed_outer, packed_times};
 use super::transcription::{A0, U0, V0};
 
 /// A limit row of a block in separable form (module doc); coefficients without their powers
@@ -243,15 +244,7 @@ impl SepWork {
             let w = sig[r] * cu * cu;
             let (b, g) = (&s.beta, s.gamma);
             let e = &mut self.gram[s.lead];
-            let prods = [
-                b[0] * b[0],
-                b[1] * b[0],
-                b[1] * b[1],
-                b[2] * b[0],
-                b[2] * b[1],
-                b[2] * b[2],
-            ];
-            for (x, p) in e.iter_mut().zip(prods) {
+            for (x, p) in e.iter_mut().zip(packed_outer(b)) {
                 *x += w * p;
             }
             for c in 0..3 {
@@ -265,11 +258,7 @@ impl SepWork {
                 *x += y;
             }
             let f = &phi[i2];
-            let sf = [
-                s[0] * f[0] + s[1] * f[1] + s[3] * f[2],
-                s[1] * f[0] + s[2] * f[1] + s[4] * f[2],
-                s[3] * f[0] + s[4] * f[1] + s[5] * f[2],
-            ];
+            let sf = packed_times(&s, f);
             let t = &self.gram[i2];
             let q = [sf[0] + t[6], sf[1] + t[7], sf[2] + t[8]];
             let row = (U0 + i2) * n + U0;
@@ -300,29 +289,17 @@ impl SepWork {
 
 #[cfg(test)]
 mod tests {
-    use super::super::transcription::{block_rows, BlockRows, Hulls, JointScale};
+    use super::super::transcription::{block_rows, test_scale, BlockRows, Hulls};
     use super::*;
 
+    /// Uniform in [−1, 1).
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        2.0 * super::super::test_uniform(seed) - 1.0
     }
 
     /// A block of `k` uneven pieces with every optional row, a random point `w` (ĥ last).
     fn random_block(k: usize, seed: &mut u64) -> (BlockRows, Vec<f64>) {
-        let sc = JointScale {
-            v: 1.3,
-            a: 0.7,
-            j: 2.1,
-            p: 1.3 * 1.7,
-            p_ref: 0.4,
-            v_box: [-1.0, 1.0],
-            a_box: [-1.0, 1.0],
-            j_box: [-1.0, 1.0],
-            p_box: Some([-5.0, 5.0]),
-        };
+        let sc = test_scale();
         let raw: Vec<f64> = (0..k).map(|_| 1.2 + rnd(seed)).collect();
         let total: f64 = raw.iter().sum();
         let frac: Vec<f64> = raw.iter().map(|f| f / total).collect();

@@ -178,21 +178,32 @@ impl BlockRows {
     }
 }
 
-/// The knot polynomials `(p_m, v_m, a_m)`, m = 0..=K, of a block (see the module doc), in
-/// normalised units; `time` is the task's time scale `T`, `p0` the via value at the start.
-pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> Vec<[Poly; 3]> {
+/// The cumulative fractions `F_m`, m = 0..=K; the last is exactly one (rounding of the sum).
+fn cumulative(frac: &[f64]) -> Vec<f64> {
     let k = frac.len();
     let mut cum = vec![0.0; k + 1];
     for m in 0..k {
         cum[m + 1] = cum[m] + frac[m];
     }
-    // the last cumulative fraction is exactly one (rounding of the sum)
     cum[k] = 1.0;
-    let (ra, rv, rp) = (
+    cum
+}
+
+/// The jerk's weight in the normalised acceleration, velocity and position: `J T/A`,
+/// `J T²/V`, `J T³/P`.
+fn jerk_ratios(sc: &JointScale, time: f64) -> (f64, f64, f64) {
+    (
         sc.j * time / sc.a,
         sc.j * time * time / sc.v,
         sc.j * time.powi(3) / sc.p,
-    );
+    )
+}
+
+/// The knot polynomials `(p_m, v_m, a_m)`, m = 0..=K, of a block (see the module doc), in
+/// normalised units; `time` is the task's time scale `T`, `p0` the via value at the start.
+pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> Vec<[Poly; 3]> {
+    let (k, cum) = (frac.len(), cumulative(frac));
+    let (ra, rv, rp) = jerk_ratios(sc, time);
     (0..=k)
         .map(|m| {
             let fm = cum[m];
@@ -236,17 +247,8 @@ pub(super) fn knot_polys(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> V
 /// module doc: the jerk coefficients `ra ĥ 2C_i`, `rv ĥ² (2C_i F + B_i)`, `rp ĥ³ (C_i F² + B_i F
 /// + A_i)` at the knot's cumulative fraction `F`).
 fn knot_seps(frac: &[f64], sc: &JointScale, time: f64, p0: f64) -> Vec<[SepRow; 3]> {
-    let k = frac.len();
-    let mut cum = vec![0.0; k + 1];
-    for m in 0..k {
-        cum[m + 1] = cum[m] + frac[m];
-    }
-    cum[k] = 1.0;
-    let (ra, rv, rp) = (
-        sc.j * time / sc.a,
-        sc.j * time * time / sc.v,
-        sc.j * time.powi(3) / sc.p,
-    );
+    let (k, cum) = (frac.len(), cumulative(frac));
+    let (ra, rv, rp) = jerk_ratios(sc, time);
     (0..=k)
         .map(|lead| {
             let f = cum[lead];
@@ -412,29 +414,31 @@ pub(super) fn block_rows(
     }
 }
 
+/// Uneven scales with a position range, for the module tests.
+#[cfg(test)]
+pub(super) fn test_scale() -> JointScale {
+    JointScale {
+        v: 1.3,
+        a: 0.7,
+        j: 2.1,
+        p: 1.3 * 1.7,
+        p_ref: 0.4,
+        v_box: [-1.0, 1.0],
+        a_box: [-1.0, 1.0],
+        j_box: [-1.0, 1.0],
+        p_box: Some([-5.0, 5.0]),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn scale() -> JointScale {
-        JointScale {
-            v: 1.3,
-            a: 0.7,
-            j: 2.1,
-            p: 1.3 * 1.7,
-            p_ref: 0.4,
-            v_box: [-1.0, 1.0],
-            a_box: [-1.0, 1.0],
-            j_box: [-1.0, 1.0],
-            p_box: Some([-5.0, 5.0]),
-        }
-    }
 
     /// Integrate the pieces one by one (the LP design's transitions) and compare with the
     /// condensed knot polynomials.
     #[test]
     fn knot_polynomials_match_piecewise_integration() {
-        let sc = scale();
+        let sc = test_scale();
         let frac = [0.1, 0.25, 0.3, 0.2, 0.15];
         let (time, h_hat, p0) = (1.7, 1.3, 0.9);
         let w = [0.3, -0.4, 0.9, -0.2, 0.5, -1.0, 0.7, 0.0, 0.0];
@@ -462,7 +466,7 @@ mod tests {
     /// The state inside a piece is the piece integrated from its start knot.
     #[test]
     fn state_inside_a_piece_matches_integration() {
-        let sc = scale();
+        let sc = test_scale();
         let frac = [0.1, 0.25, 0.3, 0.2, 0.15];
         let (time, h_hat, p0): (f64, f64, f64) = (1.7, 1.3, 0.9);
         let w = [0.3, -0.4, 0.9, -0.2, 0.5, -1.0, 0.7, 0.0, 0.0];
@@ -499,7 +503,7 @@ mod tests {
     /// check of the convex-hull property on random states).
     #[test]
     fn velocity_hull_contains_the_piece() {
-        let sc = scale();
+        let sc = test_scale();
         let frac = [0.2, 0.5, 0.3];
         let all = Hulls {
             velocity: vec![true; 3],
