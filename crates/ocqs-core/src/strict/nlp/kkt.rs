@@ -105,12 +105,13 @@ impl JerkFactor {
         false
     }
 
-    /// `F y = b` in place.
-    fn solve_factor(&self, b: &mut [f64]) {
+    /// `F Y = B` in place for the columns of `b`, each of length `k`, one after another.
+    fn solve_factor_cols(&self, b: &mut [f64]) {
         if self.use_riccati {
-            self.riccati.solve_factor(b);
+            self.riccati.solve_factor_cols(b);
         } else {
-            forward(&self.luu, self.k, b);
+            b.chunks_mut(self.k.max(1))
+                .for_each(|col| forward(&self.luu, self.k, col));
         }
     }
 
@@ -118,14 +119,7 @@ impl JerkFactor {
     fn solve_factor_t_5(&self, x: &mut [f64]) {
         let k = self.k;
         if self.use_riccati {
-            let mut col = vec![0.0; k];
-            for b in 0..5 {
-                col.iter_mut()
-                    .enumerate()
-                    .for_each(|(i, c)| *c = x[i * 5 + b]);
-                self.riccati.solve_factor_t(&mut col);
-                col.iter().enumerate().for_each(|(i, c)| x[i * 5 + b] = *c);
-            }
+            self.riccati.solve_factor_t_rows5(x);
             return;
         }
         // each strided entry of L loaded once, the five sums independent (one column at a
@@ -225,9 +219,9 @@ impl BlockFactor {
             for i in 0..k {
                 self.cu[e * k + i] = cg[e * n + U0 + i];
             }
-            self.z[e * k..(e + 1) * k].copy_from_slice(&self.cu[e * k..(e + 1) * k]);
-            self.jerks.solve_factor(&mut self.z[e * k..(e + 1) * k]);
         }
+        self.z.copy_from_slice(&self.cu);
+        self.jerks.solve_factor_cols(&mut self.z);
         let mut s = [0.0; 9];
         for e in 0..3 {
             for f in 0..=e {
@@ -268,8 +262,8 @@ impl BlockFactor {
             for i in 0..k {
                 col[i] = h[(U0 + i) * n + lb];
             }
-            self.jerks.solve_factor(col);
         }
+        self.jerks.solve_factor_cols(&mut self.y);
     }
 
     /// The border's Schur complement `H_bb − YᵀY + Eᵀ S⁻¹ E` into `schur`, with

@@ -32,6 +32,9 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Most right-hand sides [`RiccatiFactor::solve_factor_cols`] takes at once.
+const MAX_COLUMNS: usize = 8;
+
 /// The stage terms of one lead knot: `G` (packed, six entries), `g` (three) and the rows' `γ²`
 /// sum (one), as `SepWork::add_jerk_gram` accumulates them.
 pub(super) type StageTerms = [f64; 10];
@@ -98,6 +101,43 @@ impl RiccatiFactor {
                 s[c] += self.z[m][c] * y;
             }
             b[m] = y;
+        }
+    }
+
+    /// Solve `R Y = B` in place for up to [`MAX_COLUMNS`] columns of `b`, each of length `K`,
+    /// one after another: one sweep for all (the block factor's eight right-hand sides).
+    pub fn solve_factor_cols(&self, b: &mut [f64]) {
+        let k = self.d.len();
+        if k == 0 {
+            return;
+        }
+        let ncols = b.len() / k;
+        assert!(ncols <= MAX_COLUMNS, "{ncols} columns");
+        let mut s = [[0.0; 3]; MAX_COLUMNS];
+        for m in (0..k).rev() {
+            let (phi, z, d) = (&self.phi[m], &self.z[m], self.d[m]);
+            for (c, sc) in s.iter_mut().enumerate().take(ncols) {
+                let y = (b[c * k + m] - dot3(phi, sc)) / d;
+                for j in 0..3 {
+                    sc[j] += z[j] * y;
+                }
+                b[c * k + m] = y;
+            }
+        }
+    }
+
+    /// Solve `Rᵀ X = Y` in place for the five columns of the row-major `K × 5` matrix `x`.
+    pub fn solve_factor_t_rows5(&self, x: &mut [f64]) {
+        let mut r = [[0.0; 3]; 5];
+        for m in 0..self.d.len() {
+            let (phi, z, d) = (&self.phi[m], &self.z[m], self.d[m]);
+            for (c, rc) in r.iter_mut().enumerate() {
+                let v = (x[m * 5 + c] - dot3(z, rc)) / d;
+                for j in 0..3 {
+                    rc[j] += phi[j] * v;
+                }
+                x[m * 5 + c] = v;
+            }
         }
     }
 
@@ -292,6 +332,32 @@ mod tests {
                 "k {k}: backward error {ours:e} (dense Cholesky {dense:e})"
             );
             assert!(dense <= 1e-12, "k {k}: the dense Cholesky's {dense:e}");
+        }
+    }
+
+    /// The many-column solves equal the one-column ones, column by column.
+    #[test]
+    fn column_sweeps_equal_single_solves() {
+        let mut seed = 9;
+        let k = 17;
+        let c = random(k, 3.0, &mut seed);
+        let mut f = RiccatiFactor::default();
+        assert!(f.factor(&c.phi, &c.stages, &c.extra));
+        let b: Vec<f64> = (0..8 * k).map(|_| rnd(&mut seed)).collect();
+        let mut many = b.clone();
+        f.solve_factor_cols(&mut many);
+        for (col, got) in b.chunks(k).zip(many.chunks(k)) {
+            let mut one = col.to_vec();
+            f.solve_factor(&mut one);
+            assert_eq!(one, got);
+        }
+        let mut rows = b[..5 * k].to_vec();
+        f.solve_factor_t_rows5(&mut rows);
+        for col in 0..5 {
+            let mut one: Vec<f64> = (0..k).map(|i| b[i * 5 + col]).collect();
+            f.solve_factor_t(&mut one);
+            let got: Vec<f64> = (0..k).map(|i| rows[i * 5 + col]).collect();
+            assert_eq!(one, got);
         }
     }
 
