@@ -49,7 +49,7 @@ use crate::verify::{Quantity, VerifyOptions};
 /// does; without them the mode's output is returned as it is. In the constrained mode every
 /// portfolio member goes through it, and the fastest result wins. On the unconstrained path a
 /// boundary brake the per-joint planner cannot lay out is answered by the constrained plan,
-/// noted, when there is one ([`constrained_in_place`]).
+/// noted, when there is one (`constrained_in_place`).
 pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     // a boundary state no trajectory meets is the task's, whatever the mode (the constrained
     // designs would only report that they found nothing), said in the task's own limits
