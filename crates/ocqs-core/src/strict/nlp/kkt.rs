@@ -55,8 +55,6 @@ struct JerkFactor {
     luu: Vec<f64>,
     riccati: RiccatiFactor,
     use_riccati: bool,
-    /// `H_uu`'s diagonal
-    diag: Vec<f64>,
     /// the shift of the diagonal used (zero unless the dense Cholesky failed)
     delta_u: f64,
 }
@@ -67,9 +65,6 @@ impl JerkFactor {
     fn factor(&mut self, k: usize, h: &[f64], stages: Option<Stages>) -> bool {
         self.k = k;
         self.delta_u = 0.0;
-        let n = k + 5;
-        self.diag.clear();
-        self.diag.extend((0..k).map(|i| h[(U0 + i) * n + U0 + i]));
         self.use_riccati =
             stages.is_some_and(|(phi, st, extra)| self.riccati.factor(phi, st, extra));
         self.use_riccati || self.factor_dense(h)
@@ -81,7 +76,9 @@ impl JerkFactor {
         let k = self.k;
         let n = k + 5;
         self.luu.resize(k * k, 0.0);
-        let maxdiag = self.diag.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
+        let maxdiag = (0..k)
+            .map(|i| h[(U0 + i) * n + U0 + i])
+            .fold(f64::MIN_POSITIVE, f64::max);
         let mut delta = 0.0;
         for _ in 0..=DELTA_C_TRIES {
             for i in 0..k {

@@ -44,11 +44,11 @@ pub(super) type StageTerms = [f64; 10];
 pub(super) struct RiccatiFactor {
     d: Vec<f64>,
     z: Vec<[f64; 3]>,
-    /// what it factors (for its check): the pieces' `φ`, the stage terms, the extra diagonal
+    /// the pieces' `φ` (the solves' other generator)
     phi: Vec<[f64; 3]>,
-    stages: Vec<StageTerms>,
-    extra: Vec<f64>,
-    /// scratch of the check
+    /// scratch of the check: `√H_mm`, the test vector, its product, its solution, `H u`'s
+    /// stage sums
+    scale: Vec<f64>,
     x: Vec<f64>,
     b: Vec<f64>,
     xh: Vec<f64>,
@@ -63,10 +63,6 @@ impl RiccatiFactor {
         let k = phi.len();
         self.phi.clear();
         self.phi.extend_from_slice(phi);
-        self.stages.clear();
-        self.stages.extend_from_slice(&stages[..=k]);
-        self.extra.clear();
-        self.extra.extend_from_slice(&extra[..k]);
         self.d.resize(k, 0.0);
         self.z.resize(k, [0.0; 3]);
         let mut pi: [f64; 6] = std::array::from_fn(|j| stages[k][j]);
@@ -89,7 +85,7 @@ impl RiccatiFactor {
             self.d[m] = d;
             self.z[m] = z;
         }
-        self.check()
+        self.check(stages, extra)
     }
 
     /// Solve `R y = b` in place (the first factor of `H = R Rᵀ`).
@@ -155,17 +151,17 @@ impl RiccatiFactor {
 
     /// `out = H u` from the stage terms (`O(K)`: the knot states forward, their weighted
     /// sums backward).
-    fn times(&mut self, u: &[f64], out: &mut [f64]) {
+    fn times(&mut self, (stages, extra): (&[StageTerms], &[f64]), u: &[f64], out: &mut [f64]) {
         let k = u.len();
         self.a.resize(k + 1, [0.0; 3]);
         let mut x = [0.0; 3];
         for m in 0..=k {
-            let st = &self.stages[m];
+            let st = &stages[m];
             let gx = sym_times(st, &x);
             let um = if m < k { u[m] } else { 0.0 };
             self.a[m] = [gx[0] + st[6] * um, gx[1] + st[7] * um, gx[2] + st[8] * um];
             if m < k {
-                out[m] = dot3(&[st[6], st[7], st[8]], &x) + (st[9] + self.extra[m]) * um;
+                out[m] = dot3(&[st[6], st[7], st[8]], &x) + (st[9] + extra[m]) * um;
                 for c in 0..3 {
                     x[c] += self.phi[m][c] * um;
                 }
@@ -180,27 +176,29 @@ impl RiccatiFactor {
         }
     }
 
-    /// `H`'s diagonal: `c_m + φ_mᵀ (Σ_{leads > m} G) φ_m`.
-    fn diagonal(&self) -> Vec<f64> {
+    /// `√H_mm` into `scale`, `H_mm = c_m + φ_mᵀ (Σ_{leads > m} G) φ_m`.
+    fn diagonal_scale(&mut self, (stages, extra): (&[StageTerms], &[f64])) {
         let k = self.phi.len();
-        let mut s: [f64; 6] = std::array::from_fn(|j| self.stages[k][j]);
-        let mut out = vec![0.0; k];
+        let mut s: [f64; 6] = std::array::from_fn(|j| stages[k][j]);
+        self.scale.resize(k, 0.0);
         for m in (0..k).rev() {
-            let st = &self.stages[m];
-            out[m] = st[9] + self.extra[m] + dot3(&self.phi[m], &sym_times(&s, &self.phi[m]));
+            let st = &stages[m];
+            let phi = &self.phi[m];
+            self.scale[m] = (st[9] + extra[m] + dot3(phi, &sym_times(&s, phi))).sqrt();
             for (p, g) in s.iter_mut().zip(st) {
                 *p += g;
             }
         }
-        out
     }
 
     /// Solve `H x̂ = H x` for a fixed, diagonally scaled `x` of mixed signs and sizes, and
     /// compare the residual with what a backward-stable factor leaves.
-    fn check(&mut self) -> bool {
+    fn check(&mut self, stages: &[StageTerms], extra: &[f64]) -> bool {
         let k = self.d.len();
-        let scale: Vec<f64> = self.diagonal().iter().map(|h| h.sqrt()).collect();
-        let (mut x, mut b, mut xh) = (
+        let hess = (stages, extra);
+        self.diagonal_scale(hess);
+        let (scale, mut x, mut b, mut xh) = (
+            std::mem::take(&mut self.scale),
             std::mem::take(&mut self.x),
             std::mem::take(&mut self.b),
             std::mem::take(&mut self.xh),
@@ -211,15 +209,15 @@ impl RiccatiFactor {
             sign * (1.0 + (i % 3) as f64) / scale[i]
         }));
         b.resize(k, 0.0);
-        self.times(&x, &mut b);
+        self.times(hess, &x, &mut b);
         xh.clear();
         xh.extend_from_slice(&b);
         self.solve_factor(&mut xh);
         self.solve_factor_t(&mut xh);
-        self.times(&xh, &mut x);
+        self.times(hess, &xh, &mut x);
         let size = (0..k).map(|i| scale[i] * xh[i].abs()).fold(0.0, f64::max);
         let ok = (0..k).all(|i| (x[i] - b[i]).abs() <= BACKWARD_TOLERANCE * scale[i] * size);
-        (self.x, self.b, self.xh) = (x, b, xh);
+        (self.scale, self.x, self.b, self.xh) = (scale, x, b, xh);
         ok
     }
 }
@@ -302,7 +300,7 @@ mod tests {
             );
             let u: Vec<f64> = (0..k).map(|_| rnd(&mut seed)).collect();
             let mut hu = vec![0.0; k];
-            f.times(&u, &mut hu);
+            f.times((&c.stages, &c.extra), &u, &mut hu);
             for i in 0..k {
                 let want: f64 = (0..k).map(|j| c.dense[i * k + j] * u[j]).sum();
                 let size: f64 = (0..k).map(|j| (c.dense[i * k + j] * u[j]).abs()).sum();
