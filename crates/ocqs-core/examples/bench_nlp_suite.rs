@@ -5,13 +5,14 @@
 //! `cargo run --release -p ocqs-core --example bench_nlp_suite -- [tasks] [baseline file]`
 //! The baseline's durations are computed once and cached in the file (default
 //! `target/nlp_suite_baseline.txt`): the portfolio takes minutes. `DUMP=file` writes each
-//! task's design duration and iterations.
+//! task's design duration and iterations. `PRODUCT=1` measures `plan()` with the strict
+//! constrained defaults instead of the design alone.
 
 #[path = "support/tasks.rs"]
 mod tasks;
 
 use ocqs_core::internals::{plan_constrained_portfolio, plan_nlp, NlpOptions};
-use ocqs_core::{lower_bound, verify, PathMode, Task, VerifyOptions};
+use ocqs_core::{lower_bound, plan, verify, Method, PathMode, PlanOptions, Task, VerifyOptions};
 use rayon::prelude::*;
 use std::time::Instant;
 use tasks::strict_suite;
@@ -21,6 +22,10 @@ fn main() {
     let mut opts = NlpOptions::default();
     if let Some(r) = std::env::var("ROUNDS").ok().and_then(|s| s.parse().ok()) {
         opts.rounds = r;
+    }
+    // PIECES=k: pieces per joint and segment of the first grid
+    if let Some(k) = std::env::var("PIECES").ok().and_then(|s| s.parse().ok()) {
+        opts.pieces = k;
     }
     let n: usize = std::env::args().nth(1).map_or(300, |s| s.parse().unwrap());
     let file = std::env::args()
@@ -38,6 +43,11 @@ fn main() {
     {
         let t = &cases[i].0;
         eprintln!("task {i}: {:?}", t.spec());
+        if std::env::var_os("PRODUCT").is_some() {
+            let r = plan(t, &PlanOptions::new(Method::Strict, PathMode::Constrained));
+            eprintln!("{:?}", r.map(|o| (o.duration, o.verification.ok, o.notes)));
+            return;
+        }
         let r = plan_nlp(t, None, &NlpOptions::default());
         eprintln!("{:?}", r.map(|o| (o.trajectory.duration(), o.notes)));
         return;
@@ -62,11 +72,24 @@ fn main() {
         }
     };
     let vopts = VerifyOptions::new(PathMode::Constrained);
+    // PRODUCT=1: `plan()` with the strict constrained defaults (the design's fallbacks and, on
+    // one joint, the unconstrained planner included) instead of the design alone
+    let product = std::env::var_os("PRODUCT").is_some();
+    let popts = PlanOptions::new(Method::Strict, PathMode::Constrained);
     let t0 = Instant::now();
     let res: Vec<(Result<f64, String>, f64, usize)> = cases
         .iter()
         .map(|(t, _)| {
             let t1 = Instant::now();
+            if product {
+                let r = plan(t, &popts);
+                let dt = t1.elapsed().as_secs_f64();
+                return match r {
+                    Ok(o) if o.verification.ok => (Ok(o.duration), dt, 0),
+                    Ok(o) => (Err(format!("verification: {}", o.verification)), dt, 0),
+                    Err(e) => (Err(e.to_string()), dt, 0),
+                };
+            }
             let r = plan_nlp(t, None, &opts);
             let dt = t1.elapsed().as_secs_f64();
             match r {

@@ -872,6 +872,10 @@ const MU_SUPERLINEAR: f64 = 1.5;
 const MONOTONE_ENTRY: f64 = 0.8;
 /// Backtracking steps of the filter line search before the shortest step is taken anyway.
 const MAX_BACKTRACK: usize = 30;
+/// Monotone steps in a row refused by the filter at every trial length after which the solve
+/// has stalled (a point the filter blocks, where a restoration phase would be needed): it ends
+/// as stuck rather than creeping on by `2^-MAX_BACKTRACK` steps to its iteration cap.
+const STALLED_SEARCHES: usize = 5;
 
 /// How the barrier parameter is chosen.
 enum Mode {
@@ -997,6 +1001,8 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
     let mut stuck = Stuck::default();
     // once a free step has been taken back, the solve stays monotone (see `next_barrier`)
     let mut free_failed = false;
+    // monotone steps in a row that the filter refused at every trial length
+    let mut rejections = 0;
     let failed = |it: Iterate, iter| Outcome {
         iterate: it,
         iterations: iter,
@@ -1097,9 +1103,18 @@ pub(super) fn solve(p: &Problem, start: Start, set: &Settings) -> Outcome {
                 let (ap, ad) = monotone_direction(&mut sv, &it, mu, &mut buf);
                 super::capture::record(p, &it, delta_prev, (&buf.ml, &buf.mu_t), &buf.dir);
                 // a point outside its bounds (a non-finite step) ends the solve as failed
-                let Some(alpha) = filter_line_search(&mut sv, &it, mu, filter, ap, &mut buf) else {
+                let Some((alpha, accepted)) =
+                    filter_line_search(&mut sv, &it, mu, filter, ap, &mut buf)
+                else {
                     return failed(it, iter);
                 };
+                rejections = if accepted { 0 } else { rejections + 1 };
+                if rejections >= STALLED_SEARCHES {
+                    if trace {
+                        eprintln!("nlp {iter:3}: the line search stalled");
+                    }
+                    return fell_back(on_path, it, iter);
+                }
                 if trace {
                     eprintln!("      monotone mu {mu:.2e}: step {alpha:.2e} of {ap:.2e}");
                 }
@@ -1382,7 +1397,8 @@ fn monotone_direction(sv: &mut Solver, it: &Iterate, mu: f64, buf: &mut Buffers)
 }
 
 /// The filter line search along `buf.dir` from the primal step `ap`: halved until the filter
-/// accepts, at most [`MAX_BACKTRACK`] times. `None` when `it` itself is outside its bounds.
+/// accepts, at most [`MAX_BACKTRACK`] times (then the shortest step is taken anyway). Returns
+/// the step and whether the filter accepted it; `None` when `it` itself is outside its bounds.
 fn filter_line_search(
     sv: &mut Solver,
     it: &Iterate,
@@ -1390,7 +1406,7 @@ fn filter_line_search(
     filter: &mut super::filter::Filter,
     ap: f64,
     buf: &mut Buffers,
-) -> Option<f64> {
+) -> Option<(f64, bool)> {
     let cur = sv.theta_phi(&it.x, mu, &mut buf.scratch)?;
     let gphi = sv.barrier_slope(it, &buf.dir, mu);
     let mut alpha = ap;
@@ -1402,11 +1418,11 @@ fn filter_line_search(
             .theta_phi(&buf.trial, mu, &mut buf.scratch)
             .unwrap_or((f64::INFINITY, f64::INFINITY));
         if filter.accept(cur, gphi, alpha, t) {
-            break;
+            return Some((alpha, true));
         }
         alpha *= 0.5;
     }
-    Some(alpha)
+    Some((alpha, false))
 }
 
 /// The start: the given primal `(ĥ, z, u)` pushed inside its bounds, slacks at the rows' values

@@ -54,7 +54,7 @@ pub struct NlpOptions {
 impl Default for NlpOptions {
     fn default() -> Self {
         NlpOptions {
-            pieces: 6,
+            pieces: 8,
             rounds: 3,
             max_iter: 200,
         }
@@ -71,6 +71,12 @@ const HULL_ROUNDS: usize = 4;
 /// 1e-2 took fewer iterations than 1e-4 and 1e-5, and 1e-6 more (docs/strict.md §4c).
 const WARM_MU: f64 = 1e-3;
 const WARM_PUSH: f64 = 1e-2;
+/// Barrier parameter and bound push of the start of a hull-only round (after the last split
+/// round): the grid is the one just solved and only the hull rows of the pieces that left a
+/// limit between knots are new, so the solution is kept nearly as it is. Re-centred at
+/// [`WARM_MU`] instead, such a round re-ran most of the barrier path (docs/strict.md §4c).
+const HULL_WARM_MU: f64 = 1e-6;
+const HULL_WARM_PUSH: f64 = 1e-4;
 /// Iteration cap of a warm round: a refined grid started next to the last solution converges in
 /// a few tens of iterations or not at all (then the last clean solution is kept), so a failing
 /// round should not run to the cold solve's cap.
@@ -184,14 +190,63 @@ const PHASE_MIN: f64 = 1e-6;
 const REPEATED_SHARE: f64 = 0.05;
 
 /// Run the full-space design from durations `h0` (seconds; `None`: [`guess_durations`]).
+///
+/// When no round of the first grid converges, the design is run once more from the first grid
+/// with [`RETRY_PIECES`] pieces: the interior point's path depends on the grid, and a cold solve
+/// whose line search stalls on one grid converged on the other on every such task of the suite
+/// (docs/strict.md §4c).
 pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<NlpDesign> {
-    let nj = task.n_joints();
-    let nseg = task.n_via() - 1;
     let h0: Vec<f64> = match h0 {
         Some(h) => h.to_vec(),
         None => guess_durations(task),
     };
     let k = opts.pieces.max(3);
+    let (first, spent) = match design_on(task, &h0, k, opts) {
+        Ok(d) => return Ok(d),
+        Err(Failed::Stop(e)) => return Err(e),
+        Err(Failed::NoConvergence(spent)) => (k, spent),
+    };
+    let retry = if first == RETRY_PIECES {
+        first + 2
+    } else {
+        RETRY_PIECES
+    };
+    if std::env::var_os("OCQS_NLP_TRACE").is_some() {
+        eprintln!("design: no convergence from a first grid of {first} pieces; again from {retry}");
+    }
+    match design_on(task, &h0, retry, opts) {
+        Ok(mut d) => {
+            d.iterations += spent;
+            Ok(d)
+        }
+        Err(Failed::Stop(e)) => Err(e),
+        Err(Failed::NoConvergence(more)) => Err(Error::infeasible(
+            Location::field("via_points"),
+            format!(
+                "full-space design: no convergence ({} interior-point iterations, first grids of \
+                 {first} and {retry} pieces)",
+                spent + more
+            ),
+        )),
+    }
+}
+
+/// Pieces per joint and segment of the first grid of the second attempt (see [`design`]); two
+/// more when the first attempt already had these.
+const RETRY_PIECES: usize = 4;
+
+/// Why [`design_on`] has no design.
+enum Failed {
+    /// a stop request or a time limit (an error to pass on as it is)
+    Stop(Error),
+    /// no round converged, after this many interior-point iterations
+    NoConvergence(usize),
+}
+
+/// The first grid of every block ([`phase_grid`] with at least `k` pieces) and its hull rows
+/// (velocity hulls on the blocks whose rest-to-rest run comes near the velocity limit).
+fn first_grid(task: &Task, k: usize) -> (Grids, HullSets) {
+    let (nj, nseg) = (task.n_joints(), task.n_via() - 1);
     let first: Vec<Vec<(Vec<f64>, bool)>> = (0..nj)
         .map(|j| (0..nseg).map(|s| phase_grid(task, j, s, k)).collect())
         .collect();
@@ -210,6 +265,20 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
                 .collect()
         })
         .collect();
+    (grids, hulls)
+}
+
+/// The design's rounds from the first grid of `k` pieces: a cold solve, split rounds, hull-only
+/// rounds; the last solution with no violation between its knots is the design.
+fn design_on(
+    task: &Task,
+    h0: &[f64],
+    k: usize,
+    opts: &NlpOptions,
+) -> std::result::Result<NlpDesign, Failed> {
+    let nj = task.n_joints();
+    let nseg = task.n_via() - 1;
+    let (grids, hulls) = first_grid(task, k);
     let time = h0.iter().sum::<f64>() / nseg as f64;
     let cold = ipm::Settings {
         max_iter: opts.max_iter,
@@ -227,7 +296,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
     let (mut iterations, mut solves) = (0, 0);
     let mut p = Problem::new(task, &grids, &hulls, time);
     for round in 0..=opts.rounds + HULL_ROUNDS {
-        crate::interrupt::check()?;
+        crate::interrupt::check().map_err(Failed::Stop)?;
         let (start, set) = match next.take() {
             None => (ipm::Start::Cold(start::start(&p)), cold),
             Some(it) => (ipm::Start::Warm(it), warm),
@@ -270,13 +339,19 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
             break;
         }
         let q = Problem::new(task, &r.grids, &r.hulls, time);
+        // a hull-only round keeps the grid: its start is the last solution with rows added
+        let (mu, push) = if round >= opts.rounds {
+            (HULL_WARM_MU, HULL_WARM_PUSH)
+        } else {
+            (WARM_MU, WARM_PUSH)
+        };
         next = Some(refine::warm_iterate(
             &q,
             &p,
             &out.iterate,
             &r.spans,
-            WARM_MU,
-            WARM_PUSH,
+            mu,
+            push,
         ));
         let solved = std::mem::replace(&mut p, q);
         if clean {
@@ -284,10 +359,15 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         }
     }
     let Some((p, it)) = best else {
-        return Err(Error::infeasible(
-            Location::field("via_points"),
-            format!("full-space design: no convergence ({iterations} interior-point iterations)"),
-        ));
+        // an interior point cut short by a stop request or a time limit is not a non-convergence
+        crate::interrupt::check().map_err(Failed::Stop)?;
+        if crate::interrupt::stop_at_deadline() {
+            return Err(Failed::Stop(Error::infeasible(
+                Location::field("via_points"),
+                format!("full-space design: time limit reached ({iterations} interior-point iterations)"),
+            )));
+        }
+        return Err(Failed::NoConvergence(iterations));
     };
     let lay = Layout::of(&p);
     let x = &it.x;
