@@ -26,6 +26,7 @@ use crate::bounds::LowerBound;
 use crate::error::{Error, Location, Result};
 use crate::options::{Method, PlanOptions};
 use crate::report::MethodOutput;
+use crate::strict::unconstrained::is_brake_past_turn;
 use crate::task::{Task, Timing};
 use crate::units::PathMode;
 
@@ -428,19 +429,9 @@ fn stretch(
             target / fastest
         ));
     } else if options.method == Method::Strict && options.path == PathMode::Unconstrained {
-        let (res, reached) = replan_unconstrained_on(task, options, timing, target)?;
+        let (res, reached) = replan_moving(task, options, timing, &out, target)?;
         out = res;
-        out.notes.push(format!(
-            "{field}: every joint synchronised to {reached} s (fastest plan {fastest:.6} s; \
-             boundary states kept)"
-        ));
-        if reached != target {
-            out.notes.push(format!(
-                "cycle: a joint cannot last {target} s exactly with its boundary states; the \
-                 next multiple of the cycle it can last is {reached} s"
-            ));
-            target = reached;
-        }
+        target = reached;
     } else {
         return Err(Error::task(
             Location::field(field),
@@ -465,6 +456,71 @@ fn stretch(
         ));
     }
     Ok(out)
+}
+
+/// `out`, the fastest strict unconstrained plan of a task with moving boundaries, re-planned to
+/// `target`: every joint synchronised to it ([`replan_unconstrained_on`]). Returns the plan and
+/// its total.
+///
+/// A brake the per-joint planner cannot lay out (`unconstrained::is_brake_past_turn`) is
+/// answered as `plan_strict` answers it for the fastest plan
+/// ([`crate::strict::in_place_of_brake`]): the constrained plan, here retimed as on the constrained path ([`replan_constrained`]), kept
+/// when it passes the unconstrained check and meets the timing asked for ([`meets_timing`]);
+/// otherwise the refusal stands. That refusal comes from the joint's layout, which no target
+/// changes, so `out` is then the constrained plan `plan_strict` put in place (whose via instants
+/// are re-planned); any other `out` only yields instants to try, the checks still decide.
+fn replan_moving(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    out: &MethodOutput,
+    target: f64,
+) -> Result<(MethodOutput, f64)> {
+    let (mut res, reached) = match replan_unconstrained_on(task, options, timing, target) {
+        Err(e) if is_brake_past_turn(&e) => {
+            let res = crate::strict::in_place_of_brake(task, e, || {
+                let res = replan_constrained(task, options, timing, out, target)?;
+                meets_timing(res, timing, target)
+            })?;
+            let reached = res.trajectory.duration();
+            return Ok((res, reached));
+        }
+        planned => planned?,
+    };
+    let field = asking_field(timing);
+    res.notes.push(format!(
+        "{field}: every joint synchronised to {reached} s (fastest plan {:.6} s; boundary \
+         states kept)",
+        out.trajectory.duration()
+    ));
+    if reached != target {
+        res.notes.push(format!(
+            "cycle: a joint cannot last {target} s exactly with its boundary states; the next \
+             multiple of the cycle it can last is {reached} s"
+        ));
+    }
+    Ok((res, reached))
+}
+
+/// `res` when its total is what the timing asks of a retimed plan: `target` exactly with a
+/// `duration`, else at least `target`; a multiple of the cycle when there is one. The constrained
+/// retiming should guarantee this itself; checked here because a plan standing in for a refusal
+/// must not answer a different request.
+fn meets_timing(res: MethodOutput, timing: &Timing, target: f64) -> Result<MethodOutput> {
+    let got = res.trajectory.duration();
+    let total_ok = if timing.duration.is_some() {
+        (got - target).abs() <= DURATION_RTOL * target
+    } else {
+        got >= target * (1.0 - DURATION_RTOL)
+    };
+    let cycle_ok = timing.cycle.is_none_or(|dt| is_multiple(got, dt));
+    if total_ok && cycle_ok {
+        return Ok(res);
+    }
+    Err(Error::infeasible(
+        Location::field(asking_field(timing)),
+        format!("the retimed plan lasts {got} s, not what was asked ({target} s)"),
+    ))
 }
 
 /// Doublings of the extra cycles [`replan_unconstrained_on`] tries (up to 2^20 cycles more).

@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::options::{Method, PlanOptions};
 use crate::strict::boundary::obstructions;
 use crate::strict::plan_strict;
-use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec};
+use crate::task::{BoundarySpec, LimitsSpec, Task, TaskSpec, Timing};
 use crate::units::PathMode;
 use proptest::prelude::*;
 
@@ -273,10 +273,8 @@ proptest! {
 
 /// Soak task 12253 (seed 1, `soak --seed 1 --only 12253`): the end state, braked to rest in
 /// reversed time, stops before the start, past the only run's turn, which the per-joint layout
-/// cannot take. The constrained strict plan passes the via points and is returned in its place,
-/// verified on the unconstrained path, noted, and above the unconstrained floors.
-#[test]
-fn a_brake_past_a_turn_returns_the_constrained_plan() {
+/// cannot take.
+fn brake_past_a_turn_task() -> Task {
     let spec = TaskSpec::from_toml_str(
         r#"
 angle_unit = "deg"
@@ -293,7 +291,21 @@ end_acceleration = [217220.40896207892]
 "#,
     )
     .unwrap();
-    let task = Task::new(spec).unwrap();
+    Task::new(spec).unwrap()
+}
+
+/// Whether `notes` say that the constrained plan stands in for the per-joint planner's refusal.
+fn noted_in_place(notes: &[String]) -> bool {
+    notes
+        .iter()
+        .any(|n| n.contains("could not brake the boundary velocity"))
+}
+
+/// [`brake_past_a_turn_task`]: the constrained strict plan passes the via points and is returned
+/// in its place, verified on the unconstrained path, noted, and above the unconstrained floors.
+#[test]
+fn a_brake_past_a_turn_returns_the_constrained_plan() {
+    let task = brake_past_a_turn_task();
     let refused = super::unconstrained::plan(&task).unwrap_err();
     assert!(
         super::unconstrained::is_brake_past_turn(&refused),
@@ -301,17 +313,51 @@ end_acceleration = [217220.40896207892]
     );
     let res = crate::plan::plan(&task, &opts()).unwrap();
     assert!(res.verification.ok, "{:?}", res.verification.violations);
-    assert!(
-        res.notes
-            .iter()
-            .any(|n| n.contains("could not brake the boundary velocity")),
-        "{:?}",
-        res.notes
-    );
+    assert!(noted_in_place(&res.notes), "{:?}", res.notes);
     let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
     assert!(
         res.duration >= floor * (1.0 - 1e-7),
         "{} < {floor}",
         res.duration
     );
+}
+
+/// [`brake_past_a_turn_task`] retimed (`duration`, `min_duration`, `cycle`, both of the first and
+/// last): the per-joint planner refuses every target the same way, and the constrained plan
+/// re-planned at the instants asked for takes its place, verified on the unconstrained path,
+/// noted, and lasting what was asked (before: the brake refusal, under every timing option).
+#[test]
+fn a_brake_past_a_turn_is_retimed_by_the_constrained_plan() {
+    let task = brake_past_a_turn_task();
+    let fastest = crate::plan::plan(&task, &opts()).unwrap().duration;
+    let (longer, dt) = (fastest * 1.01, 0.004);
+    let on_cycle = (longer / dt).ceil() * dt;
+    for (timing, total) in [
+        (Timing::default().duration(longer), Some(longer)),
+        (Timing::default().min_duration(longer), Some(longer)),
+        (Timing::default().cycle(dt), None),
+        (
+            Timing::default().duration(on_cycle).cycle(dt),
+            Some(on_cycle),
+        ),
+    ] {
+        let res = crate::plan::plan(&task, &opts().timing(timing.clone())).unwrap();
+        assert!(
+            res.verification.ok,
+            "{timing:?}: {:?}",
+            res.verification.violations
+        );
+        assert!(noted_in_place(&res.notes), "{timing:?}: {:?}", res.notes);
+        let d = res.duration;
+        if let Some(t) = total {
+            assert!((d - t).abs() <= 1e-9 * t, "{timing:?}: {d} s, not {t} s");
+        }
+        if timing.cycle.is_some() {
+            let k = (d / dt).round();
+            assert!(
+                k * dt >= fastest && (k * dt - d).abs() <= 1e-9 * d,
+                "{timing:?}: {d} s"
+            );
+        }
+    }
 }

@@ -95,11 +95,8 @@ fn plan_with(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
 }
 
 /// The constrained strict plan in place of an unconstrained one the per-joint planner refused
-/// with `refused`, a brake it cannot lay out ([`unconstrained::is_brake_past_turn`]): a
-/// constrained plan passes every via point, all joints at once, so it is a valid unconstrained
-/// plan too, though possibly slower than the unconstrained optimum. Kept only when it passes
-/// the unconstrained check; otherwise `refused` stands, since the constrained designs failing
-/// is no proof either.
+/// with `refused`, a brake it cannot lay out ([`unconstrained::is_brake_past_turn`]), through
+/// [`in_place_of_brake`].
 fn constrained_in_place(
     task: &Task,
     options: &PlanOptions,
@@ -107,9 +104,25 @@ fn constrained_in_place(
 ) -> Result<MethodOutput> {
     // the torque stage in constrained mode keeps the joints together at the via points
     let torque = |out| torque::apply(task, PathMode::Constrained, options.torque_rate, out);
-    let planned = constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
-        .and_then(|out| check(&out.trajectory, task, false).map(|()| out));
-    let Ok(mut out) = planned else {
+    in_place_of_brake(task, refused, || {
+        constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
+    })
+}
+
+/// A constrained strict plan (`planned`) in place of an unconstrained one the per-joint planner
+/// refused with `refused`, a brake it cannot lay out ([`unconstrained::is_brake_past_turn`]):
+/// the fastest plan here, the one retimed to a duration or cycle in `retime`. A constrained plan
+/// passes every via point, all joints at once, so it is a valid unconstrained plan too, though
+/// possibly slower than the unconstrained optimum. Kept, with a note, only when `planned`
+/// succeeds and passes the unconstrained check; otherwise `refused` stands unchanged, since the
+/// constrained designs failing is no proof either.
+pub(crate) fn in_place_of_brake(
+    task: &Task,
+    refused: Error,
+    planned: impl FnOnce() -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
+    let checked = planned().and_then(|out| check(&out.trajectory, task, false).map(|()| out));
+    let Ok(mut out) = checked else {
         return Err(refused);
     };
     out.notes.push(format!(
