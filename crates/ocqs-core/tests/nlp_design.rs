@@ -22,9 +22,9 @@ fn suite_task(i: usize) -> Task {
 
 #[test]
 fn the_design_converges_where_its_first_grid_stalls() {
-    // 62: 6 joints, 3 via points; 63: 4 joints, 6 via points (both stall on the first grid of
-    // the default 8 pieces)
-    for i in [62, 63] {
+    // 134: 6 joints, 10 via points; 287: 3 joints, 11 via points (both stall on the first grid
+    // of the default 6 pieces)
+    for i in [134, 287] {
         let task = suite_task(i);
         let out = plan_nlp(&task, None, &NlpOptions::default())
             .unwrap_or_else(|e| panic!("suite task {i}: {e}"));

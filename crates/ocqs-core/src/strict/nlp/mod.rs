@@ -54,7 +54,7 @@ pub struct NlpOptions {
 impl Default for NlpOptions {
     fn default() -> Self {
         NlpOptions {
-            pieces: 8,
+            pieces: 6,
             rounds: 3,
             max_iter: 200,
         }
