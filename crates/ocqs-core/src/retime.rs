@@ -205,11 +205,15 @@ fn at_instants(
         ),
         other => other,
     };
-    let out = crate::strict::constrained::plan_at_durations(task, &h).map_err(rename)?;
-    let total = out.trajectory.duration();
-    let mut out =
-        crate::strict::torque::apply(task, PathMode::Constrained, options.torque_rate, out)?;
     let last = instants[instants.len() - 1];
+    let mut total = f64::NAN;
+    // with the working limits of the fastest plan (`strict::with_working_limits`), their margins
+    // covering this total
+    let mut out = crate::strict::with_working_limits(task, Some(last), |task| {
+        let out = crate::strict::constrained::plan_at_durations(task, &h).map_err(rename)?;
+        total = out.trajectory.duration();
+        crate::strict::torque::apply(task, PathMode::Constrained, options.torque_rate, out)
+    })?;
     let got = out.trajectory.duration();
     if (got - total).abs() > DURATION_RTOL * total {
         return Err(Error::infeasible(
@@ -581,8 +585,12 @@ fn replan_unconstrained_on(
 fn replan_unconstrained(task: &Task, options: &PlanOptions, target: f64) -> Result<MethodOutput> {
     // each retry of the cycle search is one of these: a stop request ends the search here
     crate::interrupt::check()?;
-    let out = crate::strict::unconstrained::plan_to(task, Some(target))?;
-    crate::strict::torque::apply(task, PathMode::Unconstrained, options.torque_rate, out)
+    // with the working limits of the fastest plan (`strict::with_working_limits`), their margins
+    // covering this total
+    crate::strict::with_working_limits(task, Some(target), |task| {
+        let out = crate::strict::unconstrained::plan_to(task, Some(target))?;
+        crate::strict::torque::apply(task, PathMode::Unconstrained, options.torque_rate, out)
+    })
 }
 
 /// The planners use the symmetric part of each limit (`Limits::velocity` …, the largest

@@ -803,3 +803,77 @@ fn a_multiple_of_the_cycle_rounds_to_itself() {
     }
     assert_eq!(round_up_to_cycle(0.0, 0.004), 0.004);
 }
+
+/// Soak seed 1, task 599: one joint, moving boundaries, a jerk 2·10⁶ times its acceleration
+/// limit (planned with that jerk lowered: `strict/working_limits.rs`).
+const SOAK_1_599: &str = r#"
+angle_unit = "deg"
+via_points = [[-11427.662335965413], [4276.728730177704], [1067.4114022033739]]
+[limits]
+velocity = [264.582846020269]
+acceleration = [0.7413196100267603]
+jerk = [1470843.3689337547]
+[boundary]
+start_velocity = [98.27365681695093]
+end_velocity = [-72.0093170881197]
+start_acceleration = [0.21953023695964544]
+end_acceleration = [0.26990240254583886]
+"#;
+
+/// Soak seed 1, task 481: two joints, moving boundaries, limits six decades apart (planned
+/// with margins below the velocity and acceleration limits, nothing capped).
+const SOAK_1_481: &str = r#"
+angle_unit = "deg"
+via_points = [[0.1678333934860115, -0.1669548601481625], [0.07539350195406623, 0.2072536407218984], [0.13207024598961895, -0.2979315483803215], [-0.03378366250382412, -0.03263416981215913]]
+[limits]
+velocity = [231.1523291240995, 0.0001680306996820531]
+acceleration = [8.28575327161828, 0.00017766567154053463]
+jerk = [376.75286990461825, 4.66426320556247]
+[boundary]
+start_velocity = [34.61856999978677, 0.00002975515391275886]
+end_velocity = [42.52947934795681, 0.000010632462750773026]
+start_acceleration = [-3.7611574597257444, -0.000017120201160965014]
+end_acceleration = [-2.668384714310298, 0.000023557783333915028]
+"#;
+
+/// A slower plan than the fastest one that verified is a verified plan too (issue 17): the
+/// re-plans to a duration, a minimum duration or a cycle are made with the same working limits
+/// as the fastest plan (`strict::with_working_limits`), their margins over the longer total;
+/// with the task's own limits these were refused as "not representable".
+#[test]
+fn retimed_plans_use_the_working_limits_of_the_fastest() {
+    for (name, toml, capped) in [("599", SOAK_1_599, true), ("481", SOAK_1_481, false)] {
+        let task = Task::new(TaskSpec::from_toml_str(toml).unwrap()).unwrap();
+        let fastest = plan(&task, &strict_unconstrained(Timing::default())).unwrap();
+        assert!(fastest.verification.ok, "{name}: {}", fastest.verification);
+        let t = fastest.duration;
+        for (timing, at_least) in [
+            (Timing::default().duration(1.01 * t), 1.01 * t),
+            // 1000 times: longer than the fastest plan's margins cover
+            (Timing::default().min_duration(1e3 * t), 1e3 * t),
+            (Timing::default().cycle(0.004), t),
+        ] {
+            let res = plan(&task, &strict_unconstrained(timing.clone()))
+                .unwrap_or_else(|e| panic!("{name}, {timing:?}: {e}"));
+            assert!(
+                res.verification.ok,
+                "{name}, {timing:?}: {}",
+                res.verification
+            );
+            assert!(
+                res.duration >= at_least * (1.0 - DURATION_RTOL),
+                "{name}, {timing:?}: {} s",
+                res.duration
+            );
+            if let Some(d) = timing.duration {
+                assert!(
+                    (res.duration - d).abs() <= DURATION_RTOL * d,
+                    "{}",
+                    res.duration
+                );
+            }
+            let noted = res.notes.iter().any(|n| n.contains("planned with"));
+            assert_eq!(noted, capped, "{name}, {timing:?}: {:?}", res.notes);
+        }
+    }
+}

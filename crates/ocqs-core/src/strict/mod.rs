@@ -59,12 +59,24 @@ pub fn plan_strict(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
             o.reason,
         ));
     }
-    // planned with limits safe for floating point, tighter than the task's or equal to them
-    let working = working_limits::working_task(task);
-    let mut out = match &working {
-        Some((w, _)) => plan_with(w, options)?,
-        None => plan_with(task, options)?,
-    };
+    with_working_limits(task, None, |t| plan_with(t, options))
+}
+
+/// `plan` run on the task with its working limits (`working_limits.rs`: safe for floating
+/// point, tighter than the task's or equal to them; the task itself when nothing changes), the
+/// limits it capped noted on its output. Every strict plan of the task goes through here: the
+/// fastest plan ([`plan_strict`]) and its re-plans to a duration or cycle (`retime`), so a slower
+/// plan is made with the same limits as the fastest one that verified (issue 17). The caller's
+/// verification is still against the task's own limits. `duration`: the total a re-plan is
+/// asked to last, its margins made over it when it is longer than the fastest plan's estimate
+/// (`working_limits::working_task`); `None` for the fastest plan.
+pub(crate) fn with_working_limits(
+    task: &Task,
+    duration: Option<f64>,
+    plan: impl FnOnce(&Task) -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
+    let working = working_limits::working_task(task, duration);
+    let mut out = plan(working.as_ref().map_or(task, |(w, _)| w))?;
     if let Some((_, w)) = &working {
         out.notes
             .extend(w.capped.iter().map(|(j, q, why, from, to)| {

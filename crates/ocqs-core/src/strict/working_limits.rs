@@ -73,9 +73,11 @@ impl WorkingLimits {
 }
 
 /// The task the strict planner plans: `None` when it is the task itself (nothing to change),
-/// else a copy with the working limits, and what was capped.
-pub(crate) fn working_task(task: &Task) -> Option<(Task, WorkingLimits)> {
-    let w = working_limits(task);
+/// else a copy with the working limits, and what was capped. `duration`: the total a re-plan
+/// is asked to last (`retime`), when it is known; the margins then cover the rounding over it
+/// too (`None`, the fastest plan: over [`DURATION_SLACK`] times the stop-and-go time).
+pub(crate) fn working_task(task: &Task, duration: Option<f64>) -> Option<(Task, WorkingLimits)> {
+    let w = working_limits(task, duration);
     if w.factors.iter().all(|f| *f == [1.0; 3]) {
         return None;
     }
@@ -87,7 +89,7 @@ pub(crate) fn working_task(task: &Task) -> Option<(Task, WorkingLimits)> {
 }
 
 /// The factors of [`working_task`].
-pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
+pub(crate) fn working_limits(task: &Task, duration: Option<f64>) -> WorkingLimits {
     let nj = task.n_joints();
     let mut w = Work {
         lims: (0..nj).map(|j| task.kin_limits(j)).collect(),
@@ -105,7 +107,8 @@ pub(crate) fn working_limits(task: &Task) -> WorkingLimits {
     if !(total.is_finite() && total > 0.0) {
         return w.out;
     }
-    let t_est = DURATION_SLACK * total;
+    // a retimed plan longer than the estimate rounds its break times over its own duration
+    let t_est = (DURATION_SLACK * total).max(duration.unwrap_or(0.0));
     let least_phase = least_phase(shortest, t_est);
     if least_phase > 0.0 {
         for j in 0..nj {
@@ -347,13 +350,13 @@ mod tests {
 
     #[test]
     fn ordinary_limits_are_kept_bit_for_bit() {
-        assert!(working_task(&task(1.0, 2.0, 5.0)).is_none());
+        assert!(working_task(&task(1.0, 2.0, 5.0), None).is_none());
     }
 
     #[test]
     fn a_velocity_that_cannot_bind_is_capped_to_the_same_value_at_any_size() {
-        let a = working_limits(&task(1e50, 2.0, 5.0));
-        let b = working_limits(&task(1e150, 2.0, 5.0));
+        let a = working_limits(&task(1e50, 2.0, 5.0), None);
+        let b = working_limits(&task(1e150, 2.0, 5.0), None);
         let va = 1e50 * a.factors[0][0];
         let vb = 1e150 * b.factors[0][0];
         assert!((va - vb).abs() <= 1e-12 * va, "{va} vs {vb}");
@@ -367,7 +370,7 @@ mod tests {
 
     #[test]
     fn a_jerk_far_above_the_acceleration_gets_a_margin_on_the_acceleration() {
-        let w = working_limits(&task(1.0, 2.0, 3e7));
+        let w = working_limits(&task(1.0, 2.0, 3e7), None);
         let fa = w.factors[0][1];
         assert!(fa < 1.0 && fa > 1.0 - MAX_MARGIN, "{fa}");
         assert_eq!(w.factors[0][0], 1.0, "velocity needs no margin");
