@@ -201,18 +201,18 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
         None => guess_durations(task),
     };
     let k = opts.pieces.max(3);
-    let (first, spent) = match design_on(task, &h0, k, opts) {
+    let spent = match design_on(task, &h0, k, opts) {
         Ok(d) => return Ok(d),
         Err(Failed::Stop(e)) => return Err(e),
-        Err(Failed::NoConvergence(spent)) => (k, spent),
+        Err(Failed::NoConvergence(spent)) => spent,
     };
-    let retry = if first == RETRY_PIECES {
-        first + 2
+    let retry = if k == RETRY_PIECES {
+        k + 2
     } else {
         RETRY_PIECES
     };
     if std::env::var_os("OCQS_NLP_TRACE").is_some() {
-        eprintln!("design: no convergence from a first grid of {first} pieces; again from {retry}");
+        eprintln!("design: no convergence from a first grid of {k} pieces; again from {retry}");
     }
     match design_on(task, &h0, retry, opts) {
         Ok(mut d) => {
@@ -224,7 +224,7 @@ pub(crate) fn design(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Resu
             Location::field("via_points"),
             format!(
                 "full-space design: no convergence ({} interior-point iterations, first grids of \
-                 {first} and {retry} pieces)",
+                 {k} and {retry} pieces)",
                 spent + more
             ),
         )),
