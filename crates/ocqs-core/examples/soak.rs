@@ -174,22 +174,6 @@ fn parse_args() -> Args {
     a
 }
 
-/// The seed of task `index`'s stream: a function of (seed, index) only (SplitMix64's finaliser,
-/// a bijection: distinct indices give distinct streams).
-fn task_seed(seed: u64, index: usize) -> u64 {
-    fn mix(mut z: u64) -> u64 {
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    mix(mix(seed) ^ index as u64)
-}
-
-/// Task `index` of the soak seeded `seed` (before validation).
-fn task_spec(seed: u64, index: usize) -> ocqs_core::TaskSpec {
-    hostile::small_task(&mut hostile::stream(task_seed(seed, index)))
-}
-
 fn combo_name(c: usize) -> String {
     let (m, p) = COMBOS[c];
     format!("{} {}", m.as_str(), path_name(p))
@@ -257,7 +241,7 @@ fn run_one(args: &Args, index: usize) -> Record {
     let (method, path) = COMBOS[combo];
     let start = Instant::now();
     let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-        let task = match Task::new(task_spec(args.seed, index)) {
+        let task = match Task::new(hostile::soak_task(args.seed, index)) {
             Ok(t) => t,
             Err(e) => {
                 let (class, d) = error_class(&e);
@@ -332,7 +316,7 @@ fn run_one(args: &Args, index: usize) -> Record {
 
 /// Print everything about task `index`: its task file, the combination, the outcome.
 fn show_one(args: &Args, index: usize) {
-    let spec = task_spec(args.seed, index);
+    let spec = hostile::soak_task(args.seed, index);
     println!(
         "# task {index} of seed {}: {}",
         args.seed,

@@ -28,6 +28,7 @@ use crate::options::{Method, PlanOptions};
 use crate::report::MethodOutput;
 use crate::strict::unconstrained::is_brake_past_turn;
 use crate::task::{Task, Timing};
+use crate::trajectory::Trajectory;
 use crate::units::PathMode;
 
 /// A stretched plan must last the duration asked for to this relative precision (the uniform
@@ -180,12 +181,14 @@ pub fn apply(
 }
 
 /// The constrained strict motion through the via instants `instants` (seconds, the first 0):
-/// the fixed-durations solve, then the torque stage, which must leave it unchanged (it would
-/// slow the instants); the end pinned to the last instant. Errors name `field`.
+/// the fixed-durations solve (lent the breaks of `like`, the plan being retimed, when there is
+/// one), then the torque stage, which must leave it unchanged (it would slow the instants); the
+/// end pinned to the last instant. Errors name `field`.
 fn at_instants(
     task: &Task,
     options: &PlanOptions,
     instants: &[f64],
+    like: Option<&Trajectory>,
     field: &str,
 ) -> Result<MethodOutput> {
     // each retry of the cycle rounding is one of these: a stop request ends the search here
@@ -210,7 +213,7 @@ fn at_instants(
     // with the working limits of the fastest plan (`strict::with_working_limits`), their margins
     // covering this total
     let mut out = crate::strict::with_working_limits(task, Some(last), |task| {
-        let out = crate::strict::constrained::plan_at_durations(task, &h).map_err(rename)?;
+        let out = crate::strict::constrained::plan_at_durations(task, &h, like).map_err(rename)?;
         total = out.trajectory.duration();
         crate::strict::torque::apply(task, PathMode::Constrained, options.torque_rate, out)
     })?;
@@ -235,7 +238,7 @@ pub fn plan_at_via_times(
     options: &PlanOptions,
     via_times: &[f64],
 ) -> Result<MethodOutput> {
-    let mut out = at_instants(task, options, via_times, "via_times")?;
+    let mut out = at_instants(task, options, via_times, None, "via_times")?;
     out.notes.push(format!(
         "via_times: every joint at via point i at the given instant (fixed-durations LP design), \
          total {} s",
@@ -324,7 +327,7 @@ fn replan_constrained(
         *last = target;
     }
     let Some(dt) = timing.cycle else {
-        let mut res = at_instants(task, options, &instants, field)?;
+        let mut res = at_instants(task, options, &instants, Some(&out.trajectory), field)?;
         res.notes.push(format!(
             "{field}: segment durations of the fastest plan ({fastest:.6} s) times \
              {k:.6}, re-planned at fixed durations (boundary states kept)"
@@ -333,7 +336,15 @@ fn replan_constrained(
         return Ok(res);
     };
     let fixed_total = timing.duration.is_some();
-    let (mut res, how) = on_the_cycle(task, options, &instants, dt, target, fixed_total, field)?;
+    let (mut res, how) = on_the_cycle(
+        task,
+        options,
+        &instants,
+        &out.trajectory,
+        dt,
+        (target, fixed_total),
+        field,
+    )?;
     if fixed_total && (res.trajectory.duration() - target).abs() > DURATION_RTOL * target {
         return Err(Error::infeasible(
             Location::field("duration"),
@@ -364,14 +375,15 @@ const CYCLE_GROWTH: [f64; 7] = [1.0, 1.001, 1.003, 1.01, 1.03, 1.1, 1.3];
 /// The constrained strict motion with every via instant a multiple of `dt`, from the instants
 /// of the fastest (stretched) plan: each instant rounded up, else each segment rounded up,
 /// then, while the total is free (`fixed_total` false), the same at instants a little longer
-/// ([`CYCLE_GROWTH`]). Returns the motion and how it was found.
+/// ([`CYCLE_GROWTH`]); every solve lent the breaks of `like`, the fastest plan. Returns the motion
+/// and how it was found.
 fn on_the_cycle(
     task: &Task,
     options: &PlanOptions,
     instants: &[f64],
+    like: &Trajectory,
     dt: f64,
-    target: f64,
-    fixed_total: bool,
+    (target, fixed_total): (f64, bool),
     field: &str,
 ) -> Result<(MethodOutput, String)> {
     let mut last_error = None;
@@ -387,7 +399,7 @@ fn on_the_cycle(
             tries.push((segments_on_cycle(&grown, dt), "each segment rounded up"));
         }
         for (at, how) in tries {
-            match at_instants(task, options, &at, field) {
+            match at_instants(task, options, &at, Some(like), field) {
                 Ok(res) => {
                     let grown = if g > 1.0 {
                         format!(", instants of the fastest plan × {g} first")
@@ -410,7 +422,7 @@ fn on_the_cycle(
 }
 
 /// The common via instants of a constrained trajectory (the first joint's column).
-fn via_instants(traj: &crate::trajectory::Trajectory) -> Option<Vec<f64>> {
+fn via_instants(traj: &Trajectory) -> Option<Vec<f64>> {
     let vt = traj.via_times();
     (vt.len() >= 2).then(|| vt.iter().map(|row| row[0]).collect())
 }

@@ -758,7 +758,7 @@ fn a_repeated_via_point_on_a_cycle_rests_one_cycle() {
 fn a_zero_segment_is_allowed_between_equal_via_points_only() {
     let task = with_repeated_via_point(1, true);
     let h = [1.8, 0.0, 1.7];
-    let out = crate::strict::constrained::plan_at_durations(&task, &h).unwrap();
+    let out = crate::strict::constrained::plan_at_durations(&task, &h, None).unwrap();
     let t: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
     assert_eq!(t.len(), 4);
     assert!(
@@ -776,7 +776,8 @@ fn a_zero_segment_is_allowed_between_equal_via_points_only() {
     )
     .unwrap();
     assert!(v.ok, "{v}");
-    let e = crate::strict::constrained::plan_at_durations(&task, &[0.0, 1.0, 1.7]).unwrap_err();
+    let e =
+        crate::strict::constrained::plan_at_durations(&task, &[0.0, 1.0, 1.7], None).unwrap_err();
     assert!(matches!(e, Error::Task { .. }), "{e:?}");
     assert_eq!(
         (field_of(&e), e.location().via_point),
@@ -874,6 +875,70 @@ fn retimed_plans_use_the_working_limits_of_the_fastest() {
             }
             let noted = res.notes.iter().any(|n| n.contains("planned with"));
             assert_eq!(noted, capped, "{name}, {timing:?}: {:?}", res.notes);
+        }
+    }
+}
+
+/// Soak seed 1, task 50: one joint, one segment, moving boundaries, a jerk 5·10⁶ times its
+/// acceleration limit (its jerk ramps last 2·10⁻⁷ s of a 2 s motion).
+const SOAK_1_50: &str = r#"
+angle_unit = "rad"
+via_points = [[-0.0002594535212311623], [0.0004236019601659737]]
+[limits]
+velocity = [0.0006581042165525386]
+acceleration = [0.0007516757099565573]
+jerk = [3999.9383592987924]
+[boundary]
+start_velocity = [-0.00015456879634803033]
+end_velocity = [0.00006899151246835523]
+start_acceleration = [0.00006131625587483753]
+end_acceleration = [0.00019945477644713595]
+"#;
+
+/// Soak seed 1, task 40: one joint at rest at both ends, jerk ramps of 10⁻² s in segments of
+/// 10³ s, on a 4 ms control cycle.
+const SOAK_1_40: &str = r#"
+angle_unit = "rad"
+via_points = [[-3588.6193568993876], [1105.031425242948], [-1565.6345910505763]]
+[limits]
+velocity = [2.296829426699467]
+acceleration = [335190.3323887449]
+jerk = [24628827.994100384]
+"#;
+
+/// A constrained plan retimed at fixed durations keeps the fastest plan's breaks: on these two
+/// tasks the uniform grid of the fixed-durations solve has no piece short enough for the jerk
+/// ramps, and 1 % more time (or a cycle's rounding) is too little for the refinement to find
+/// them: "no motion of this joint fits the given segment durations" before.
+#[test]
+fn constrained_retiming_keeps_the_breaks_of_the_fastest_plan() {
+    let slower: fn(f64) -> Timing = |t| Timing::default().duration(1.01 * t);
+    let on_cycle: fn(f64) -> Timing = |_| Timing::default().cycle(0.004);
+    for (name, toml, timing) in [("50", SOAK_1_50, slower), ("40", SOAK_1_40, on_cycle)] {
+        let task = Task::new(TaskSpec::from_toml_str(toml).unwrap()).unwrap();
+        let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+        assert!(fastest.verification.ok, "{name}: {}", fastest.verification);
+        let t = fastest.duration;
+        let timing = timing(t);
+        let res = plan(&task, &strict_constrained(timing.clone()))
+            .unwrap_or_else(|e| panic!("{name}, {timing:?}: {e}"));
+        assert!(res.verification.ok, "{name}: {}", res.verification);
+        assert!(
+            res.duration >= t * (1.0 - DURATION_RTOL),
+            "{name}: {}",
+            res.duration
+        );
+        if let Some(d) = timing.duration {
+            assert!(
+                (res.duration - d).abs() <= DURATION_RTOL * d,
+                "{}",
+                res.duration
+            );
+        }
+        if let Some(dt) = timing.cycle {
+            for row in &res.trajectory.via_times()[1..] {
+                assert!(is_multiple(row[0], dt), "{name}: via instant {}", row[0]);
+            }
         }
     }
 }

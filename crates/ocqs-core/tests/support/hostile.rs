@@ -197,6 +197,22 @@ pub fn stream(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// The seed of soak task `index`'s stream: a function of (seed, index) only (SplitMix64's
+/// finaliser, a bijection: distinct indices give distinct streams).
+fn soak_seed(seed: u64, index: usize) -> u64 {
+    fn mix(mut z: u64) -> u64 {
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    mix(mix(seed) ^ index as u64)
+}
+
+/// Task `index` of the soak seeded `seed` (`examples/soak.rs`; before validation).
+pub fn soak_task(seed: u64, index: usize) -> TaskSpec {
+    small_task(&mut stream(soak_seed(seed, index)))
+}
+
 /// A small task from numbers in [0, 1) (a fuzzer's bytes or a property test's draws): 1–3
 /// joints, 2–5 via points, limits log-uniform over 12 orders of magnitude around a base scale
 /// that itself spans 12, via points at a scale of their own, optional moving boundaries.

@@ -57,7 +57,7 @@
 
 use super::lp_formulation::{uniform_grid, Grid, JointEval, JointLp};
 use super::lp_outer::Outer;
-use super::lp_refine::{inherit_flags, refine_grids, REFINE_ROUNDS};
+use super::lp_refine::{grid_with_breaks, inherit_flags, refine_grids, REFINE_ROUNDS};
 use crate::error::{Error, Location, Result};
 use crate::numeric::tolerance::ROUNDING_RTOL;
 use crate::report::{JointRow, MethodOutput};
@@ -265,10 +265,7 @@ fn uniform_levels(k: usize) -> Vec<usize> {
 
 /// Sub-pieces over every joint's grid.
 fn total_pieces(grids: &[Grid]) -> usize {
-    grids
-        .iter()
-        .map(|g| g.iter().map(Vec::len).sum::<usize>())
-        .sum::<usize>()
+    grids.iter().map(pieces).sum()
 }
 
 impl Outer {
@@ -306,18 +303,42 @@ impl Outer {
 /// Sub-pieces per segment of the uniform grid that [`design_at`] starts from.
 const FIXED_PIECES: usize = 12;
 
-/// The LP design at **fixed** segment durations `h` (seconds): every joint's margin LP on a
-/// uniform grid of [`FIXED_PIECES`], then rounds of adaptive splits of the joints whose margin is
-/// negative or nearly so (`refine_grids`), until every joint is feasible. `Infeasible` naming the
-/// first joint without a feasible motion when none is found (the durations are too short for it,
-/// or the grid cannot represent a motion that fits).
-pub(crate) fn design_at(task: &Task, h: &[f64]) -> Result<LpDesign> {
-    let nj = task.n_joints();
+/// Joint `j`'s first grid at fixed durations: [`FIXED_PIECES`] equal pieces per segment, cut
+/// also at the fractions of each segment where `like`'s pieces of the joint break. The fixed
+/// durations are a plan's via instants moved a little (stretched, rounded onto a cycle), and the
+/// design that planned them lays its pieces where the jerk switches, which a uniform grid can
+/// miss by more than the little time added. Without `like`, or when it passes other via points
+/// (a block of a path cut at repeated via points), the uniform grid.
+fn start_grid(task: &Task, j: usize, like: Option<&Trajectory>) -> Grid {
     let nseg = task.n_via() - 1;
+    let uniform = uniform_grid(nseg, FIXED_PIECES);
+    match like {
+        Some(t) if t.via_times().len() == nseg + 1 && j < t.joints().len() => {
+            let t_via: Vec<f64> = t.via_times().iter().map(|row| row[j]).collect();
+            grid_with_breaks(&uniform, t.joints()[j].breaks(), &t_via)
+        }
+        _ => uniform,
+    }
+}
+
+/// Sub-pieces of a joint's grid, over all segments.
+fn pieces(grid: &Grid) -> usize {
+    grid.iter().map(Vec::len).sum()
+}
+
+/// The LP design at **fixed** segment durations `h` (seconds): every joint's margin LP on a
+/// uniform grid of [`FIXED_PIECES`] (refined at the breaks of `like`, a plan through the same
+/// via points, when there is one: [`start_grid`]), then rounds of adaptive splits of the joints
+/// whose margin is negative or nearly so (`refine_grids`), until every joint is feasible.
+/// `Infeasible` naming the first joint without a feasible motion when none is found (the
+/// durations are too short for it, or the grid cannot represent a motion that fits).
+pub(crate) fn design_at(task: &Task, h: &[f64], like: Option<&Trajectory>) -> Result<LpDesign> {
+    let nj = task.n_joints();
+    let grids: Vec<Grid> = (0..nj).map(|j| start_grid(task, j, like)).collect();
     let mut o = Outer {
         joints: (0..nj).map(|j| JointLp::of(task, j)).collect(),
-        grids: vec![uniform_grid(nseg, FIXED_PIECES); nj],
-        hulls: vec![vec![false; FIXED_PIECES * nseg]; nj],
+        hulls: grids.iter().map(|g| vec![false; pieces(g)]).collect(),
+        grids,
         lps: 0,
         work: 0,
         max_work: usize::MAX,
@@ -387,8 +408,12 @@ pub fn plan_lp(task: &Task, h0: Option<&[f64]>, opts: &LpOptions) -> Result<Meth
 }
 
 /// [`design_at`] as a trajectory: the motion whose segment durations are exactly `h`.
-pub(crate) fn plan_lp_at(task: &Task, h: &[f64]) -> Result<MethodOutput> {
-    assemble(task, design_at(task, h)?)
+pub(crate) fn plan_lp_at(
+    task: &Task,
+    h: &[f64],
+    like: Option<&Trajectory>,
+) -> Result<MethodOutput> {
+    assemble(task, design_at(task, h, like)?)
 }
 
 /// The trajectory of an LP design: per-joint breaks from its grids, its pieces, via instants.

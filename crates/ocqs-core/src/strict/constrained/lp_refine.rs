@@ -99,3 +99,89 @@ pub(super) fn inherit_flags(old: &Grid, new: &Grid, flags: &[bool]) -> Vec<bool>
     }
     out
 }
+
+/// Narrowest piece, as a fraction of its segment, that [`grid_with_breaks`] keeps: a break
+/// closer than this to another (or to a via instant) is dropped, since a sliver adds an LP column
+/// that can do nothing and a transition that is badly scaled.
+const MIN_FRACTION: f64 = 1e-12;
+
+/// `grid` refined at the breaks of `joint` (a plan's pieces of one joint through the same via
+/// instants `t_via`): every old break kept, every break of the plan inside a segment added. So
+/// the new family contains the old one and the plan's own motion, played at other segment
+/// durations, whose breaks sit at the same fractions of each segment.
+pub(super) fn grid_with_breaks(grid: &Grid, joint: &[f64], t_via: &[f64]) -> Grid {
+    grid.iter()
+        .enumerate()
+        .map(|(s, g)| {
+            let (t0, t1) = (t_via[s], t_via[s + 1]);
+            let mut at: Vec<f64> = g
+                .iter()
+                .scan(0.0, |f, w| {
+                    *f += w;
+                    Some(*f)
+                })
+                .collect();
+            at.pop(); // the segment's end, 1
+            at.extend(
+                joint
+                    .iter()
+                    .filter(|&&b| b > t0 && b < t1)
+                    .map(|&b| (b - t0) / (t1 - t0)),
+            );
+            widths_at(at)
+        })
+        .collect()
+}
+
+/// The piece widths of a segment cut at the fractions `at` (any order, inside (0, 1)), cuts
+/// closer than [`MIN_FRACTION`] to the previous one or to the end merged.
+fn widths_at(mut at: Vec<f64>) -> Vec<f64> {
+    at.sort_by(f64::total_cmp);
+    let mut widths = Vec::with_capacity(at.len() + 1);
+    let mut last = 0.0;
+    for f in at {
+        if f - last >= MIN_FRACTION && 1.0 - f >= MIN_FRACTION {
+            widths.push(f - last);
+            last = f;
+        }
+    }
+    widths.push(1.0 - last);
+    widths
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cumulative cuts of a segment's widths.
+    fn cuts(widths: &[f64]) -> Vec<f64> {
+        widths
+            .iter()
+            .scan(0.0, |f, w| {
+                *f += w;
+                Some(*f)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_grid_with_a_plans_breaks_keeps_both_and_drops_slivers() {
+        let grid: Grid = vec![vec![0.5, 0.5], vec![1.0]];
+        let t_via = [0.0, 2.0, 6.0];
+        // a break at 1.0 is the old cut; 1e-13 s after 0.5 is a sliver; 2.0 is a via instant
+        let plan = [0.0, 0.5, 0.5 + 1e-13, 1.0, 1.5, 2.0, 3.0, 6.0];
+        let out = grid_with_breaks(&grid, &plan, &t_via);
+        for w in &out {
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15, "{w:?}");
+            assert!(w.iter().all(|&x| x >= MIN_FRACTION), "{w:?}");
+        }
+        let first = cuts(&out[0]);
+        let want = [0.25, 0.5, 0.75, 1.0];
+        assert_eq!(first.len(), want.len(), "{first:?}");
+        for (c, w) in first.iter().zip(want) {
+            assert!((c - w).abs() < 1e-12, "{first:?}");
+        }
+        assert_eq!(out[1].len(), 2, "{:?}", out[1]);
+        assert!((out[1][0] - 0.25).abs() < 1e-15, "{:?}", out[1]);
+    }
+}

@@ -61,7 +61,7 @@ fn fixed_durations_are_met_exactly_or_refused() {
     let h = via_intervals(&lin.trajectory);
     for scale in [1.0, 1.3] {
         let hs: Vec<f64> = h.iter().map(|x| x * scale).collect();
-        let out = crate::strict::constrained::plan_at_durations(&task, &hs).unwrap();
+        let out = crate::strict::constrained::plan_at_durations(&task, &hs, None).unwrap();
         let got = via_intervals(&out.trajectory);
         for (a, b) in got.iter().zip(&hs) {
             assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
@@ -72,10 +72,10 @@ fn fixed_durations_are_met_exactly_or_refused() {
     let total: f64 = h.iter().sum();
     let short: Vec<f64> = h.iter().map(|x| x * 0.6).collect();
     assert!(0.6 * total < floor);
-    let err = crate::strict::constrained::plan_at_durations(&task, &short).unwrap_err();
+    let err = crate::strict::constrained::plan_at_durations(&task, &short, None).unwrap_err();
     assert!(matches!(err, Error::Infeasible { .. }), "{err}");
     assert!(err.location().joint.is_some(), "{err}");
-    let bad = crate::strict::constrained::plan_at_durations(&task, &h[1..]).unwrap_err();
+    let bad = crate::strict::constrained::plan_at_durations(&task, &h[1..], None).unwrap_err();
     assert!(matches!(bad, Error::Task { .. }), "{bad}");
 }
 

@@ -11,6 +11,7 @@ use crate::error::{Error, Location, Result};
 use crate::report::MethodOutput;
 use crate::strict::check;
 use crate::task::Task;
+use crate::trajectory::Trajectory;
 
 /// Plan the constrained path: a portfolio of three designs, each checked exactly, the fastest
 /// wins.
@@ -166,9 +167,15 @@ fn nothing_found(e: Error, last: &Error) -> Error {
 /// Between two equal via points (every joint the same value) a segment may last 0, or rest any
 /// positive time when the solve of the whole path fails there (`repeated.rs`: a cycle gives such
 /// a segment one cycle).
+/// `like`, a plan through the same via points at other durations (the fastest one, retimed),
+/// lends the solve its pieces' breaks (`lp_design::design_at`).
 /// `TaskError` on `via_times` when `h` is malformed; `Infeasible` naming the joint when no motion
 /// of it fits the durations.
-pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
+pub fn plan_at_durations(
+    task: &Task,
+    h: &[f64],
+    like: Option<&Trajectory>,
+) -> Result<MethodOutput> {
     let nseg = task.n_via() - 1;
     if h.len() != nseg {
         return Err(Error::task(
@@ -189,7 +196,7 @@ pub fn plan_at_durations(task: &Task, h: &[f64]) -> Result<MethodOutput> {
         ));
     }
     let solve = |task: &Task, h: &[f64]| -> Result<MethodOutput> {
-        let mut out = super::lp_design::plan_lp_at(task, h)?;
+        let mut out = super::lp_design::plan_lp_at(task, h, like)?;
         out.trajectory = crate::strict::polish::exact_continuity(&out.trajectory, task)?;
         check(&out.trajectory, task, true)?;
         Ok(out)
