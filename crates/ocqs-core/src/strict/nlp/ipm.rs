@@ -1807,51 +1807,111 @@ mod tests {
         (d / b.iter().map(|y| y * y).sum::<f64>()).sqrt()
     }
 
-    /// The whole Newton system assembled for the sparse comparison (`Solver::assemble`) is
-    /// the one the block elimination solves: faer's sparse LDLᵀ of it gives the same direction
-    /// on a perturbed iterate of a small task; at every iteration of a design of the task
-    /// (whose captured systems reproduce the interior point's own directions exactly) both
-    /// solutions leave residuals at rounding level in the assembled system.
-    #[test]
-    fn assembled_kkt_matches_block_elimination() {
-        for position in [false, true] {
-            let (p, x0) = small_problem(position);
-            let mut sv = Solver::new(&p);
-            let lay = sv.lay;
-            let mut it = initial_iterate(&mut sv, &x0, &Settings::default());
-            let mut seed = 5u64;
-            for v in it.yc.iter_mut().chain(it.yd.iter_mut()) {
-                *v = 0.1 * (rnd(&mut seed) - 0.5);
-            }
-            for i in 0..lay.n {
-                it.zl[i] *= 0.5 + rnd(&mut seed);
-                it.zu[i] *= 0.5 + rnd(&mut seed);
-            }
-            let ml: Vec<f64> = (0..lay.n)
-                .map(|i| if sv.lo[i].is_finite() { 0.02 } else { 0.0 })
-                .collect();
-            let mu: Vec<f64> = (0..lay.n)
-                .map(|i| if sv.hi[i].is_finite() { 0.03 } else { 0.0 })
-                .collect();
-            sv.evaluate(&it.x);
-            let dw = sv.factorise(&it, 0.0).expect("factors");
-            let mut d = Direction::default();
-            sv.direction(&it, &ml, &mu, &mut d);
-            let kkt = sv.assemble(&it, (&ml, &mu), dw);
-            assert_eq!(kkt.dim, kkt.primal + it.yc.len());
-            let xb = sv.kkt_solution(&d);
-            assert!(residual(&kkt, &xb) < 1e-12, "position {position}");
-            for block_order in [true, false] {
-                let xf = faer_solve(&kkt, block_order);
-                let rel = relative_difference(&xf, &xb);
-                assert!(
-                    rel < 1e-8,
-                    "position {position}, block order {block_order}: relative difference \
-                     {rel:e}, residual {:e}",
-                    residual(&kkt, &xf)
-                );
+    /// Residual, relative to the right-hand side's norm, of a solution of a system at rounding
+    /// level (the block elimination's on a perturbed iterate).
+    const ROUNDING_RESIDUAL: f64 = 1e-12;
+    /// Relative difference of two solutions of the same well-conditioned system.
+    const SAME_SOLUTION: f64 = 1e-8;
+    /// Residual left by any solve of a captured system: the late ones are ill-conditioned
+    /// (barrier weights ~ 1/μ), a different system would leave residuals of order one.
+    const CAPTURED_RESIDUAL: f64 = 1e-6;
+    /// Largest 2-norm condition number of a captured system on which the two solutions are
+    /// compared (above it a residual-sized difference in the data moves the solution visibly).
+    const WELL_CONDITIONED: f64 = 1e10;
+
+    /// The assembled system's matrix, dense: the lower triangle summed where repeated, mirrored.
+    fn dense_matrix(k: &crate::strict::nlp::KktSystem) -> DMatrix<f64> {
+        let mut a = DMatrix::<f64>::zeros(k.dim, k.dim);
+        for &(i, j, v) in &k.entries {
+            a[(i, j)] += v;
+            if i != j {
+                a[(j, i)] += v;
             }
         }
+        a
+    }
+
+    /// A whole Newton system solved by nalgebra's dense LU with partial pivoting, the test's
+    /// reference: the pivots are chosen by size in each column, so it does not break down on a
+    /// nonsingular system however its pivots are scaled.
+    fn pivoted_solve(k: &crate::strict::nlp::KktSystem) -> Vec<f64> {
+        let x = dense_matrix(k)
+            .lu()
+            .solve(&DVector::from_column_slice(&k.rhs))
+            .expect("a nonsingular Newton system");
+        x.as_slice().to_vec()
+    }
+
+    /// The 2-norm condition number `σ_max / σ_min` (infinite if `σ_min` is zero).
+    fn condition(k: &crate::strict::nlp::KktSystem) -> f64 {
+        let sv = dense_matrix(k).singular_values();
+        sv.max() / sv.min()
+    }
+
+    /// The assembled system and the block elimination's solution on a perturbed iterate of the
+    /// small task (multipliers moved off the start's, target complementarities 0.02 and 0.03).
+    fn perturbed_system(position: bool) -> (crate::strict::nlp::KktSystem, Vec<f64>) {
+        let (p, x0) = small_problem(position);
+        let mut sv = Solver::new(&p);
+        let lay = sv.lay;
+        let mut it = initial_iterate(&mut sv, &x0, &Settings::default());
+        let mut seed = 5u64;
+        for v in it.yc.iter_mut().chain(it.yd.iter_mut()) {
+            *v = 0.1 * (rnd(&mut seed) - 0.5);
+        }
+        for i in 0..lay.n {
+            it.zl[i] *= 0.5 + rnd(&mut seed);
+            it.zu[i] *= 0.5 + rnd(&mut seed);
+        }
+        let target = |b: &[f64], m: f64| -> Vec<f64> {
+            b.iter()
+                .map(|v| if v.is_finite() { m } else { 0.0 })
+                .collect()
+        };
+        let (ml, mu) = (target(&sv.lo, 0.02), target(&sv.hi, 0.03));
+        sv.evaluate(&it.x);
+        let dw = sv.factorise(&it, 0.0).expect("factors");
+        let mut d = Direction::default();
+        sv.direction(&it, &ml, &mu, &mut d);
+        let kkt = sv.assemble(&it, (&ml, &mu), dw);
+        assert_eq!(kkt.dim, kkt.primal + it.yc.len());
+        let xb = sv.kkt_solution(&d);
+        (kkt, xb)
+    }
+
+    /// On the perturbed iterate (a well-conditioned system) the block elimination's solution
+    /// is at rounding level in the assembled system and equals the pivoted reference's and
+    /// faer's sparse LDLᵀ's, in either ordering.
+    fn check_perturbed_iterate(position: bool) {
+        let (kkt, xb) = perturbed_system(position);
+        let res = residual(&kkt, &xb);
+        assert!(
+            res < ROUNDING_RESIDUAL,
+            "position {position}: residual {res:e}"
+        );
+        let rel = relative_difference(&xb, &pivoted_solve(&kkt));
+        assert!(
+            rel < SAME_SOLUTION,
+            "position {position}: {rel:e} from the pivoted LU"
+        );
+        for block_order in [true, false] {
+            let xf = faer_solve(&kkt, block_order);
+            let rel = relative_difference(&xf, &xb);
+            assert!(
+                rel < SAME_SOLUTION,
+                "position {position}, block order {block_order}: relative difference \
+                 {rel:e}, residual {:e}",
+                residual(&kkt, &xf)
+            );
+        }
+    }
+
+    /// At every iteration of a design of the small task the captured system's block
+    /// elimination reproduces the interior point's own direction exactly, and it and the
+    /// pivoted reference both leave residuals below [`CAPTURED_RESIDUAL`] in the assembled
+    /// system; where the system is well-conditioned the two solutions agree. Returns how many
+    /// systems were compared.
+    fn check_captured_design() -> usize {
         let task = small_task(true);
         let select: Vec<usize> = (0..1000).collect();
         let (out, seen, systems) = crate::strict::nlp::capture_newton_systems(&select, || {
@@ -1859,26 +1919,57 @@ mod tests {
         });
         assert!(out.is_ok());
         assert!(seen > 5 && systems.len() == seen, "{seen} iterations");
+        let mut compared = 0;
         for sys in &systems {
             let mut bs = sys.solver();
             assert!(bs.factor());
             bs.solve();
             let got = bs.solution();
-            assert_eq!(got, bs.recorded(), "iteration {}", sys.index());
-            // the late iterations' systems are ill-conditioned (barrier weights ~ 1/μ): there
-            // two solves of the same system agree in leaving small residuals (a different
-            // system would leave residuals of order one), not to 1e-8 in their solutions
+            let i = sys.index();
+            assert_eq!(got, bs.recorded(), "iteration {i}");
             let kkt = bs.kkt();
-            let res = residual(&kkt, &got);
-            assert!(res < 1e-6, "iteration {}: residual {res:e}", sys.index());
-            for block_order in [true, false] {
-                let res = residual(&kkt, &faer_solve(&kkt, block_order));
+            let want = pivoted_solve(&kkt);
+            let (res, res_ref) = (residual(&kkt, &got), residual(&kkt, &want));
+            assert!(res < CAPTURED_RESIDUAL, "iteration {i}: residual {res:e}");
+            assert!(
+                res_ref < CAPTURED_RESIDUAL,
+                "iteration {i}: LU's {res_ref:e}"
+            );
+            if condition(&kkt) <= WELL_CONDITIONED {
+                let rel = relative_difference(&got, &want);
                 assert!(
-                    res < 1e-6,
-                    "iteration {}: faer's residual {res:e} (block order {block_order})",
-                    sys.index()
+                    rel < SAME_SOLUTION,
+                    "iteration {i}: {rel:e} from the pivoted LU"
                 );
+                compared += 1;
             }
         }
+        compared
+    }
+
+    /// The whole Newton system assembled for the sparse comparison (`Solver::assemble`) is
+    /// the one the block elimination solves, checked against an independent solve of it: a
+    /// dense LU with partial pivoting. On a perturbed iterate of a small task the two (and
+    /// faer's sparse LDLᵀ) give the same direction; at every iteration of a design of the task
+    /// both leave small residuals in the assembled system, and their directions agree on the
+    /// systems with a condition number up to [`WELL_CONDITIONED`].
+    ///
+    /// The reference there is pivoted because the late systems are quasi-definite but badly
+    /// scaled (barrier weights ~ 1/μ, 2-norm condition numbers near or beyond 1/ε): an LDLᵀ with
+    /// its pivot order fixed in advance, as faer's sparse one, can meet a pivot that rounding
+    /// has left tiny and break down (it did on one late system of this design, docs/strict.md
+    /// §4c), whereas partial pivoting chooses each pivot by size and cannot break down on a
+    /// nonsingular system. On those systems the solution is not determined to working
+    /// precision, so two sound solves agree in their residuals, not in their digits.
+    #[test]
+    fn assembled_kkt_matches_block_elimination() {
+        for position in [false, true] {
+            check_perturbed_iterate(position);
+        }
+        let compared = check_captured_design();
+        assert!(
+            compared > 10,
+            "{compared} well-conditioned systems compared"
+        );
     }
 }
