@@ -89,6 +89,13 @@ const WARM_MAX_ITER: usize = 80;
 const SPLIT_TOL: f64 = 1e-6;
 const SPLIT_DUAL_TOL: f64 = 1e-4;
 
+/// Tolerance of the rounds that end the design (primal error and mean complementarity; the
+/// split rounds use [`SPLIT_TOL`]). The output is re-integrated exactly and checked against
+/// limits tightened by a relative `TIGHTEN`, so the solve need not go to 1e-9; one decade
+/// looser, the re-integration moved a jerk across its tightened limit (measurements in
+/// docs/strict.md §4c).
+const FINAL_TOL: f64 = 1e-8;
+
 /// What the design found.
 #[derive(Debug, Clone)]
 pub(crate) struct NlpDesign {
@@ -282,6 +289,7 @@ fn design_on(
     let time = h0.iter().sum::<f64>() / nseg as f64;
     let cold = ipm::Settings {
         max_iter: opts.max_iter,
+        tol: FINAL_TOL,
         ..Default::default()
     };
     let warm = ipm::Settings {
