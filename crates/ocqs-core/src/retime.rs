@@ -209,26 +209,101 @@ fn at_instants(
         other => other,
     };
     let last = instants[instants.len() - 1];
-    let mut total = f64::NAN;
-    // with the working limits of the fastest plan (`strict::with_working_limits`), their margins
-    // covering this total
-    let mut out = crate::strict::with_working_limits(task, Some(last), |task| {
-        let out = crate::strict::constrained::plan_at_durations(task, &h, like).map_err(rename)?;
-        total = out.trajectory.duration();
+    let mut out = retimed(task, options, Some(last), field, |task| {
+        crate::strict::constrained::plan_at_durations(task, &h, like).map_err(rename)
+    })?;
+    out.trajectory = out.trajectory.stretched(last)?;
+    Ok(out)
+}
+
+/// `solve`'s constrained strict motion, planned with the working limits of the fastest plan
+/// (`strict::with_working_limits`, their margins covering `total` seconds when given), then the
+/// torque stage, which must leave it unchanged (it would slow the via instants). Errors name
+/// `field`.
+fn retimed(
+    task: &Task,
+    options: &PlanOptions,
+    total: Option<f64>,
+    field: &str,
+    solve: impl FnOnce(&Task) -> Result<MethodOutput>,
+) -> Result<MethodOutput> {
+    let mut planned = f64::NAN;
+    let out = crate::strict::with_working_limits(task, total, |task| {
+        let out = solve(task)?;
+        planned = out.trajectory.duration();
         crate::strict::torque::apply(task, PathMode::Constrained, options.torque_rate, out)
     })?;
     let got = out.trajectory.duration();
-    if (got - total).abs() > DURATION_RTOL * total {
+    if (got - planned).abs() > DURATION_RTOL * planned {
         return Err(Error::infeasible(
             Location::field(field),
             format!(
                 "at these via instants the torque limits are broken; slowed until they hold the \
-                 motion lasts {got} s instead of {last} s"
+                 motion lasts {got} s instead of {planned} s"
             ),
         ));
     }
-    out.trajectory = out.trajectory.stretched(last)?;
     Ok(out)
+}
+
+/// The last resort of a retimed total: the stop-and-go design (every joint at rest at every
+/// interior via point), its segments lengthened in proportion until they last `target` seconds
+/// in all; with a fixed total, an error when it takes longer than that.
+fn stop_and_go_to(
+    task: &Task,
+    options: &PlanOptions,
+    (target, fixed_total): (f64, bool),
+    field: &str,
+) -> Result<MethodOutput> {
+    let lengthen = |own: &[f64]| -> Vec<f64> {
+        let k = (target / own.iter().sum::<f64>()).max(1.0);
+        own.iter().map(|t| t * k).collect()
+    };
+    let mut res = retimed(task, options, Some(target), field, |task| {
+        crate::strict::constrained::plan_stop_and_go_lengthened(task, &lengthen)
+    })?;
+    let got = res.trajectory.duration();
+    if fixed_total {
+        if (got - target).abs() > DURATION_RTOL * target {
+            return Err(Error::infeasible(
+                Location::field(field),
+                format!("the stop-and-go design lasts {got} s, not {target} s"),
+            ));
+        }
+        res.trajectory = res.trajectory.stretched(target)?;
+    }
+    res.notes.push(format!(
+        "{field}: no motion through the via points found at the fastest plan's via instants \
+         stretched; the stop-and-go design instead, {got} s"
+    ));
+    res.stages.push((format!("stop-and-go to {field}"), got));
+    Ok(res)
+}
+
+/// The last resort on a cycle: the stop-and-go design (every joint at rest at every interior via
+/// point), each segment's time rounded up to a multiple of `dt`, and with a fixed total the
+/// cycles left over given to the longest segment. Slower than a motion through the via points,
+/// but its segments start and end at rest, so each can be lengthened on its own, which the
+/// fixed-durations solve at rounded instants could not always do.
+fn stop_and_go_on_cycle(
+    task: &Task,
+    options: &PlanOptions,
+    dt: f64,
+    (target, fixed_total): (f64, bool),
+    field: &str,
+) -> Result<MethodOutput> {
+    let lengthen = |own: &[f64]| -> Vec<f64> {
+        let mut w: Vec<f64> = own.iter().map(|&t| round_up_to_cycle(t, dt)).collect();
+        let left = ((target - w.iter().sum::<f64>()) / dt).round();
+        let longest = (0..w.len()).max_by(|&a, &b| w[a].total_cmp(&w[b]));
+        if let (true, true, Some(i)) = (fixed_total, left > 0.0, longest) {
+            w[i] = ((w[i] / dt).round() + left) * dt;
+        }
+        w
+    };
+    retimed(task, options, Some(target), field, |task| {
+        crate::strict::constrained::plan_stop_and_go_lengthened(task, &lengthen)
+    })
 }
 
 /// Plan the strict constrained path through the given via instants (option `via_times`, each a
@@ -326,8 +401,15 @@ fn replan_constrained(
     if let Some(last) = instants.last_mut() {
         *last = target;
     }
+    let fixed_total = timing.duration.is_some();
     let Some(dt) = timing.cycle else {
-        let mut res = at_instants(task, options, &instants, Some(&out.trajectory), field)?;
+        let mut res = match at_instants(task, options, &instants, Some(&out.trajectory), field) {
+            Err(e @ Error::Infeasible { .. }) => {
+                // the motion through the via points' error says more
+                return stop_and_go_to(task, options, (target, fixed_total), field).map_err(|_| e);
+            }
+            other => other?,
+        };
         res.notes.push(format!(
             "{field}: segment durations of the fastest plan ({fastest:.6} s) times \
              {k:.6}, re-planned at fixed durations (boundary states kept)"
@@ -335,7 +417,6 @@ fn replan_constrained(
         res.stages.push((format!("re-planned to {field}"), target));
         return Ok(res);
     };
-    let fixed_total = timing.duration.is_some();
     let (mut res, how) = on_the_cycle(
         task,
         options,
@@ -375,8 +456,8 @@ const CYCLE_GROWTH: [f64; 7] = [1.0, 1.001, 1.003, 1.01, 1.03, 1.1, 1.3];
 /// The constrained strict motion with every via instant a multiple of `dt`, from the instants
 /// of the fastest (stretched) plan: each instant rounded up, else each segment rounded up,
 /// then, while the total is free (`fixed_total` false), the same at instants a little longer
-/// ([`CYCLE_GROWTH`]); every solve lent the breaks of `like`, the fastest plan. Returns the motion
-/// and how it was found.
+/// ([`CYCLE_GROWTH`]); every solve lent the breaks of `like`, the fastest plan. When none finds a
+/// motion, [`stop_and_go_on_cycle`]. Returns the motion and how it was found.
 fn on_the_cycle(
     task: &Task,
     options: &PlanOptions,
@@ -413,12 +494,20 @@ fn on_the_cycle(
             }
         }
     }
-    Err(last_error.unwrap_or_else(|| {
-        Error::infeasible(
-            Location::field(field),
-            "no via instants on the cycle were tried",
-        )
-    }))
+    match stop_and_go_on_cycle(task, options, dt, (target, fixed_total), field) {
+        Ok(res) => Ok((
+            res,
+            "the stop-and-go design, each segment rounded up".into(),
+        )),
+        // the motion through the via points' error says more
+        Err(Error::Infeasible { .. }) => Err(last_error.unwrap_or_else(|| {
+            Error::infeasible(
+                Location::field(field),
+                "no via instants on the cycle were tried",
+            )
+        })),
+        Err(e) => Err(e),
+    }
 }
 
 /// The common via instants of a constrained trajectory (the first joint's column).

@@ -942,3 +942,35 @@ fn constrained_retiming_keeps_the_breaks_of_the_fastest_plan() {
         }
     }
 }
+
+/// Soak seed 1, task 18: three joints at rest at both ends, segments of 10⁷ s whose jerk ramps
+/// last seconds, on a 4 ms control cycle.
+const SOAK_1_18: &str = r#"
+angle_unit = "deg"
+via_points = [[150.77669455680712, -448.61946705586803, -292.04058435703894], [-45.88508707138586, -204.0974986556788, -512.2823783409108], [240.7124036980082, -308.7388687824324, 419.90571000151186], [-501.90339376626054, 414.4764032298834, 302.74913182475547]]
+[limits]
+velocity = [0.000052917876821159335, 0.00009326782291717466, 0.00003420211717863317]
+acceleration = [7610.2194004499115, 0.0000799328947290986, 0.20977671883957633]
+jerk = [0.00004732641168487098, 0.00015573055133783915, 0.0012507455379848437]
+"#;
+
+/// Where the fixed-durations solve finds no motion at any rounded via instants (here its LP
+/// fails outright: pieces of 10⁵ s for ramps of seconds), the cycle is met by the stop-and-go
+/// design with each segment rounded up, said in the notes: "no motion of this joint fits"
+/// before.
+#[test]
+fn a_cycle_no_rounded_instants_admit_is_met_by_stopping_at_the_via_points() {
+    let task = Task::new(TaskSpec::from_toml_str(SOAK_1_18).unwrap()).unwrap();
+    let fastest = plan(&task, &strict_constrained(Timing::default())).unwrap();
+    let res = plan(&task, &strict_constrained(Timing::default().cycle(0.004))).unwrap();
+    assert!(res.verification.ok, "{}", res.verification);
+    assert!(res.duration >= fastest.duration, "{} s", res.duration);
+    assert!(
+        res.notes.iter().any(|n| n.contains("stop-and-go design")),
+        "{:?}",
+        res.notes
+    );
+    for row in &res.trajectory.via_times()[1..] {
+        assert!(is_multiple(row[0], 0.004), "via instant {}", row[0]);
+    }
+}

@@ -3,6 +3,7 @@
 //! a hull row (not the limit) binds, so the jerk can switch off the uniform grid.
 
 use super::lp_formulation::{Grid, JointEval};
+use crate::numeric::tolerance::ROUNDING_RTOL;
 
 /// A piece matters to a joint's margin when `|∂μ/∂τ|·τ` (the margin's change per relative change
 /// of the piece) or the dual of one of its velocity hull rows exceeds this. The duals of the
@@ -100,10 +101,11 @@ pub(super) fn inherit_flags(old: &Grid, new: &Grid, flags: &[bool]) -> Vec<bool>
     out
 }
 
-/// Narrowest piece, as a fraction of its segment, that [`grid_with_breaks`] keeps: a break
-/// closer than this to another (or to a via instant) is dropped, since a sliver adds an LP column
-/// that can do nothing and a transition that is badly scaled.
-const MIN_FRACTION: f64 = 1e-12;
+/// Narrowest piece that [`grid_with_breaks`] keeps, in rounding tolerances of its instant
+/// (`ROUNDING_RTOL · max(|t|, 1)`): `polish::exact_continuity` finds a via instant's break within
+/// one of them, so a break closer than that to a via instant would be taken for it, and a sliver
+/// that thin adds an LP column that can do nothing.
+const MIN_GAP: f64 = 4.0;
 
 /// `grid` refined at the breaks of `joint` (a plan's pieces of one joint through the same via
 /// instants `t_via`): every old break kept, every break of the plan inside a segment added. So
@@ -128,19 +130,20 @@ pub(super) fn grid_with_breaks(grid: &Grid, joint: &[f64], t_via: &[f64]) -> Gri
                     .filter(|&&b| b > t0 && b < t1)
                     .map(|&b| (b - t0) / (t1 - t0)),
             );
-            widths_at(at)
+            let min = MIN_GAP * ROUNDING_RTOL * t1.abs().max(1.0) / (t1 - t0);
+            widths_at(at, min)
         })
         .collect()
 }
 
 /// The piece widths of a segment cut at the fractions `at` (any order, inside (0, 1)), cuts
-/// closer than [`MIN_FRACTION`] to the previous one or to the end merged.
-fn widths_at(mut at: Vec<f64>) -> Vec<f64> {
+/// closer than `min` to the previous one or to the end merged.
+fn widths_at(mut at: Vec<f64>, min: f64) -> Vec<f64> {
     at.sort_by(f64::total_cmp);
     let mut widths = Vec::with_capacity(at.len() + 1);
     let mut last = 0.0;
     for f in at {
-        if f - last >= MIN_FRACTION && 1.0 - f >= MIN_FRACTION {
+        if f - last >= min && 1.0 - f >= min {
             widths.push(f - last);
             last = f;
         }
@@ -168,12 +171,13 @@ mod tests {
     fn a_grid_with_a_plans_breaks_keeps_both_and_drops_slivers() {
         let grid: Grid = vec![vec![0.5, 0.5], vec![1.0]];
         let t_via = [0.0, 2.0, 6.0];
-        // a break at 1.0 is the old cut; 1e-13 s after 0.5 is a sliver; 2.0 is a via instant
-        let plan = [0.0, 0.5, 0.5 + 1e-13, 1.0, 1.5, 2.0, 3.0, 6.0];
+        // a break at 1.0 is the old cut; 1e-12 s after 0.5 and 6 - 1e-12 are slivers; 2.0 is a
+        // via instant
+        let plan = [0.0, 0.5, 0.5 + 1e-12, 1.0, 1.5, 2.0, 3.0, 6.0 - 1e-12, 6.0];
         let out = grid_with_breaks(&grid, &plan, &t_via);
         for w in &out {
             assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15, "{w:?}");
-            assert!(w.iter().all(|&x| x >= MIN_FRACTION), "{w:?}");
+            assert!(w.iter().all(|&x| x > 1e-9), "{w:?}");
         }
         let first = cuts(&out[0]);
         let want = [0.25, 0.5, 0.75, 1.0];

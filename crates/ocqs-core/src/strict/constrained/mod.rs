@@ -33,7 +33,7 @@ pub use portfolio::{plan, plan_at_durations, plan_full_space};
 pub use lp_design::{plan_lp, via_intervals, LpOptions};
 pub use portfolio::plan_with;
 pub use profile_design::plan_profiles;
-pub use stop_and_go::plan_stop_and_go;
+pub use stop_and_go::{plan_stop_and_go, plan_stop_and_go_lengthened};
 
 #[cfg(test)]
 mod lp_tests;

@@ -26,7 +26,68 @@ use crate::units::AngleUnit;
 /// `strict::check`. An error of a segment's plan names that segment's via points.
 pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
     let segments = plan_segments(task)?;
-    let trajectory = concatenate(task, &segments)?;
+    finish(
+        task,
+        &segments,
+        "stop-and-go design: every joint rests at every interior via point",
+    )
+}
+
+/// [`plan_stop_and_go`] with every segment made to last longer: `lengthen` is given each
+/// segment's least stop-and-go time (0 where nothing moves) and returns the times wanted, none
+/// shorter; each segment that must last longer is planned again to its time (the synchronised
+/// profiles to a target). A retiming's last resort (a control cycle: every via instant a
+/// multiple of it): the segments start and end at rest, so each can take its own time.
+pub fn plan_stop_and_go_lengthened(
+    task: &Task,
+    lengthen: &dyn Fn(&[f64]) -> Vec<f64>,
+) -> Result<MethodOutput> {
+    let mut segments = plan_segments(task)?;
+    let own: Vec<f64> = segments
+        .iter()
+        .map(|s| s.as_ref().map_or(0.0, |s| s.t))
+        .collect();
+    let wanted = lengthen(&own);
+    for (i, (seg, (&t, &w))) in segments.iter_mut().zip(own.iter().zip(&wanted)).enumerate() {
+        if w < t {
+            return Err(Error::infeasible(
+                Location::field("via_points").via_point(i + 1),
+                format!(
+                    "stop-and-go design, segment {i} → {}: {w} s is below its {t} s",
+                    i + 1
+                ),
+            ));
+        }
+        if w > t {
+            crate::interrupt::check()?;
+            let two = task.segment(i)?;
+            *seg = Some(lengthened(&two, seg.take(), w).map_err(|e| at_segment(e, i))?);
+        }
+    }
+    finish(
+        task,
+        &segments,
+        "stop-and-go design: every joint rests at every interior via point, each segment \
+         lengthened to its time",
+    )
+}
+
+/// Segment `two` (a two-via-point task) over `w` seconds: its synchronised profiles to that
+/// target. A segment where nothing moves (`planned` is `None`) lasts no time and cannot be
+/// lengthened (its via points may share an instant).
+fn lengthened(two: &Task, planned: Option<Synchronised>, w: f64) -> Result<Synchronised> {
+    match planned {
+        Some(_) => synchronised(two, Some(w)),
+        None => Err(Error::infeasible(
+            Location::field("via_points"),
+            format!("no joint moves in this segment: it lasts no time, not {w} s"),
+        )),
+    }
+}
+
+/// The segments joined and checked, with `note`.
+fn finish(task: &Task, segments: &[Option<Synchronised>], note: &str) -> Result<MethodOutput> {
+    let trajectory = concatenate(task, segments)?;
     check(&trajectory, task, true)?;
     let total = trajectory.duration();
     Ok(MethodOutput {
@@ -34,9 +95,7 @@ pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
         table: JointRow::common_total(task.n_joints(), total),
         stages: vec![("stop-and-go design".to_string(), total)],
         search_history: vec![],
-        notes: vec![
-            "stop-and-go design: every joint rests at every interior via point".to_string(),
-        ],
+        notes: vec![note.to_string()],
     })
 }
 
@@ -174,6 +233,36 @@ mod tests {
             floor <= full && full < stop,
             "floor {floor}, full {full}, stop {stop}"
         );
+    }
+
+    /// Each segment lengthened to the next tenth of a second (and one of them by a further
+    /// second) lasts exactly that, at rest at every via instant, and verifies.
+    #[test]
+    fn lengthened_segments_last_what_was_asked_and_verify() {
+        let task = Task::new(puma600_kinematic_spec()).unwrap();
+        let own: Vec<f64> = plan_segments(&task)
+            .unwrap()
+            .iter()
+            .map(|s| s.as_ref().map_or(0.0, |s| s.t))
+            .collect();
+        let wanted = |own: &[f64]| -> Vec<f64> {
+            let mut w: Vec<f64> = own.iter().map(|t| (t * 10.0).ceil() / 10.0).collect();
+            w[1] += 1.0;
+            w
+        };
+        let out = plan_stop_and_go_lengthened(&task, &wanted).unwrap();
+        assert_verified(&out.trajectory, &task, PathMode::Constrained);
+        let t: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
+        for (i, (w, seg)) in wanted(&own).iter().zip(t.windows(2)).enumerate() {
+            assert!((seg[1] - seg[0] - w).abs() <= 1e-9 * w, "segment {i}: {seg:?}, {w}");
+            let v = out.trajectory.eval(seg[1], 1).unwrap();
+            assert!(v.iter().all(|x| x.abs() < 1e-9), "velocity at via point {}: {v:?}", i + 1);
+        }
+        // shorter than a segment's own time: refused, naming the segment's end
+        let short = |own: &[f64]| own.iter().map(|t| 0.5 * t).collect();
+        let e = plan_stop_and_go_lengthened(&task, &short).unwrap_err();
+        assert!(matches!(e, Error::Infeasible { .. }), "{e}");
+        assert!(e.to_string().contains("segment 0"), "{e}");
     }
 
     #[test]
