@@ -96,6 +96,14 @@ fn design(notes: &[String]) -> String {
     "kinematic full-space (torque not binding)".into()
 }
 
+/// The torque-aware design's LP count, from its note ("…; N LPs").
+fn design_lps(notes: &[String]) -> Option<usize> {
+    notes
+        .iter()
+        .filter(|n| n.starts_with("torque-aware full-space design:"))
+        .find_map(|n| n.strip_suffix(" LPs")?.rsplit(' ').next()?.parse().ok())
+}
+
 /// One task's numbers.
 #[derive(Default)]
 struct Outcome {
@@ -107,6 +115,7 @@ struct Outcome {
     planned: Option<(f64, bool)>,
     wall: f64,
     design: String,
+    lps: Option<usize>,
     error: Option<(&'static str, String)>,
     notes: Vec<String>,
 }
@@ -126,7 +135,7 @@ impl Outcome {
         };
         let mut s = format!(
             "{label:>4} {:<5} via {} bind [{}] | kin {} s | uniform {} s | plan {} s, ratio {ratio}, \
-             {:.2} s wall | {}",
+             {:.2} s wall | {} | LPs {}",
             self.model,
             self.n_via,
             self.binding,
@@ -134,7 +143,8 @@ impl Outcome {
             uni,
             pl,
             self.wall,
-            self.design
+            self.design,
+            self.lps.map_or("—".to_string(), |l| l.to_string())
         );
         if let Some((kind, msg)) = &self.error {
             s += &format!(" | {kind}: {msg}");
@@ -240,6 +250,7 @@ fn run(
         Ok(r) => {
             o.planned = Some((r.duration, r.verification.ok));
             o.design = design(&r.notes);
+            o.lps = design_lps(&r.notes);
             if !r.verification.ok {
                 let unit = r.verification.angle_unit;
                 o.notes.extend(

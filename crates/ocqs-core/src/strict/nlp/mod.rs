@@ -25,6 +25,7 @@ mod separable;
 mod start;
 mod torque_rows;
 mod torque_slp;
+mod torque_soc;
 mod torque_unconstrained;
 mod transcription;
 

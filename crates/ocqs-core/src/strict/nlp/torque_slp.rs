@@ -17,7 +17,10 @@
 //! A step is taken when the merit `φ = Σĥ + ρ·(violation)` falls by at least [`ACCEPT`] of what
 //! the LP predicted; the radius grows after good steps and shrinks after poor ones. Every row
 //! is linear in the block variables for fixed durations, so a step is wrong only through its
-//! products with `Δĥ` and through the torque's curvature.
+//! products with `Δĥ` and through the torque's curvature. A step that would be rejected because
+//! the rows at the trial point are violated more than the LP's model predicted gets one
+//! second-order correction (`torque_soc.rs`; Nocedal & Wright, Numerical Optimization, 2nd ed.,
+//! §18.3) before the radius shrinks.
 //!
 //! The start is any constrained trajectory with constant jerk per piece (the kinematic design's
 //! output): on the union of its joints' breaks in each segment it is exactly representable, so
@@ -63,6 +66,12 @@ const STATIONARY: f64 = 1e-9;
 /// Done when feasible and the predicted fall of the merit is below this share of the time (the
 /// time cannot fall by more than the linear model promises to first order).
 const DONE: f64 = 1e-7;
+/// Done also when the violation is below this and the step moves the time by less than [`DONE`]
+/// of it: near the solution each step's linearisation error and the LP solver's tolerances
+/// (summed over thousands of rows) leave a violation of about this order, so [`FEASIBLE`] may
+/// never be reached while the steps no longer move the time (the output is re-integrated
+/// exactly and checked, and [`USABLE`] is far larger).
+const NEARLY_FEASIBLE: f64 = 1e-7;
 /// The largest violation (normalised, ℓ1 over every row) of a point the design still hands on:
 /// the output is re-integrated exactly and checked, and the torque stage scans it, so this only
 /// bounds how far the re-integration has to move a point the LPs left short of feasible.
@@ -197,9 +206,9 @@ fn box_bounds(p: &Problem, lay: &Layout) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The rows at a point: end conditions (equalities) and ranged rows (kinematic, then torque).
-struct Rows {
-    ends: Vec<Lin>,
-    ranged: Vec<(Lin, f64, f64)>,
+pub(super) struct Rows {
+    pub ends: Vec<Lin>,
+    pub ranged: Vec<(Lin, f64, f64)>,
 }
 
 impl Rows {
@@ -240,6 +249,23 @@ fn kinematic_rows(p: &Problem, lay: &Layout, x: &[f64], grads: bool, out: &mut R
             (lin(&r.poly), lo, hi)
         }));
     }
+}
+
+/// One LP's step `d` at a point with merit `phi`: the LP's merit at `d` and the fall of the
+/// merit it predicts.
+struct LpStep {
+    d: Vec<f64>,
+    model_at: f64,
+    phi: f64,
+    pred: f64,
+}
+
+/// A step judged on the true merit: the point to take if accepted, its ratio of actual to
+/// predicted fall, and the ratio of the second-order correction when one was solved.
+struct Judged {
+    x: Vec<f64>,
+    ratio: f64,
+    soc: Option<f64>,
 }
 
 /// The design's state: problem, rows, the robot's evaluator.
@@ -283,6 +309,63 @@ impl Slp<'_> {
 
     fn time(&self, x: &[f64]) -> f64 {
         x[self.lay.h..self.lay.h + self.p.nseg].iter().sum()
+    }
+
+    /// The merit `Σĥ + ρ·violation` at `x` with rows `rows`.
+    fn merit(&self, x: &[f64], rows: &Rows, rho: f64) -> f64 {
+        self.time(x) + rho * rows.violation()
+    }
+
+    /// The step `lp` from `x` (rows `rows`) judged on the true merit. When it would be rejected
+    /// and the rows at the trial point are violated more than the LP's model predicted, one
+    /// second-order correction is solved (`torque_soc.rs`; when `soc_allowed`) and the better of
+    /// the two steps is kept, both judged against the first LP's predicted fall (Nocedal &
+    /// Wright, Numerical Optimization, 2nd ed., §18.3).
+    fn judge(
+        &mut self,
+        x: &[f64],
+        rows: &Rows,
+        lp: &LpStep,
+        r: f64,
+        rho: f64,
+        soc_allowed: bool,
+    ) -> Judged {
+        let (xn, trial) = self.trial(x, &lp.d);
+        let ratio = (lp.phi - self.merit(&xn, &trial, rho)) / lp.pred;
+        let model_violation = (lp.model_at - self.time(&lp.d)) / rho;
+        let mut out = Judged {
+            x: xn,
+            ratio,
+            soc: None,
+        };
+        if ratio >= ACCEPT || trial.violation() <= model_violation || !soc_allowed {
+            return out;
+        }
+        let taken: Vec<f64> = out.x.iter().zip(x).map(|(a, b)| a - b).collect();
+        let corrected = super::torque_soc::corrected(rows, &trial, &taken);
+        let Some((dc, _)) = self.step(x, &corrected, r, rho) else {
+            out.soc = Some(f64::NEG_INFINITY);
+            return out;
+        };
+        let (xc, trial_c) = self.trial(x, &dc);
+        let ratio_c = (lp.phi - self.merit(&xc, &trial_c, rho)) / lp.pred;
+        out.soc = Some(ratio_c);
+        if ratio_c > ratio {
+            (out.x, out.ratio) = (xc, ratio_c);
+        }
+        out
+    }
+
+    /// The point `x + d` inside the box bounds, and its rows' values.
+    fn trial(&mut self, x: &[f64], d: &[f64]) -> (Vec<f64>, Rows) {
+        let xn: Vec<f64> = x
+            .iter()
+            .zip(d)
+            .enumerate()
+            .map(|(i, (a, b))| (a + b).clamp(self.lo[i], self.hi[i]))
+            .collect();
+        let rows = self.rows(&xn, false);
+        (xn, rows)
     }
 
     /// The LP of the linearisation `rows` at `x` with radius `r` and weight `rho`: the step
@@ -446,21 +529,30 @@ pub(super) fn solve(
             rho = (rho * RHO_GROWTH).min(RHO_MAX);
             continue;
         }
-        let xn: Vec<f64> = x
-            .iter()
-            .zip(&d)
-            .enumerate()
-            .map(|(i, (a, b))| (a + b).clamp(slp.lo[i], slp.hi[i]))
-            .collect();
-        let trial = slp.rows(&xn, false);
-        let phi_n = slp.time(&xn) + rho * trial.violation();
-        let ratio = (phi - phi_n) / pred;
+        if viol <= NEARLY_FEASIBLE && slp.time(&d).abs() <= DONE * slp.time(&x) {
+            break;
+        }
+        let lp = LpStep {
+            d,
+            model_at,
+            phi,
+            pred,
+        };
+        let soc_allowed = lps < max_lps;
+        let judged = slp.judge(&x, &rows, &lp, r, rho, soc_allowed);
+        lps += usize::from(judged.soc.is_some());
         if trace {
+            let soc = judged
+                .soc
+                .map_or(String::new(), |q| format!(" (SOC {q:.3})"));
             eprintln!(
-                "slp {lps}: time {:.6} viol {viol:.3e} r {r:.2e} rho {rho:.0e} pred {pred:.3e} ratio {ratio:.3}",
-                slp.time(&x) * p.time
+                "slp {lps}: time {:.6} viol {viol:.3e} r {r:.2e} rho {rho:.0e} pred {pred:.3e} \
+                 ratio {:.3}{soc}",
+                slp.time(&x) * p.time,
+                judged.ratio,
             );
         }
+        let (xn, ratio) = (judged.x, judged.ratio);
         if ratio >= ACCEPT {
             x = xn;
             rows = slp.rows(&x, true);
