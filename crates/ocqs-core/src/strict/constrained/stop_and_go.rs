@@ -254,9 +254,16 @@ mod tests {
         assert_verified(&out.trajectory, &task, PathMode::Constrained);
         let t: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
         for (i, (w, seg)) in wanted(&own).iter().zip(t.windows(2)).enumerate() {
-            assert!((seg[1] - seg[0] - w).abs() <= 1e-9 * w, "segment {i}: {seg:?}, {w}");
+            assert!(
+                (seg[1] - seg[0] - w).abs() <= 1e-9 * w,
+                "segment {i}: {seg:?}, {w}"
+            );
             let v = out.trajectory.eval(seg[1], 1).unwrap();
-            assert!(v.iter().all(|x| x.abs() < 1e-9), "velocity at via point {}: {v:?}", i + 1);
+            assert!(
+                v.iter().all(|x| x.abs() < 1e-9),
+                "velocity at via point {}: {v:?}",
+                i + 1
+            );
         }
         // shorter than a segment's own time: refused, naming the segment's end
         let short = |own: &[f64]| own.iter().map(|t| 0.5 * t).collect();
