@@ -33,6 +33,17 @@ pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
     )
 }
 
+/// How long [`plan_stop_and_go`]'s motion lasts, without laying it out: the sum of its
+/// segments' times; `None` when a segment has no plan.
+pub(crate) fn stop_and_go_duration(task: &Task) -> Option<f64> {
+    let segments = plan_segments(task).ok()?;
+    let mut total = CompensatedSum::default();
+    for s in segments.iter().flatten() {
+        total.add(s.t);
+    }
+    Some(total.value())
+}
+
 /// [`plan_stop_and_go`] with every segment made to last longer: `lengthen` is given each
 /// segment's least stop-and-go time (0 where nothing moves) and returns the times wanted, none
 /// shorter; each segment that must last longer is planned again to its time (the synchronised
@@ -270,6 +281,42 @@ mod tests {
         let e = plan_stop_and_go_lengthened(&task, &short).unwrap_err();
         assert!(matches!(e, Error::Infeasible { .. }), "{e}");
         assert!(e.to_string().contains("segment 0"), "{e}");
+    }
+
+    /// Soak seed 1, task 49: three joints, joint 0's velocity limit 10⁻⁴ of joint 2's and
+    /// 10⁻¹⁰ of joint 1's. The designs through the via points found 118 764 s; stopping at every
+    /// via point takes 69 230 s.
+    const SOAK_1_49: &str = r#"
+angle_unit = "deg"
+via_points = [[35.21027538613615, 48.87737987173607, -30.00028149450678], [-5.599393452730996, -30.280472395397293, -43.15520987824793], [-20.45693289398486, -53.85170654176163, 28.098868937360393], [32.492628324301464, 40.71558757833178, -42.257070142186045], [-38.9727652933028, 39.984600725556476, -4.914541449890485]]
+[limits]
+velocity = [0.0026012518683399613, 25065155.7931104, 0.21012234713065553]
+acceleration = [15606.395613236356, 121692.3232304495, 16159.308733655838]
+jerk = [2639.326415930336, 0.31643935120021793, 14136.28855837745]
+"#;
+
+    /// The constrained plan is never slower than stopping at every via point: where the designs
+    /// through the via points stop short of that (task 49), the stop-and-go design is returned,
+    /// noted; where they are faster (PUMA), their plan is.
+    #[test]
+    fn the_constrained_plan_is_no_slower_than_stopping_at_every_via_point() {
+        let opts = crate::options::PlanOptions::default();
+        let task49 = Task::new(crate::task::TaskSpec::from_toml_str(SOAK_1_49).unwrap()).unwrap();
+        let puma = Task::new(puma600_kinematic_spec()).unwrap();
+        for (name, task, stops) in [("49", task49, true), ("PUMA", puma, false)] {
+            let res = crate::plan::plan(&task, &opts).unwrap();
+            assert!(res.verification.ok, "{name}: {}", res.verification);
+            // (the plan is made with the working limits, on task 49 a little below the task's:
+            // its stop-and-go motion 2·10⁻⁵ longer than the task's own)
+            let stop = stop_and_go_duration(&task).unwrap();
+            assert!(
+                res.duration <= stop * (1.0 + 1e-4),
+                "{name}: {} > {stop}",
+                res.duration
+            );
+            let noted = res.notes.iter().any(|n| n.contains("slower than stopping"));
+            assert_eq!(noted, stops, "{name}: {:?}", res.notes);
+        }
     }
 
     #[test]
