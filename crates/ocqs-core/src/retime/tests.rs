@@ -841,6 +841,28 @@ end_acceleration = [-2.668384714310298, 0.000023557783333915028]
 /// re-plans to a duration, a minimum duration or a cycle are made with the same working limits
 /// as the fastest plan (`strict::with_working_limits`), their margins over the longer total;
 /// with the task's own limits these were refused as "not representable".
+/// A retimed plan of task `name` verifies and lasts at least `at_least` seconds, exactly the
+/// `duration` asked for when there is one.
+fn assert_retimed(name: &str, res: &PlanResult, timing: &Timing, at_least: f64) {
+    assert!(
+        res.verification.ok,
+        "{name}, {timing:?}: {}",
+        res.verification
+    );
+    assert!(
+        res.duration >= at_least * (1.0 - DURATION_RTOL),
+        "{name}, {timing:?}: {} s",
+        res.duration
+    );
+    if let Some(d) = timing.duration {
+        assert!(
+            (res.duration - d).abs() <= DURATION_RTOL * d,
+            "{name}: {}",
+            res.duration
+        );
+    }
+}
+
 #[test]
 fn retimed_plans_use_the_working_limits_of_the_fastest() {
     for (name, toml, capped) in [("599", SOAK_1_599, true), ("481", SOAK_1_481, false)] {
@@ -856,23 +878,7 @@ fn retimed_plans_use_the_working_limits_of_the_fastest() {
         ] {
             let res = plan(&task, &strict_unconstrained(timing.clone()))
                 .unwrap_or_else(|e| panic!("{name}, {timing:?}: {e}"));
-            assert!(
-                res.verification.ok,
-                "{name}, {timing:?}: {}",
-                res.verification
-            );
-            assert!(
-                res.duration >= at_least * (1.0 - DURATION_RTOL),
-                "{name}, {timing:?}: {} s",
-                res.duration
-            );
-            if let Some(d) = timing.duration {
-                assert!(
-                    (res.duration - d).abs() <= DURATION_RTOL * d,
-                    "{}",
-                    res.duration
-                );
-            }
+            assert_retimed(name, &res, &timing, at_least);
             let noted = res.notes.iter().any(|n| n.contains("planned with"));
             assert_eq!(noted, capped, "{name}, {timing:?}: {:?}", res.notes);
         }
@@ -922,19 +928,7 @@ fn constrained_retiming_keeps_the_breaks_of_the_fastest_plan() {
         let timing = timing(t);
         let res = plan(&task, &strict_constrained(timing.clone()))
             .unwrap_or_else(|e| panic!("{name}, {timing:?}: {e}"));
-        assert!(res.verification.ok, "{name}: {}", res.verification);
-        assert!(
-            res.duration >= t * (1.0 - DURATION_RTOL),
-            "{name}: {}",
-            res.duration
-        );
-        if let Some(d) = timing.duration {
-            assert!(
-                (res.duration - d).abs() <= DURATION_RTOL * d,
-                "{}",
-                res.duration
-            );
-        }
+        assert_retimed(name, &res, &timing, t);
         if let Some(dt) = timing.cycle {
             for row in &res.trajectory.via_times()[1..] {
                 assert!(is_multiple(row[0], dt), "{name}: via instant {}", row[0]);
