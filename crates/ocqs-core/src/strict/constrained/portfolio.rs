@@ -123,20 +123,20 @@ pub fn plan_full_space(
 /// `best`, or the stop-and-go design (`stop_and_go.rs`, through `post`) where that is faster.
 /// A motion through the via points can always be as fast as one that stops at each of them, so
 /// this bounds what the designs through them return where they stop short of it: on seed-1 soak
-/// tasks with one joint's velocity limit far below the others', they were 1.4–1.9 times slower
-/// (docs/robustness.md). Its duration is summed first (no pieces laid out), so a task where the
-/// designs are faster pays only for the segments' synchronised profiles.
+/// tasks with one joint's velocity limit far below the others', they were slower
+/// (docs/robustness.md). Its segments are planned once and laid out only when their summed time
+/// wins, so a task where the designs are faster pays only for the synchronised profiles.
 fn no_slower_than_stopping(
     task: &Task,
     best: MethodOutput,
     post: &dyn Fn(MethodOutput) -> Result<MethodOutput>,
 ) -> MethodOutput {
     let t = best.trajectory.duration();
-    let faster = super::stop_and_go::stop_and_go_duration(task).is_some_and(|s| s < t);
-    if !faster {
-        return best;
-    }
-    match super::stop_and_go::plan_stop_and_go(task).and_then(post) {
+    let stopping = match super::stop_and_go::StopAndGo::plan(task) {
+        Ok(s) if s.duration() < t => s,
+        _ => return best,
+    };
+    match stopping.lay_out(task).and_then(post) {
         Ok(mut o) if o.trajectory.duration() < t => {
             o.notes.push(format!(
                 "the designs through the via points found {t} s, slower than stopping at every \

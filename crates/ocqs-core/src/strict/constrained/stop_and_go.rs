@@ -25,23 +25,37 @@ use crate::units::AngleUnit;
 /// Plan the constrained path stopping at every interior via point; the output passes
 /// `strict::check`. An error of a segment's plan names that segment's via points.
 pub fn plan_stop_and_go(task: &Task) -> Result<MethodOutput> {
-    let segments = plan_segments(task)?;
-    finish(
-        task,
-        &segments,
-        "stop-and-go design: every joint rests at every interior via point",
-    )
+    StopAndGo::plan(task)?.lay_out(task)
 }
 
-/// How long [`plan_stop_and_go`]'s motion lasts, without laying it out: the sum of its
-/// segments' times; `None` when a segment has no plan.
-pub(crate) fn stop_and_go_duration(task: &Task) -> Option<f64> {
-    let segments = plan_segments(task).ok()?;
-    let mut total = CompensatedSum::default();
-    for s in segments.iter().flatten() {
-        total.add(s.t);
+/// The stop-and-go design's segments, planned and not yet laid out: what it takes to know how
+/// long the motion lasts, so that a caller comparing it with another plan lays it out only
+/// when it wins.
+pub(crate) struct StopAndGo(Vec<Option<Synchronised>>);
+
+impl StopAndGo {
+    /// Each segment's synchronised profiles ([`plan_segments`]).
+    pub(crate) fn plan(task: &Task) -> Result<StopAndGo> {
+        plan_segments(task).map(StopAndGo)
     }
-    Some(total.value())
+
+    /// How long the motion lasts: the sum of its segments' times.
+    pub(crate) fn duration(&self) -> f64 {
+        let mut total = CompensatedSum::default();
+        for s in self.0.iter().flatten() {
+            total.add(s.t);
+        }
+        total.value()
+    }
+
+    /// The segments joined into one trajectory, checked ([`finish`]).
+    pub(crate) fn lay_out(&self, task: &Task) -> Result<MethodOutput> {
+        finish(
+            task,
+            &self.0,
+            "stop-and-go design: every joint rests at every interior via point",
+        )
+    }
 }
 
 /// [`plan_stop_and_go`] with every segment made to last longer: `lengthen` is given each
@@ -308,7 +322,7 @@ jerk = [2639.326415930336, 0.31643935120021793, 14136.28855837745]
             assert!(res.verification.ok, "{name}: {}", res.verification);
             // (the plan is made with the working limits, on task 49 a little below the task's:
             // its stop-and-go motion 2·10⁻⁵ longer than the task's own)
-            let stop = stop_and_go_duration(&task).unwrap();
+            let stop = StopAndGo::plan(&task).unwrap().duration();
             assert!(
                 res.duration <= stop * (1.0 + 1e-4),
                 "{name}: {} > {stop}",
