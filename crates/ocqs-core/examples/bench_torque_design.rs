@@ -42,11 +42,23 @@ fn main() -> ocqs_core::Result<()> {
     let t0 = Instant::now();
     let kin = ocqs_core::internals::plan_unconstrained(&task)?;
     match ocqs_core::internals::plan_nlp_torque_unconstrained(&task, &kin.trajectory) {
-        Ok(Some(t)) => println!(
-            "unconstrained, torque rows inside (experiment): {:.4} s in {:.2} s",
-            t.duration(),
-            t0.elapsed().as_secs_f64()
-        ),
+        Ok(Some(t)) => {
+            let secs = t0.elapsed().as_secs_f64();
+            let v = ocqs_core::verify(&t, &task, &ocqs_core::VerifyOptions::default())?;
+            println!(
+                "unconstrained, torque rows inside (experiment): {:.4} s, verified (torque incl.) \
+                 {} (torque {:.4} of its limit), in {secs:.2} s",
+                t.duration(),
+                v.ok,
+                v.max_ratio
+                    .get(&ocqs_core::Quantity::Torque)
+                    .copied()
+                    .unwrap_or(0.0)
+            );
+            if !v.ok {
+                println!("    {v}");
+            }
+        }
         Ok(None) => println!("unconstrained, torque rows inside (experiment): not applicable"),
         Err(e) => println!(
             "unconstrained, torque rows inside (experiment): {e} ({:.2} s)",

@@ -26,29 +26,36 @@ pub(crate) const REPAIR_MAX: f64 = 1e-5;
 /// Added to the slow-down factor so that the rounding of the stretched pieces stays inside.
 const REPAIR_ROOM: f64 = 1e-9;
 
-/// `traj` when it passes `strict::check` (constrained); else, when its only violations are
+/// `traj` when it passes `strict::check` on `path`; else, when its only violations are
 /// velocity, acceleration or jerk excesses of at most [`REPAIR_MAX`] and the task's boundary
 /// states are at rest, `traj` slowed uniformly by the least factor that removes them, checked;
 /// else the check's error.
-pub(crate) fn checked_or_slowed(traj: Trajectory, task: &Task) -> Result<Trajectory> {
-    let Err(e) = check(&traj, task, true) else {
+pub(crate) fn checked_or_slowed(
+    traj: Trajectory,
+    task: &Task,
+    path: PathMode,
+) -> Result<Trajectory> {
+    let constrained = path == PathMode::Constrained;
+    let Err(e) = check(&traj, task, constrained) else {
         return Ok(traj);
     };
-    let Some(k) = slow_down(&traj, task) else {
+    let Some(k) = slow_down(&traj, task, path) else {
         return Err(e);
     };
     let slowed = traj.stretched(traj.duration() * k)?;
-    check(&slowed, task, true).map(|()| slowed).map_err(|_| e)
+    check(&slowed, task, constrained)
+        .map(|()| slowed)
+        .map_err(|_| e)
 }
 
 /// The factor that brings every limit excess of `traj` under its limit, when each is at most
 /// [`REPAIR_MAX`], nothing else is violated and the boundary states are at rest.
-fn slow_down(traj: &Trajectory, task: &Task) -> Option<f64> {
+fn slow_down(traj: &Trajectory, task: &Task, path: PathMode) -> Option<f64> {
     if task.moving_boundary().is_some() {
         return None;
     }
     let in_unit = traj.to_unit(task.angle_unit());
-    let opts = VerifyOptions::new(PathMode::Constrained);
+    let opts = VerifyOptions::new(path);
     let v = crate::verify::verify_kinematics(&in_unit, task, &opts).ok()?;
     let mut k = 1.0f64;
     for x in &v.violations {
@@ -96,7 +103,7 @@ mod tests {
             check(&fast, &task, true).is_err(),
             "played faster it must break a limit"
         );
-        let repaired = checked_or_slowed(fast, &task).unwrap();
+        let repaired = checked_or_slowed(fast, &task, PathMode::Constrained).unwrap();
         crate::strict::tests::assert_verified(&repaired, &task, PathMode::Constrained);
         assert!(
             repaired.duration() <= t * (1.0 + 1e-8),
@@ -109,6 +116,8 @@ mod tests {
     #[test]
     fn a_plan_far_over_its_limits_is_refused() {
         let (task, plan) = puma_plan();
-        assert!(checked_or_slowed(played(&plan, 1.0 - 1e-3), &task).is_err());
+        assert!(
+            checked_or_slowed(played(&plan, 1.0 - 1e-3), &task, PathMode::Constrained).is_err()
+        );
     }
 }

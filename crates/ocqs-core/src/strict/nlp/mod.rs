@@ -424,34 +424,64 @@ fn joint_pieces(p: &Problem, lay: &Layout, x: &[f64], task: &Task, j: usize) -> 
     out
 }
 
-/// The trajectory of a design (radians): per-joint breaks from its grids, its pieces, the
-/// via instants, then re-integrated exactly (`polish`).
+/// One joint's breaks and pieces over the via instants `t_via` (its `grids`' fractions of each
+/// segment): a piece whose end does not come after its start on the float64 time axis is left
+/// out, since no break can hold it (a segment the torque-aware design shrank to the resolution
+/// of its instant); the next piece starts from the state it reached.
+fn joint_breaks(
+    t_via: &[f64],
+    grids: &[Vec<f64>],
+    coeffs: &[[f64; 4]],
+) -> (Vec<f64>, Vec<[f64; 4]>) {
+    let mut br = vec![0.0];
+    let mut kept = Vec::with_capacity(coeffs.len());
+    let mut piece = coeffs.iter();
+    for (s, g) in grids.iter().enumerate() {
+        let (t0, t1) = (t_via[s], t_via[s + 1]);
+        let mut f = 0.0;
+        for (m, &fm) in g.iter().enumerate() {
+            f += fm;
+            let end = if m + 1 == g.len() {
+                t1
+            } else {
+                t0 + (t1 - t0) * f
+            };
+            let c = piece.next().expect("one piece per fraction");
+            if end > *br.last().expect("non-empty") {
+                br.push(end);
+                kept.push(*c);
+            }
+        }
+    }
+    (br, kept)
+}
+
+/// The trajectory of a design (radians): [`unpolished`], re-integrated exactly (`polish`).
 fn trajectory(task: &Task, d: &NlpDesign) -> Result<Trajectory> {
-    let nj = task.n_joints();
+    crate::strict::polish::exact_continuity(&unpolished(d)?, task)
+}
+
+/// The trajectory of a design as its solver left it (radians): per-joint breaks from its grids
+/// ([`joint_breaks`]), its pieces, one via instant per via point for every joint.
+fn unpolished(d: &NlpDesign) -> Result<Trajectory> {
     let mut t_via = vec![0.0];
     for &hi in &d.h {
         let t0 = *t_via.last().expect("non-empty");
         t_via.push(t0 + hi);
     }
     let total = *t_via.last().expect("non-empty");
-    let pieces = (0..nj)
-        .map(|j| {
-            let mut br = vec![0.0];
-            for (s, g) in d.grids[j].iter().enumerate() {
-                let (t0, t1) = (t_via[s], t_via[s + 1]);
-                let mut f = 0.0;
-                for &fm in &g[..g.len() - 1] {
-                    f += fm;
-                    br.push(t0 + (t1 - t0) * f);
-                }
-                br.push(t1);
-            }
-            Piecewise::new(br, d.coeffs[j].clone())
+    let pieces = d
+        .grids
+        .iter()
+        .zip(&d.coeffs)
+        .map(|(grids, coeffs)| {
+            let (br, kept) = joint_breaks(&t_via, grids, coeffs);
+            Piecewise::new(br, kept)
         })
         .collect::<Result<Vec<_>>>()?;
+    let nj = pieces.len();
     let via_times: Vec<Vec<f64>> = t_via.iter().map(|&t| vec![t.min(total); nj]).collect();
-    let traj = Trajectory::new(pieces, via_times, AngleUnit::Rad)?;
-    crate::strict::polish::exact_continuity(&traj, task)
+    Trajectory::new(pieces, via_times, AngleUnit::Rad)
 }
 
 /// Plan the constrained path with the full-space design; the output passes `strict::check`.
@@ -477,7 +507,11 @@ pub fn plan_nlp(task: &Task, h0: Option<&[f64]>, opts: &NlpOptions) -> Result<Me
 /// the constrained mode (slowed uniformly when it is a solver's residual over a limit:
 /// `strict::slow_repair`), with one stage `stage` and the note `note`.
 fn output(task: &Task, d: &NlpDesign, stage: &str, note: String) -> Result<MethodOutput> {
-    let trajectory = crate::strict::slow_repair::checked_or_slowed(trajectory(task, d)?, task)?;
+    let trajectory = crate::strict::slow_repair::checked_or_slowed(
+        trajectory(task, d)?,
+        task,
+        crate::PathMode::Constrained,
+    )?;
     let total = trajectory.duration();
     Ok(MethodOutput {
         trajectory,
@@ -525,6 +559,34 @@ mod tests {
     use crate::examples::puma600_kinematic_spec;
     use crate::strict::tests::assert_verified;
     use crate::PathMode;
+
+    /// A piece shorter than the time axis' resolution at its instant is left out and the breaks
+    /// stay increasing (the torque-aware unconstrained stage shrank a segment of its cut that
+    /// far, and the trajectory was refused: "breaks must be finite and increasing"); pieces that
+    /// are representable are all kept, each segment's last one ending on its via instant.
+    #[test]
+    fn a_piece_below_the_time_resolution_is_left_out() {
+        let t1 = 2.342246670900657;
+        // segment 1 lasts 4 ulps of t1, its first piece a quarter of that: below one ulp
+        let t_via = [0.0, t1, t1 + 4.0 * f64::EPSILON * t1, 3.0];
+        let grids = vec![vec![0.5, 0.5], vec![0.1, 0.9], vec![1.0]];
+        let coeffs: Vec<[f64; 4]> = (0..5).map(|k| [k as f64, 0.0, 0.0, 0.0]).collect();
+        let (br, kept) = joint_breaks(&t_via, &grids, &coeffs);
+        assert!(br.windows(2).all(|w| w[1] > w[0]), "{br:?}");
+        assert_eq!(br.len(), kept.len() + 1);
+        assert_eq!(kept.len(), 4, "{kept:?}");
+        // piece 2 (the sliver) is the one left out; the segment's second piece keeps its place
+        assert_eq!(
+            kept.iter().map(|c| c[0]).collect::<Vec<_>>(),
+            [0.0, 1.0, 3.0, 4.0]
+        );
+        assert_eq!(br[2], t1);
+        assert_eq!(br[3], t_via[2]);
+        assert_eq!(*br.last().unwrap(), 3.0);
+        // nothing below the resolution: every piece kept
+        let (br, kept) = joint_breaks(&[0.0, 1.0, 2.0], &[vec![0.5, 0.5], vec![1.0]], &coeffs[..3]);
+        assert_eq!((br, kept.len()), (vec![0.0, 0.5, 1.0, 2.0], 3));
+    }
 
     /// A task on which the monotone mode once met a point outside its bounds and panicked
     /// (found by a hypothesis property): now a plan that verifies, or a typed error.

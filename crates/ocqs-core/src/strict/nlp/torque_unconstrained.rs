@@ -9,15 +9,22 @@
 //! via values is a restriction (the result is feasible for the task, not its optimum); it keeps
 //! the design's structure, whose segments end at fixed positions.
 //!
-//! **Not in the planner yet** (an experiment, `examples/bench_torque_design.rs` runs it): on the
-//! paper's case with joint 1 at 3 N·m the cut has 37 segments and the sequential LP does not
-//! converge in its LP budget (docs/strict.md §5b).
+//! The design's motion is then re-integrated between each joint's own via passages
+//! (`polish::exact_continuity` on the task, not on the derived one): at the cut's other
+//! instants the derived task pinned positions the task does not ask for, and a segment of the
+//! cut between two joints' nearly simultaneous passages may hold too few pieces to land on such
+//! a pin exactly.
+//!
+//! **Not in the planner** (an experiment, `examples/bench_torque_design.rs` runs it): its
+//! sequential LP takes far longer than the uniform slow-down it would follow (measured in
+//! docs/strict.md §5b).
 
 use crate::error::Result;
-use crate::strict::check;
+use crate::strict::polish::exact_continuity;
+use crate::strict::slow_repair::checked_or_slowed;
 use crate::task::Task;
 use crate::trajectory::Trajectory;
-use crate::units::AngleUnit;
+use crate::units::{AngleUnit, PathMode};
 
 /// Passages of different joints closer than this (fraction of the duration) share one instant.
 const SAME_INSTANT: f64 = 1e-9;
@@ -95,11 +102,12 @@ pub fn plan_nlp_torque_unconstrained(task: &Task, kin: &Trajectory) -> Result<Op
         cut.iter().map(|ins| vec![ins.t; nj]).collect(),
         AngleUnit::Rad,
     )?;
-    let Some(out) = super::plan_nlp_torque(&derived, &start)? else {
+    let Some(d) = super::torque_slp::design(&derived, &start)? else {
         return Ok(None);
     };
+    let raw = super::unpolished(&d)?;
     // each joint's via times: the instants where it passes its via points
-    let t_cut: Vec<f64> = out.trajectory.via_times().iter().map(|r| r[0]).collect();
+    let t_cut: Vec<f64> = raw.via_times().iter().map(|r| r[0]).collect();
     let mut via_times = vec![vec![0.0; nj]; task.n_via()];
     for (k, ins) in cut.iter().enumerate() {
         for (j, v) in ins.via.iter().enumerate() {
@@ -108,9 +116,12 @@ pub fn plan_nlp_torque_unconstrained(task: &Task, kin: &Trajectory) -> Result<Op
             }
         }
     }
-    let traj = Trajectory::new(out.trajectory.joints().to_vec(), via_times, AngleUnit::Rad)?;
-    check(&traj, task, false)?;
-    Ok(Some(traj))
+    // re-integrated between each joint's own via passages, not at the cut's other instants:
+    // there the derived task pinned a position the task does not ask for, and a segment of the
+    // cut may hold too few pieces to land on it exactly
+    let traj = Trajectory::new(raw.joints().to_vec(), via_times, AngleUnit::Rad)?;
+    let polished = exact_continuity(&traj, task)?;
+    checked_or_slowed(polished, task, PathMode::Unconstrained).map(Some)
 }
 
 #[cfg(test)]
