@@ -72,6 +72,13 @@ const DONE: f64 = 1e-7;
 /// never be reached while the steps no longer move the time (the output is re-integrated
 /// exactly and checked, and [`USABLE`] is far larger).
 const NEARLY_FEASIBLE: f64 = 1e-7;
+/// A point whose violation is below this when the trust radius has collapsed there is handed
+/// on as it is, instead of raising the penalty weight and searching again from the first
+/// radius: its residual is of the order [`NEARLY_FEASIBLE`] stops at, which the exact
+/// re-integration closes within [`ROOM`] (docs/strict.md §5b: on the torque-aware unconstrained
+/// experiment the searches after such a collapse took more than half of its LPs and never
+/// moved the point).
+const CLOSABLE: f64 = 1e-6;
 /// The largest violation (normalised, ℓ1 over every row) of a point the design still hands on:
 /// the output is re-integrated exactly and checked, and the torque stage scans it, so this only
 /// bounds how far the re-integration has to move a point the LPs left short of feasible.
@@ -561,6 +568,11 @@ pub(super) fn solve(
             }
         } else {
             r /= 4.0;
+            // no step is taken any more from a point the re-integration can close: it is the
+            // answer (a larger weight would only repeat the collapse)
+            if r <= RADIUS_MIN && viol <= CLOSABLE {
+                break;
+            }
             // stuck at an infeasible point of the merit: a larger weight on the violation
             if r <= RADIUS_MIN && viol > FEASIBLE && rho < RHO_MAX {
                 rho = (rho * RHO_GROWTH).min(RHO_MAX);
