@@ -33,7 +33,7 @@ use crate::units::PathMode;
 
 /// A stretched plan must last the duration asked for to this relative precision (the uniform
 /// scaling pins the last break exactly; a re-planned one sums its phases).
-const DURATION_RTOL: f64 = 1e-9;
+pub(crate) const DURATION_RTOL: f64 = 1e-9;
 
 /// Whether every joint starts and ends at rest with zero acceleration.
 pub fn rests_at_both_ends(task: &Task) -> bool {
@@ -568,12 +568,7 @@ fn stretch(
 /// its total.
 ///
 /// A brake the per-joint planner cannot lay out (`unconstrained::is_brake_past_turn`) is
-/// answered as `plan_strict` answers it for the fastest plan
-/// ([`crate::strict::in_place_of_brake`]): the constrained plan, here retimed as on the constrained path ([`replan_constrained`]), kept
-/// when it passes the unconstrained check and meets the timing asked for ([`meets_timing`]);
-/// otherwise the refusal stands. That refusal comes from the joint's layout, which no target
-/// changes, so `out` is then the constrained plan `plan_strict` put in place (whose via instants
-/// are re-planned); any other `out` only yields instants to try, the checks still decide.
+/// answered as `plan_strict` answers it for the fastest plan: see [`replan_past_a_turn`].
 fn replan_moving(
     task: &Task,
     options: &PlanOptions,
@@ -581,17 +576,54 @@ fn replan_moving(
     out: &MethodOutput,
     target: f64,
 ) -> Result<(MethodOutput, f64)> {
-    let (mut res, reached) = match replan_unconstrained_on(task, options, timing, target) {
+    match replan_unconstrained_on(task, options, timing, target, false) {
         Err(e) if is_brake_past_turn(&e) => {
-            let res = crate::strict::in_place_of_brake(task, e, || {
-                let res = replan_constrained(task, options, timing, out, target)?;
-                meets_timing(res, timing, target)
-            })?;
-            let reached = res.trajectory.duration();
-            return Ok((res, reached));
+            replan_past_a_turn(task, options, timing, out, target, e)
         }
-        planned => planned?,
-    };
+        planned => {
+            let (res, reached) = planned?;
+            Ok((
+                synchronised_notes(res, timing, out, target, reached),
+                reached,
+            ))
+        }
+    }
+}
+
+/// [`replan_moving`] when the per-joint layout refused a brake past a turn (`refused`): the
+/// layout that passes such turns re-planned to `target`, and the constrained plan retimed as on
+/// the constrained path ([`replan_constrained`]) put in place by
+/// [`crate::strict::in_place_of_brake`] when it passes the unconstrained check and meets the
+/// timing asked for ([`meets_timing`]); the shorter is kept ([`crate::strict::shorter_of`]).
+/// `out` is the fastest plan, either of the two: its via instants are only instants to try, the
+/// checks still decide.
+fn replan_past_a_turn(
+    task: &Task,
+    options: &PlanOptions,
+    timing: &Timing,
+    out: &MethodOutput,
+    target: f64,
+    refused: Error,
+) -> Result<(MethodOutput, f64)> {
+    let passing = replan_unconstrained_on(task, options, timing, target, true)
+        .map(|(res, reached)| synchronised_notes(res, timing, out, target, reached));
+    let in_place = crate::strict::in_place_of_brake(task, refused.clone(), || {
+        let res = replan_constrained(task, options, timing, out, target)?;
+        meets_timing(res, timing, target)
+    });
+    let res = crate::strict::shorter_of(passing, in_place, refused)?;
+    let reached = res.trajectory.duration();
+    Ok((res, reached))
+}
+
+/// `res`, every joint synchronised to `reached` for the `target` asked, with notes saying so.
+fn synchronised_notes(
+    mut res: MethodOutput,
+    timing: &Timing,
+    out: &MethodOutput,
+    target: f64,
+    reached: f64,
+) -> MethodOutput {
     let field = asking_field(timing);
     res.notes.push(format!(
         "{field}: every joint synchronised to {reached} s (fastest plan {:.6} s; boundary \
@@ -604,7 +636,7 @@ fn replan_moving(
              multiple of the cycle it can last is {reached} s"
         ));
     }
-    Ok((res, reached))
+    res
 }
 
 /// `res` when its total is what the timing asks of a retimed plan: `target` exactly with a
@@ -640,8 +672,9 @@ fn replan_unconstrained_on(
     options: &PlanOptions,
     timing: &Timing,
     target: f64,
+    passing: bool,
 ) -> Result<(MethodOutput, f64)> {
-    let first = replan_unconstrained(task, options, target);
+    let first = replan_unconstrained(task, options, target, passing);
     let (Err(err @ Error::Infeasible { .. }), Some(dt), None) =
         (&first, timing.cycle, timing.duration)
     else {
@@ -650,7 +683,7 @@ fn replan_unconstrained_on(
     let k0 = (target / dt).round();
     let at = |extra: u64| {
         let t = (k0 + extra as f64) * dt;
-        replan_unconstrained(task, options, t).map(|o| (o, t))
+        replan_unconstrained(task, options, t, passing).map(|o| (o, t))
     };
     let (mut lo, mut hi) = (0u64, None);
     for i in 0..=MAX_CYCLE_DOUBLINGS {
@@ -682,14 +715,25 @@ fn replan_unconstrained_on(
 }
 
 /// The strict unconstrained planner with every joint synchronised to `target`, then its torque
-/// stage (which returns the trajectory unchanged when it meets the torque limits).
-fn replan_unconstrained(task: &Task, options: &PlanOptions, target: f64) -> Result<MethodOutput> {
+/// stage (which returns the trajectory unchanged when it meets the torque limits); `passing`:
+/// with the layout whose brakes pass the turns they carry the joint past
+/// (`unconstrained::plan_passing_turns`).
+fn replan_unconstrained(
+    task: &Task,
+    options: &PlanOptions,
+    target: f64,
+    passing: bool,
+) -> Result<MethodOutput> {
     // each retry of the cycle search is one of these: a stop request ends the search here
     crate::interrupt::check()?;
     // with the working limits of the fastest plan (`strict::with_working_limits`), their margins
     // covering this total
     crate::strict::with_working_limits(task, Some(target), |task| {
-        let out = crate::strict::unconstrained::plan_to(task, Some(target))?;
+        let out = if passing {
+            crate::strict::unconstrained::plan_passing_turns(task, Some(target))?
+        } else {
+            crate::strict::unconstrained::plan_to(task, Some(target))?
+        };
         crate::strict::torque::apply(task, PathMode::Unconstrained, options.torque_rate, out)
     })
 }

@@ -322,6 +322,89 @@ fn a_brake_past_a_turn_returns_the_constrained_plan() {
     );
 }
 
+/// Soak tasks (seed 1) whose boundary brake the per-joint layout refuses and the constrained
+/// planner cannot plan either: 14101 (the end's brake, time reversed, stops behind the start,
+/// which moves), 18538 (behind the stop placed for a start moving away) and 11981 (the start's
+/// brake, not forced, passes the first turn; the end's stops behind the start's brake).
+fn brakes_past_turns_without_constrained_plan() -> Vec<Task> {
+    [
+        r#"
+angle_unit = "rad"
+via_points = [[-19.52118470509764, 22.880777947080272], [-9.880468793484944, -2.685093833781158]]
+[limits]
+velocity = [32765.91174764256, 560018.4799074624]
+acceleration = [108178534.65519397, 5352.237166045271]
+jerk = [35529978284.37671, 18629127939.51324]
+[boundary]
+start_velocity = [5355.628669841819, 42562.8470436074]
+end_velocity = [-11093.476549154033, 253000.94755066058]
+start_acceleration = [816999.6549630548, 1650.0515676103857]
+end_acceleration = [-51094261.44409615, 1103.6824438002054]
+"#,
+        r#"
+angle_unit = "deg"
+via_points = [[31.730028716662687, 19.666067426467002], [-19.870090342446506, -53.281627372012885]]
+[limits]
+velocity = [9964.519155937061, 16.86563876213422]
+acceleration = [4830.161179026808, 0.1734799412147642]
+jerk = [223.3298495795847, 0.0007865088376128174]
+[boundary]
+start_velocity = [974.4533817210468, 3.5261423577756186]
+end_velocity = [865.5429959475642, -1.4906027780472926]
+start_acceleration = [195.38757183098673, 0.019455001596607204]
+end_acceleration = [1592.5952227302735, 0.05942365722914845]
+"#,
+        r#"
+angle_unit = "rad"
+via_points = [[0.000006814268341707986, 0.00000582132072933557, -0.000009440011814793412], [0.0000032991809556990768, 0.0000022810199575967416, -0.000007608683160845306], [-0.0000015484443966922218, 0.000008294601075934484, 0.0000033025457113672943], [-0.000009285297531389735, -0.000005001095205701747, 0.0000007362391996935367], [-0.0000037120457713965507, -0.000008951650542259908, -0.000004686309467731277]]
+[limits]
+velocity = [124928.40186994986, 398735248.5919341, 3751648863.487634]
+acceleration = [12151017.598358344, 1.2127368504871714, 9211.58216253829]
+jerk = [37319352.00976471, 271819.21855806146, 870585.343820262]
+[boundary]
+start_velocity = [42101.776265587556, -130542579.88274954, -591934035.7488908]
+end_velocity = [-45697.1098002199, 174055645.24553373, -896539391.1072657]
+start_acceleration = [-3051127.286607825, -0.1411408941661743, -2754.871359090101]
+end_acceleration = [-3436509.9880560795, 0.5934156090165278, -1940.9668993298608]
+"#,
+    ]
+    .iter()
+    .map(|toml| Task::new(TaskSpec::from_toml_str(toml).unwrap()).unwrap())
+    .collect()
+}
+
+/// [`brakes_past_turns_without_constrained_plan`]: the layout whose brakes pass the turns plans
+/// each task, verified, without the constrained plan's note, above the unconstrained floors, and
+/// retimed to a longer duration too (before: the brake refusal, fastest and retimed).
+#[test]
+fn a_brake_past_a_turn_is_laid_out_passing_it() {
+    for task in brakes_past_turns_without_constrained_plan() {
+        let refused = super::unconstrained::plan(&task).unwrap_err();
+        assert!(
+            super::unconstrained::is_brake_past_turn(&refused),
+            "{refused}"
+        );
+        let res = crate::plan::plan(&task, &opts()).unwrap();
+        assert!(res.verification.ok, "{:?}", res.verification.violations);
+        assert!(!noted_in_place(&res.notes), "{:?}", res.notes);
+        let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
+        assert!(
+            res.duration >= floor * (1.0 - 1e-7),
+            "{} < {floor}",
+            res.duration
+        );
+        let longer = res.duration * 1.01;
+        let timed = opts().timing(Timing::default().duration(longer));
+        let res = crate::plan::plan(&task, &timed).unwrap();
+        assert!(res.verification.ok, "{:?}", res.verification.violations);
+        assert!(
+            (res.duration - longer).abs() <= 1e-9 * longer,
+            "{}",
+            res.duration
+        );
+    }
+}
+
 /// [`brake_past_a_turn_task`] retimed (`duration`, `min_duration`, `cycle`, both of the first and
 /// last): the per-joint planner refuses every target the same way, and the constrained plan
 /// re-planned at the instants asked for takes its place, verified on the unconstrained path,

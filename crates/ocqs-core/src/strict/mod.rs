@@ -94,15 +94,46 @@ fn plan_with(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
     let torque = |out| torque::apply(task, options.path, options.torque_rate, out);
     match options.path {
         PathMode::Unconstrained => match unconstrained::plan(task) {
-            Err(e) if unconstrained::is_brake_past_turn(&e) => {
-                constrained_in_place(task, options, e)
-            }
+            Err(e) if unconstrained::is_brake_past_turn(&e) => past_a_turn(task, options, e),
             out => torque(out?),
         },
         // every member of the portfolio goes through the torque stage before they are compared
         PathMode::Constrained => {
             constrained::plan_full_space(task, &nlp::NlpOptions::default(), &torque)
         }
+    }
+}
+
+/// A task the per-joint layout refused with `refused`, a brake past a turn: the layout that
+/// passes such turns (`unconstrained::plan_passing_turns`) and the constrained plan in place
+/// ([`constrained_in_place`]) are both planned and the shorter is kept. Neither is the faster
+/// on every task: the per-joint brake ends at rest with zero acceleration, the constrained plan
+/// keeps the joints together.
+fn past_a_turn(task: &Task, options: &PlanOptions, refused: Error) -> Result<MethodOutput> {
+    let passing = unconstrained::plan_passing_turns(task, None)
+        .and_then(|out| torque::apply(task, PathMode::Unconstrained, options.torque_rate, out));
+    let in_place = constrained_in_place(task, options, refused.clone());
+    shorter_of(passing, in_place, refused)
+}
+
+/// The shorter of two plans of one task, or the one that succeeded; `refused` when both fail.
+/// Neither failure is a proof: a layout's least time or range, a constrained design finding
+/// nothing, so the refusal that names the planner's limitation stands. Totals the same to the
+/// precision a retimed total is met with count as a tie, which `first` wins: two plans retimed
+/// to one duration differ only by rounding.
+pub(crate) fn shorter_of(
+    first: Result<MethodOutput>,
+    second: Result<MethodOutput>,
+    refused: Error,
+) -> Result<MethodOutput> {
+    let shorter = |a: &MethodOutput, b: &MethodOutput| {
+        b.trajectory.duration() < a.trajectory.duration() * (1.0 - crate::retime::DURATION_RTOL)
+    };
+    match (first, second) {
+        (Ok(a), Ok(b)) if shorter(&a, &b) => Ok(b),
+        (Ok(a), _) => Ok(a),
+        (Err(_), Ok(b)) => Ok(b),
+        (Err(_), Err(_)) => Err(refused),
     }
 }
 

@@ -43,8 +43,17 @@ use rayon::prelude::*;
 /// synchronised), and the time with all turn accelerations zero (a stage of the report). The
 /// torque stage (`strict::torque`) starts from these.
 pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
+    prepare_with(task, JointMotion::new)
+}
+
+/// How a joint's motion is laid out: [`JointMotion::new`], or [`JointMotion::passing_turns`]
+/// for the tasks the first refuses with a brake past a turn.
+type LayoutOf = fn(&Task, usize) -> Result<JointMotion>;
+
+/// [`prepare`] with each joint laid out by `layout`.
+fn prepare_with(task: &Task, layout: LayoutOf) -> Result<(Vec<JointMotion>, f64)> {
     let mut joints: Vec<JointMotion> = (0..task.n_joints())
-        .map(|j| JointMotion::new(task, j))
+        .map(|j| layout(task, j))
         .collect::<Result<_>>()?;
     let stop_all = joints.iter().map(|m| m.duration()).fold(0.0f64, f64::max);
     // the joints are independent until they are synchronised: one per rayon task (the result
@@ -60,6 +69,12 @@ pub(crate) fn prepare(task: &Task) -> Result<(Vec<JointMotion>, f64)> {
 /// Plan the unconstrained path.
 pub fn plan(task: &Task) -> Result<MethodOutput> {
     plan_to(task, None)
+}
+
+/// [`plan_to`] with every joint laid out by [`JointMotion::passing_turns`]: the second try for
+/// a task [`plan_to`] refuses with a brake past a turn ([`is_brake_past_turn`]).
+pub(crate) fn plan_passing_turns(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
+    plan_to_with(task, target, JointMotion::passing_turns)
 }
 
 /// Every joint's motion synchronised to one duration, before it becomes pieces.
@@ -79,7 +94,12 @@ pub(crate) struct Synchronised {
 /// The steps of [`plan_to`] up to the synchronised profiles (the stop-and-go design of the
 /// constrained path joins such profiles segment after segment).
 pub(crate) fn synchronised(task: &Task, target: Option<f64>) -> Result<Synchronised> {
-    let (joints, stop_all) = prepare(task)?;
+    synchronised_with(task, target, JointMotion::new)
+}
+
+/// [`synchronised`] with each joint laid out by `layout`.
+fn synchronised_with(task: &Task, target: Option<f64>, layout: LayoutOf) -> Result<Synchronised> {
+    let (joints, stop_all) = prepare_with(task, layout)?;
     let own: Vec<f64> = joints.iter().map(|m| m.duration()).collect();
     let t_own = own.iter().copied().fold(0.0f64, f64::max);
     if t_own <= 0.0 {
@@ -114,6 +134,11 @@ pub(crate) fn synchronised(task: &Task, target: Option<f64>) -> Result<Synchroni
 /// the slowest joint's time. With a target, a joint that cannot last exactly that long (moving
 /// boundaries leave gaps in the durations it can take) is `Error::Infeasible` naming it.
 pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
+    plan_to_with(task, target, JointMotion::new)
+}
+
+/// [`plan_to`] with each joint laid out by `layout`.
+fn plan_to_with(task: &Task, target: Option<f64>, layout: LayoutOf) -> Result<MethodOutput> {
     let nj = task.n_joints();
     let Synchronised {
         joints,
@@ -121,7 +146,7 @@ pub fn plan_to(task: &Task, target: Option<f64>) -> Result<MethodOutput> {
         t,
         own,
         stop_all,
-    } = synchronised(task, target)?;
+    } = synchronised_with(task, target, layout)?;
     let mut pieces = Vec::with_capacity(nj);
     let mut via_cols = Vec::with_capacity(nj);
     for (m, profs) in joints.iter().zip(&profiles) {

@@ -14,9 +14,10 @@ use crate::profile::{min_time_run, KinLimits, Profile, Run, Side, State};
 use crate::strict::joint_limits;
 use crate::task::Task;
 
-/// The start's brake to rest stops beyond the first turn and the layout cannot consume that
-/// turn: a limitation of this planner's layout (one brake, then the via runs), not a proof that
-/// no unconstrained motion exists ([`is_brake_past_turn`]).
+/// The start's brake to rest stops beyond the first turn and the first layout
+/// ([`JointMotion::new`]) does not consume that turn: a limitation of that layout (one brake,
+/// then the via runs), not a proof that no unconstrained motion exists ([`is_brake_past_turn`];
+/// [`JointMotion::passing_turns`] lays such a brake out).
 const BRAKE_PAST_NEXT_TURN: &str = "braking the boundary velocity to rest carries the joint past \
      its next turn (planner limitation: the acceleration opposes the velocity)";
 
@@ -24,8 +25,9 @@ const BRAKE_PAST_NEXT_TURN: &str = "braking the boundary velocity to rest carrie
 const BRAKE_PAST_PREVIOUS_TURN: &str = "braking the boundary velocity (time reversed) carries the \
      joint past its previous turn (planner limitation: the acceleration opposes the velocity)";
 
-/// Whether `e` is one of the brake refusals above, which another planner may still get past
-/// (`strict::plan_strict` then tries the constrained one); every other error stands as it is.
+/// Whether `e` is one of the brake refusals above, which another layout or planner may still get
+/// past (`strict::plan_strict` then tries [`JointMotion::passing_turns`] and the constrained
+/// planner); every other error stands as it is.
 pub(crate) fn is_brake_past_turn(e: &Error) -> bool {
     matches!(e, Error::Infeasible { message, .. }
         if message == BRAKE_PAST_NEXT_TURN || message == BRAKE_PAST_PREVIOUS_TURN)
@@ -68,6 +70,9 @@ struct Layout {
     /// Stops added for a boundary moving away from its first run: their position is only a
     /// starting point, `settle` pushes them out as far as that boundary needs.
     placeholders: Vec<usize>,
+    /// Whether a boundary's brake may pass any stop it carries the joint past
+    /// ([`JointMotion::passing_turns`]); otherwise only a via turn, and only a forced brake.
+    pass_turns: bool,
 }
 
 impl JointMotion {
@@ -135,7 +140,21 @@ impl JointMotion {
     /// Set up joint j: cut at turns, resolve the boundary states (see [`Lead`]), place the stops
     /// that the boundary states move ([`JointMotion::settle`]), turn accelerations 0 elsewhere.
     pub fn new(task: &Task, j: usize) -> Result<JointMotion> {
-        match Self::build(task, j, [false, false]) {
+        Self::with_layout(task, j, false)
+    }
+
+    /// [`JointMotion::new`] where a boundary's brake to rest passes whatever stop it carries the
+    /// joint past: the via value there is passed while braking (or, for the start itself, the
+    /// joint runs on to the brake's stop and comes back). [`JointMotion::new`] refuses those
+    /// brakes ([`is_brake_past_turn`]); this is the second try, kept apart so that every task
+    /// the first layout plans keeps its plan.
+    pub fn passing_turns(task: &Task, j: usize) -> Result<JointMotion> {
+        Self::with_layout(task, j, true)
+    }
+
+    /// [`JointMotion::new`] or, with `pass_turns`, [`JointMotion::passing_turns`].
+    fn with_layout(task: &Task, j: usize, pass_turns: bool) -> Result<JointMotion> {
+        match Self::build(task, j, [false, false], pass_turns) {
             Err(e) => {
                 // a boundary acceleration opposing the velocity: the runs first bring it to 0;
                 // the brake to rest keeps decelerating and stops sooner — try it on that side
@@ -147,7 +166,7 @@ impl JointMotion {
                     opp_end && field.starts_with("end"),
                 ];
                 if force.iter().any(|&f| f) {
-                    if let Ok(m) = Self::build(task, j, force) {
+                    if let Ok(m) = Self::build(task, j, force, pass_turns) {
                         return Ok(m);
                     }
                 }
@@ -160,7 +179,12 @@ impl JointMotion {
     /// [`JointMotion::new`] with the brake to rest forced at the start and/or the end (when the
     /// boundary acceleration opposes the velocity): the stops from the start's lead through the
     /// via turns to the end's, then the stops the boundaries moved, then the runs.
-    fn build(task: &Task, j: usize, force_brake: [bool; 2]) -> Result<JointMotion> {
+    fn build(
+        task: &Task,
+        j: usize,
+        force_brake: [bool; 2],
+        pass_turns: bool,
+    ) -> Result<JointMotion> {
         let q = task.joint_via(j);
         let (q0, qe) = (q[0], q[q.len() - 1]);
         let range = task.limits().position.as_ref().map(|p| p[j]);
@@ -186,7 +210,7 @@ impl JointMotion {
             v: task.start_velocity()[j],
             a: task.start_acceleration()[j],
         };
-        let mut layout = m.lead_in(start, qe, range, force_brake[0])?;
+        let mut layout = m.lead_in(start, qe, range, force_brake[0], pass_turns)?;
         // the end, as the start of the time-reversed motion
         let end = State {
             p: qe,
@@ -213,6 +237,7 @@ impl JointMotion {
         qe: f64,
         range: Option<[f64; 2]>,
         force: bool,
+        pass_turns: bool,
     ) -> Result<Layout> {
         let stops: Vec<f64> = self.cut.stops.iter().map(|&k| self.cut.values[k]).collect();
         let n0 = self.cut.n_runs();
@@ -223,6 +248,7 @@ impl JointMotion {
             pos: vec![q0],
             dir0: s0,
             placeholders: Vec::new(),
+            pass_turns,
         };
         let mut consumed_first = false;
         match lead(start, s0, &self.lim, self.j, START, force)? {
@@ -239,23 +265,27 @@ impl JointMotion {
                 layout.pos[0] = p.end().p;
                 let pos0 = layout.pos[0];
                 if n0 > 0 && (stops[1] - pos0) * s0.unwrap_or(0.0) <= 0.0 {
-                    // the brake passes the first turn (or the end) and stops beyond it: that
-                    // turn is consumed, the next run starts from the brake's stop
-                    if !force || stops[1] == pos0 {
+                    // the brake passes the first turn (or the end) and stops at or beyond it:
+                    // the joint passes that via value while braking, so the turn is consumed
+                    // and the next run starts from the brake's stop, back the other way
+                    if !pass_turns && (!force || stops[1] == pos0) {
                         return Err(Error::infeasible(
                             Location::field(START.0).joint(self.j),
                             BRAKE_PAST_NEXT_TURN,
                         ));
                     }
-                    consumed_first = n0 >= 2;
+                    consumed_first = true;
                     layout.dir0 = s0.map(|d| -d);
                 }
                 self.pre = Some(p);
             }
         }
-        layout
-            .pos
-            .extend_from_slice(&stops[if consumed_first { 2 } else { 1 }..]);
+        // a brake stopping exactly at the end of the only run leaves no run
+        let reached_end = consumed_first && n0 == 1 && stops[1] == layout.pos[0];
+        let from = if consumed_first && n0 >= 2 { 2 } else { 1 };
+        if !reached_end {
+            layout.pos.extend_from_slice(&stops[from..]);
+        }
         if n0 == 0 && layout.pos.len() > 1 {
             // moved away from a joint that never moves between via values: come back
             layout.pos.push(qe);
@@ -300,7 +330,8 @@ impl JointMotion {
             Lead::Brake(p) => {
                 brake_in_range(&p, range, END.0, self.j)?;
                 let post = reversed(&p);
-                layout.end_at_brake_stop(p.end().p, last_dir, force, self.j)?;
+                let at_rest = self.first == Side::rest();
+                layout.end_at_brake_stop(p.end().p, last_dir, [force, at_rest], self.j)?;
                 self.post = Some(post);
             }
         }
@@ -353,38 +384,60 @@ impl JointMotion {
 
 impl Layout {
     /// The end brakes to rest at `pe` (time reversed: it starts there): that stop replaces the
-    /// end. When the brake passes the last turn (`last_dir`: the last run's direction), the turn
-    /// is consumed — only when the brake is forced, and only a via turn (not a stop placed for
-    /// the start, not the start itself).
+    /// end. When the brake passes the stop before the end (`last_dir`: the last run's direction),
+    /// the joint passes that value moving (the brake, played forward, sweeps from `pe` through it
+    /// to the end), so the stop is no longer needed as a turn; see [`Layout::drop_passed_stop`].
+    /// Without `pass_turns` that is refused unless the stop is a via turn and the brake forced
+    /// (`force`); `start_at_rest`: the joint is at rest at the start's stop.
     fn end_at_brake_stop(
         &mut self,
         pe: f64,
         last_dir: Option<f64>,
-        force: bool,
+        [force, start_at_rest]: [bool; 2],
         j: usize,
     ) -> Result<()> {
-        let pos = &mut self.pos;
-        let n = pos.len() - 1;
+        let n = self.pos.len() - 1;
         if n == 0 {
-            if pos[0] != pe {
-                self.dir0 = Some((pe - pos[0]).signum());
-                pos.push(pe);
+            if self.pos[0] != pe {
+                self.dir0 = Some((pe - self.pos[0]).signum());
+                self.pos.push(pe);
             }
             return Ok(());
         }
-        if (pe - pos[n - 1]) * last_dir.unwrap_or(0.0) <= 0.0 {
-            if !force || n < 2 || self.placeholders.contains(&(n - 1)) {
-                return Err(Error::infeasible(
-                    Location::field(END.0).joint(j),
-                    BRAKE_PAST_PREVIOUS_TURN,
-                ));
-            }
-            pos.remove(n - 1);
-            let n = pos.len() - 1;
-            pos[n] = pe;
-        } else {
-            pos[n] = pe;
+        if (pe - self.pos[n - 1]) * last_dir.unwrap_or(0.0) > 0.0 {
+            self.pos[n] = pe;
+            return Ok(());
         }
+        let via_turn = n >= 2 && !self.placeholders.contains(&(n - 1));
+        let may_pass = self.pass_turns || (force && via_turn);
+        if !may_pass {
+            return Err(Error::infeasible(
+                Location::field(END.0).joint(j),
+                BRAKE_PAST_PREVIOUS_TURN,
+            ));
+        }
+        self.drop_passed_stop(pe, start_at_rest);
         Ok(())
+    }
+
+    /// The end's brake passes stop n−1: a via turn or a placeholder for the start is dropped, the
+    /// run before it going on to `pe` (a start moving away reaches `pe` on its way out, or
+    /// overshoots it and comes back: `insert_turns`); the start itself stays, and when it is at
+    /// rest the only run heads for `pe` instead (a moving start that cannot is turned around by
+    /// `insert_turns`).
+    fn drop_passed_stop(&mut self, pe: f64, start_at_rest: bool) {
+        let n = self.pos.len() - 1;
+        if n >= 2 {
+            self.pos.remove(n - 1);
+            self.placeholders.retain(|&k| k != n - 1);
+            self.pos[n - 1] = pe;
+        } else if start_at_rest && self.pos[0] == pe {
+            self.pos.truncate(1);
+        } else {
+            if start_at_rest {
+                self.dir0 = Some((pe - self.pos[0]).signum());
+            }
+            self.pos[1] = pe;
+        }
     }
 }
