@@ -16,7 +16,7 @@ use crate::error::{Error, Location, Result};
 use crate::numeric::CompensatedSum;
 use crate::profile::Profile;
 use crate::report::{JointRow, MethodOutput};
-use crate::strict::unconstrained::{synchronised, Synchronised};
+use crate::strict::unconstrained::{synchronised_passing, Synchronised};
 use crate::strict::{check, dwell, to_piecewise};
 use crate::task::Task;
 use crate::trajectory::Trajectory;
@@ -102,7 +102,7 @@ pub fn plan_stop_and_go_lengthened(
 /// lengthened (its via points may share an instant).
 fn lengthened(two: &Task, planned: Option<Synchronised>, w: f64) -> Result<Synchronised> {
     match planned {
-        Some(_) => synchronised(two, Some(w)),
+        Some(_) => synchronised_passing(two, Some(w)),
         None => Err(Error::infeasible(
             Location::field("via_points"),
             format!("no joint moves in this segment: it lasts no time, not {w} s"),
@@ -125,7 +125,8 @@ fn finish(task: &Task, segments: &[Option<Synchronised>], note: &str) -> Result<
 }
 
 /// Each segment's synchronised profiles (the unconstrained strict planner's steps before its
-/// pieces), `None` for a segment where no joint moves and both ends are at rest (it lasts no
+/// pieces, with the layout that passes a turn where a boundary's brake carries a joint past
+/// one), `None` for a segment where no joint moves and both ends are at rest (it lasts no
 /// time).
 fn plan_segments(task: &Task) -> Result<Vec<Option<Synchronised>>> {
     let nseg = task.n_via() - 1;
@@ -136,7 +137,7 @@ fn plan_segments(task: &Task) -> Result<Vec<Option<Synchronised>>> {
             if is_still(&seg) {
                 return Ok(None);
             }
-            synchronised(&seg, None)
+            synchronised_passing(&seg, None)
                 .map(Some)
                 .map_err(|e| at_segment(e, i))
         })
@@ -198,6 +199,7 @@ mod tests {
     use crate::examples::puma600_kinematic_spec;
     use crate::profile::{min_time_run, Side};
     use crate::strict::tests::assert_verified;
+    use crate::strict::unconstrained::{is_brake_past_turn, synchronised};
     use crate::task::BoundarySpec;
     use crate::units::PathMode;
 
@@ -300,6 +302,56 @@ mod tests {
     /// Soak seed 1, task 49: three joints, joint 0's velocity limit 10⁻⁴ of joint 2's and
     /// 10⁻¹⁰ of joint 1's. The designs through the via points found 118 764 s; stopping at every
     /// via point takes 69 230 s.
+    /// Seed-1 soak task 4603: a boundary's brake carries a joint past a turn of a first or last
+    /// segment, which the default per-joint layout refuses.
+    const SOAK_1_4603: &str = r#"
+angle_unit = "deg"
+via_points = [[2159.8446661165262, 470.9714880159249, -2488.8197785461703], [-723.1626962362922, -2400.5479759338477, -2130.09097655342], [2128.640827500636, -639.1344333304705, 3824.776926704891]]
+[limits]
+velocity = [4501701.776479434, 14.30986166317759, 1146393898.6297655]
+acceleration = [3.8046147064170444, 45750.994413650566, 2430051247.571201]
+jerk = [44300.33600773255, 8156759370.566547, 2906029405.7286515]
+[boundary]
+start_velocity = [1862163.6055880075, -1.6855337603205527, 448603416.21122515]
+end_velocity = [-746229.5241721038, 6.815739615244166, -852846.5303630923]
+start_acceleration = [1.4617835271342794, 2714.8950411049123, -36689426.255861685]
+end_acceleration = [0.34438232292190313, 15382.98141236406, -885433378.4677557]
+"#;
+
+    /// A segment whose boundary brake passes a turn is laid out by the layout that passes it
+    /// (`unconstrained::synchronised_passing`), so the stop-and-go design plans soak task 4603
+    /// and the constrained path verifies (before: "no constrained strict plan found", the
+    /// stop-and-go design refusing the brake), also retimed to a longer duration.
+    #[test]
+    fn a_segment_whose_brake_passes_a_turn_is_planned() {
+        let task = Task::new(crate::task::TaskSpec::from_toml_str(SOAK_1_4603).unwrap()).unwrap();
+        let refused = (0..task.n_via() - 1).any(|i| {
+            let seg = task.segment(i).unwrap();
+            synchronised(&seg, None).is_err_and(|e| is_brake_past_turn(&e))
+        });
+        assert!(
+            refused,
+            "no segment's default layout refuses a brake past a turn"
+        );
+        let opts = crate::options::PlanOptions::default();
+        let res = crate::plan::plan(&task, &opts).unwrap();
+        assert!(res.verification.ok, "{}", res.verification);
+        assert!(
+            res.notes.iter().any(|n| n.contains("stop-and-go design")),
+            "{:?}",
+            res.notes
+        );
+        let longer = 1.5 * res.duration;
+        let timed = opts.timing(crate::task::Timing::default().duration(longer));
+        let res = crate::plan::plan(&task, &timed).unwrap();
+        assert!(res.verification.ok, "{}", res.verification);
+        assert!(
+            (res.duration - longer).abs() <= 1e-9 * longer,
+            "{} vs {longer}",
+            res.duration
+        );
+    }
+
     const SOAK_1_49: &str = r#"
 angle_unit = "deg"
 via_points = [[35.21027538613615, 48.87737987173607, -30.00028149450678], [-5.599393452730996, -30.280472395397293, -43.15520987824793], [-20.45693289398486, -53.85170654176163, 28.098868937360393], [32.492628324301464, 40.71558757833178, -42.257070142186045], [-38.9727652933028, 39.984600725556476, -4.914541449890485]]

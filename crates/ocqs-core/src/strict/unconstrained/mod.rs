@@ -97,6 +97,18 @@ pub(crate) fn synchronised(task: &Task, target: Option<f64>) -> Result<Synchroni
     synchronised_with(task, target, JointMotion::new)
 }
 
+/// [`synchronised`], and where it refuses a brake past a turn ([`is_brake_past_turn`]) the
+/// same with every joint laid out by [`JointMotion::passing_turns`]; the first refusal stands
+/// when that fails too. (The stop-and-go design's segments: their only alternative is no plan.)
+pub(crate) fn synchronised_passing(task: &Task, target: Option<f64>) -> Result<Synchronised> {
+    match synchronised(task, target) {
+        Err(e) if is_brake_past_turn(&e) => {
+            synchronised_with(task, target, JointMotion::passing_turns).map_err(|_| e)
+        }
+        out => out,
+    }
+}
+
 /// [`synchronised`] with each joint laid out by `layout`.
 fn synchronised_with(task: &Task, target: Option<f64>, layout: LayoutOf) -> Result<Synchronised> {
     let (joints, stop_all) = prepare_with(task, layout)?;
