@@ -314,6 +314,16 @@ fn a_brake_past_a_turn_returns_the_constrained_plan() {
     let res = crate::plan::plan(&task, &opts()).unwrap();
     assert!(res.verification.ok, "{:?}", res.verification.violations);
     assert!(noted_in_place(&res.notes), "{:?}", res.notes);
+    // the layout that passes the turn planned it too, more slowly, and a note says so
+    let passing = super::unconstrained::plan_passing_turns(&task, None).unwrap();
+    assert!(passing.trajectory.duration() > res.duration);
+    assert!(
+        res.notes
+            .iter()
+            .any(|n| n.contains("pass the turns they reach planned")),
+        "{:?}",
+        res.notes
+    );
     let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
     assert!(
         res.duration >= floor * (1.0 - 1e-7),

@@ -112,8 +112,17 @@ fn plan_with(task: &Task, options: &PlanOptions) -> Result<MethodOutput> {
 fn past_a_turn(task: &Task, options: &PlanOptions, refused: Error) -> Result<MethodOutput> {
     let passing = unconstrained::plan_passing_turns(task, None)
         .and_then(|out| torque::apply(task, PathMode::Unconstrained, options.torque_rate, out));
+    let passing_took = passing.as_ref().ok().map(|o| o.trajectory.duration());
     let in_place = constrained_in_place(task, options, refused.clone());
-    shorter_of(passing, in_place, refused)
+    let mut out = shorter_of(passing, in_place, refused)?;
+    // the constrained plan's note says the per-joint planner could not brake; say that the
+    // layout which passes the turn did, only more slowly
+    if let Some(t) = passing_took.filter(|&t| out.trajectory.duration() < t) {
+        out.notes.push(format!(
+            "the per-joint layout whose brakes pass the turns they reach planned {t} s, longer"
+        ));
+    }
+    Ok(out)
 }
 
 /// The shorter of two plans of one task, or the one that succeeded; `refused` when both fail.
