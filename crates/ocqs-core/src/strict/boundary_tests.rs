@@ -306,13 +306,7 @@ fn noted_in_place(notes: &[String]) -> bool {
 #[test]
 fn a_brake_past_a_turn_returns_the_constrained_plan() {
     let task = brake_past_a_turn_task();
-    let refused = super::unconstrained::plan(&task).unwrap_err();
-    assert!(
-        super::unconstrained::is_brake_past_turn(&refused),
-        "{refused}"
-    );
-    let res = crate::plan::plan(&task, &opts()).unwrap();
-    assert!(res.verification.ok, "{:?}", res.verification.violations);
+    let res = refused_then_planned(&task);
     assert!(noted_in_place(&res.notes), "{:?}", res.notes);
     // the layout that passes the turn planned it too, more slowly, and a note says so
     let passing = super::unconstrained::plan_passing_turns(&task, None).unwrap();
@@ -324,12 +318,25 @@ fn a_brake_past_a_turn_returns_the_constrained_plan() {
         "{:?}",
         res.notes
     );
+}
+
+/// The first per-joint layout refuses `task` with a brake past a turn, and `plan` returns a
+/// verified plan no shorter than the unconstrained floors: that plan.
+fn refused_then_planned(task: &Task) -> crate::plan::PlanResult {
+    let refused = super::unconstrained::plan(task).unwrap_err();
+    assert!(
+        super::unconstrained::is_brake_past_turn(&refused),
+        "{refused}"
+    );
+    let res = crate::plan::plan(task, &opts()).unwrap();
+    assert!(res.verification.ok, "{:?}", res.verification.violations);
     let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
     assert!(
         res.duration >= floor * (1.0 - 1e-7),
         "{} < {floor}",
         res.duration
     );
+    res
 }
 
 /// Soak tasks (seed 1) whose boundary brake the per-joint layout refuses and the constrained
@@ -389,20 +396,8 @@ end_acceleration = [-3436509.9880560795, 0.5934156090165278, -1940.9668993298608
 #[test]
 fn a_brake_past_a_turn_is_laid_out_passing_it() {
     for task in brakes_past_turns_without_constrained_plan() {
-        let refused = super::unconstrained::plan(&task).unwrap_err();
-        assert!(
-            super::unconstrained::is_brake_past_turn(&refused),
-            "{refused}"
-        );
-        let res = crate::plan::plan(&task, &opts()).unwrap();
-        assert!(res.verification.ok, "{:?}", res.verification.violations);
+        let res = refused_then_planned(&task);
         assert!(!noted_in_place(&res.notes), "{:?}", res.notes);
-        let floor = res.bounds.jerk.max(res.bounds.velocity_acceleration);
-        assert!(
-            res.duration >= floor * (1.0 - 1e-7),
-            "{} < {floor}",
-            res.duration
-        );
         let longer = res.duration * 1.01;
         let timed = opts().timing(Timing::default().duration(longer));
         let res = crate::plan::plan(&task, &timed).unwrap();
