@@ -23,8 +23,10 @@
 //! For each task: the kinematic time, the uniform slow-down of the kinematic plan
 //! (`internals::torque_uniform_slowdown`, eq. 56's K, verified too), the torque-aware plan
 //! (`plan` with `Method::Strict`, `PathMode::Constrained`: verified with torque), its wall time,
-//! and which design won (from `PlanResult::notes`). Planning times are single runs on whatever
-//! machine runs this — not speed claims (no peer is timed in the process).
+//! which design won and the torque-aware design's LP count and LP work Σ(nonzeros × interior-point
+//! iterations), a figure that does not depend on the machine (from `PlanResult::notes`). Planning
+//! times are single runs on whatever machine runs this — not speed claims (no peer is timed in the
+//! process).
 
 use ocqs_core::examples::{
     PUMA600_ACCELERATION_DEG, PUMA600_JERK_DEG, PUMA600_RANGE_DEG, PUMA600_TORQUE,
@@ -96,12 +98,15 @@ fn design(notes: &[String]) -> String {
     "kinematic full-space (torque not binding)".into()
 }
 
-/// The torque-aware design's LP count, from its note ("…; N LPs").
-fn design_lps(notes: &[String]) -> Option<usize> {
-    notes
+/// The torque-aware design's LP count and LP work, from its note ("…; N LPs, LP work W (…)").
+fn design_lps(notes: &[String]) -> Option<(usize, f64)> {
+    let note = notes
         .iter()
-        .filter(|n| n.starts_with("torque-aware full-space design:"))
-        .find_map(|n| n.strip_suffix(" LPs")?.rsplit(' ').next()?.parse().ok())
+        .find(|n| n.starts_with("torque-aware full-space design:"))?;
+    let (head, tail) = note.rsplit_once(" LPs, LP work ")?;
+    let lps = head.rsplit(' ').next()?.parse().ok()?;
+    let work = tail.split(' ').next()?.parse().ok()?;
+    Some((lps, work))
 }
 
 /// One task's numbers.
@@ -115,7 +120,7 @@ struct Outcome {
     planned: Option<(f64, bool)>,
     wall: f64,
     design: String,
-    lps: Option<usize>,
+    lps: Option<(usize, f64)>,
     error: Option<(&'static str, String)>,
     notes: Vec<String>,
 }
@@ -144,7 +149,8 @@ impl Outcome {
             pl,
             self.wall,
             self.design,
-            self.lps.map_or("—".to_string(), |l| l.to_string())
+            self.lps
+                .map_or("—".to_string(), |(l, w)| format!("{l}, work {w:.3e}"))
         );
         if let Some((kind, msg)) = &self.error {
             s += &format!(" | {kind}: {msg}");
@@ -514,6 +520,11 @@ fn main() -> ocqs_core::Result<()> {
     for (d, c) in &designs {
         println!("  design {d}: {c}");
     }
+    let (lps, work) = outs
+        .iter()
+        .filter_map(|(_, o)| o.lps)
+        .fold((0, 0.0), |(l, w), (lo, wo)| (l + lo, w + wo));
+    println!("  torque-aware design: {lps} LPs, LP work {work:.3e} in all");
     for model in ["PUMA", "UR5", "all"] {
         let sel: Vec<&Outcome> = outs
             .iter()

@@ -107,6 +107,9 @@ pub(crate) struct NlpDesign {
     pub grids: Grids,
     pub iterations: usize,
     pub solves: usize,
+    /// Σ nonzeros × interior-point iterations of the LPs of a sequential-LP design (0 for the
+    /// interior point's designs).
+    pub lp_work: u64,
     pub converged: bool,
 }
 
@@ -397,6 +400,7 @@ fn design_on(
         grids,
         iterations,
         solves,
+        lp_work: 0,
         converged: true,
     })
 }
@@ -503,9 +507,11 @@ pub fn plan_nlp_torque(task: &Task, start: &Trajectory) -> Result<Option<MethodO
     };
     let note = format!(
         "torque-aware full-space design: torque rows at every knot, no more than 1/{} of a \
-         segment apart, and at the peaks found between them; {} LPs",
+         segment apart, and at the peaks found between them; {} LPs, LP work {:.3e} (Σ \
+         nonzeros × interior-point iterations)",
         torque_slp::MIN_INSTANTS,
-        d.iterations
+        d.iterations,
+        d.lp_work as f64
     );
     output(task, &d, "torque-aware full-space design", note).map(Some)
 }

@@ -50,9 +50,13 @@ pub(super) const TORQUE_MARGIN: f64 = 5e-3;
 const ACCEPT: f64 = 0.1;
 /// Grow the radius after a step whose actual fall is at least this share of the predicted.
 const GOOD: f64 = 0.75;
-/// Radius of the first step, and the largest (normalised units).
+/// Radius of the first step (normalised units).
 const RADIUS0: f64 = 0.1;
-const RADIUS_MAX: f64 = 1.0;
+/// The largest radius. Small, because an LP holds only the sides of the rows that a step inside
+/// the radius can reach: at a larger radius the LPs grow more than their count falls, and the
+/// work of the design (nonzeros × interior-point iterations, summed) with them (docs/strict.md
+/// §5b, the torque suite).
+const RADIUS_MAX: f64 = 0.2;
 /// Stop when the radius falls below this.
 const RADIUS_MIN: f64 = 1e-9;
 /// Penalty weight of the first LP, its growth, and its cap.
@@ -276,6 +280,8 @@ struct Slp<'a> {
     ev: Box<dyn crate::task::TorqueEvaluator + 'a>,
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Σ nonzeros × interior-point iterations of the LPs solved so far.
+    work: u64,
 }
 
 impl Slp<'_> {
@@ -370,7 +376,7 @@ impl Slp<'_> {
 
     /// The LP of the linearisation `rows` at `x` with radius `r` and weight `rho`: the step
     /// and the LP's merit at it (`Σ Δĥ + ρ Σ e`), or `None` when the LP fails.
-    fn step(&self, x: &[f64], rows: &Rows, r: f64, rho: f64) -> Option<(Vec<f64>, f64)> {
+    fn step(&mut self, x: &[f64], rows: &Rows, r: f64, rho: f64) -> Option<(Vec<f64>, f64)> {
         let n = self.lay.s;
         // the trust region per variable, and within it the bounds
         let radius: Vec<f64> = (0..n)
@@ -441,6 +447,7 @@ impl Slp<'_> {
         let mut solver = DefaultSolver::new(&pm, &q, &a, &b, &cones, lp_settings()).ok()?;
         solver.solve();
         let sol = &solver.solution;
+        self.work += (a.nnz() * sol.iterations as usize) as u64;
         if std::env::var_os("OCQS_SLP_TRACE").is_some() {
             eprintln!(
                 "  lp: {} vars {} rows {} nnz, {} iterations, {:?}, {:.3} s",
@@ -468,6 +475,8 @@ pub(super) struct SlpOutcome {
     pub x: Vec<f64>,
     pub lps: usize,
     pub violation: f64,
+    /// Σ nonzeros × interior-point iterations of its LPs.
+    pub work: u64,
 }
 
 /// Where the torque rows sit: no gap wider than `1/min_per_segment` of a segment, and at the
@@ -502,6 +511,7 @@ pub(super) fn solve(
         ev: model.evaluator(),
         lo,
         hi,
+        work: 0,
     };
     let trace = std::env::var_os("OCQS_SLP_TRACE").is_some();
     let (mut x, mut r, mut rho) = (x0, RADIUS0, RHO0);
@@ -593,7 +603,12 @@ pub(super) fn solve(
             ends.0 / 3
         );
     }
-    Ok(SlpOutcome { x, lps, violation })
+    Ok(SlpOutcome {
+        x,
+        lps,
+        violation,
+        work: slp.work,
+    })
 }
 
 /// The torque-aware design from the constrained trajectory `start` (radians, constant jerk per
@@ -620,10 +635,10 @@ fn design_with(
         min_per_segment: min_instants,
         extra: Vec::new(),
     };
-    let (mut x, mut lps) = (x0, 0);
+    let (mut x, mut lps, mut work) = (x0, 0, 0);
     for round in 0..=rounds {
         let out = solve(task, &p, x, limit, &at, MAX_LPS.saturating_sub(lps))?;
-        (x, lps) = (out.x, lps + out.lps);
+        (x, lps, work) = (out.x, lps + out.lps, work + out.work);
         if out.violation > USABLE {
             return Err(Error::infeasible(
                 Location::field("torque"),
@@ -636,7 +651,7 @@ fn design_with(
         if round == rounds || lps >= MAX_LPS || crate::interrupt::stop_at_deadline() {
             break;
         }
-        let traj = super::trajectory(task, &design_at(&p, &x, task, lps))?;
+        let traj = super::trajectory(task, &design_at(&p, &x, task, lps, work))?;
         let target = 1.0 - TORQUE_MARGIN / 2.0;
         let peaks = peaks_above(lim, &traj, DEFAULT_TORQUE_RATE, target)?;
         if peaks.is_empty() {
@@ -649,11 +664,11 @@ fn design_with(
             at.extra.push((s, f));
         }
     }
-    Ok(Some(design_at(&p, &x, task, lps)))
+    Ok(Some(design_at(&p, &x, task, lps, work)))
 }
 
-/// The design at the point `x` of `p`, reached in `lps` LPs.
-fn design_at(p: &Problem, x: &[f64], task: &Task, lps: usize) -> NlpDesign {
+/// The design at the point `x` of `p`, reached in `lps` LPs of work `lp_work`.
+fn design_at(p: &Problem, x: &[f64], task: &Task, lps: usize, lp_work: u64) -> NlpDesign {
     let lay = Layout::of(p);
     let nj = p.nj;
     let h: Vec<f64> = (0..p.nseg).map(|s| x[lay.h + s] * p.time).collect();
@@ -673,6 +688,7 @@ fn design_at(p: &Problem, x: &[f64], task: &Task, lps: usize) -> NlpDesign {
         grids,
         iterations: lps,
         solves: lps,
+        lp_work,
         converged: true,
     }
 }
