@@ -24,16 +24,13 @@
 
 use crate::bounds::LowerBound;
 use crate::error::{Error, Location, Result};
+use crate::numeric::tolerance::DURATION_RTOL;
 use crate::options::{Method, PlanOptions};
 use crate::report::MethodOutput;
 use crate::strict::unconstrained::is_brake_past_turn;
 use crate::task::{Task, Timing};
 use crate::trajectory::Trajectory;
 use crate::units::PathMode;
-
-/// A stretched plan must last the duration asked for to this relative precision (the uniform
-/// scaling pins the last break exactly; a re-planned one sums its phases).
-pub(crate) const DURATION_RTOL: f64 = 1e-9;
 
 /// Whether every joint starts and ends at rest with zero acceleration.
 pub fn rests_at_both_ends(task: &Task) -> bool {

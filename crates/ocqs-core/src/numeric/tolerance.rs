@@ -30,3 +30,8 @@ pub(crate) const LP_RTOL: f64 = 1e-9;
 /// 1e-9 of `strict::check`, so a motion the planner lets touch a range end also passes the
 /// check, while a brake that really leaves the range (by a physical amount) is still refused.
 pub(crate) const POSITION_RTOL: f64 = 1e-10;
+
+/// A retimed plan must last the duration asked for to this relative precision (the uniform
+/// scaling pins the last break exactly; a re-planned one sums its phases), and two plans of one
+/// task whose totals differ by less count as equally long (`strict::shorter_of`).
+pub(crate) const DURATION_RTOL: f64 = 1e-9;

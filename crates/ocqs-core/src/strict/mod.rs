@@ -136,7 +136,8 @@ pub(crate) fn shorter_of(
     refused: Error,
 ) -> Result<MethodOutput> {
     let shorter = |a: &MethodOutput, b: &MethodOutput| {
-        b.trajectory.duration() < a.trajectory.duration() * (1.0 - crate::retime::DURATION_RTOL)
+        b.trajectory.duration()
+            < a.trajectory.duration() * (1.0 - crate::numeric::tolerance::DURATION_RTOL)
     };
     match (first, second) {
         (Ok(a), Ok(b)) if shorter(&a, &b) => Ok(b),

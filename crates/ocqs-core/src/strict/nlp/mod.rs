@@ -514,7 +514,7 @@ fn output(task: &Task, d: &NlpDesign, stage: &str, note: String) -> Result<Metho
     let trajectory = crate::strict::slow_repair::checked_or_slowed(
         trajectory(task, d)?,
         task,
-        crate::PathMode::Constrained,
+        crate::units::PathMode::Constrained,
     )?;
     let total = trajectory.duration();
     Ok(MethodOutput {
