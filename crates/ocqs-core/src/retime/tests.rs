@@ -5,7 +5,7 @@ use super::*;
 use crate::error::Error;
 use crate::examples::puma600_kinematic_spec;
 use crate::plan::{plan, PlanResult};
-use crate::strict::tests::random_task;
+use crate::strict::tests::{assert_retimed, random_task};
 use crate::task::TaskSpec;
 use crate::verify::{verify, Quantity, VerifyOptions};
 use proptest::prelude::*;
@@ -841,28 +841,6 @@ end_acceleration = [-2.668384714310298, 0.000023557783333915028]
 /// re-plans to a duration, a minimum duration or a cycle are made with the same working limits
 /// as the fastest plan (`strict::with_working_limits`), their margins over the longer total;
 /// with the task's own limits these were refused as "not representable".
-/// A retimed plan of task `name` verifies and lasts at least `at_least` seconds, exactly the
-/// `duration` asked for when there is one.
-fn assert_retimed(name: &str, res: &PlanResult, timing: &Timing, at_least: f64) {
-    assert!(
-        res.verification.ok,
-        "{name}, {timing:?}: {}",
-        res.verification
-    );
-    assert!(
-        res.duration >= at_least * (1.0 - DURATION_RTOL),
-        "{name}, {timing:?}: {} s",
-        res.duration
-    );
-    if let Some(d) = timing.duration {
-        assert!(
-            (res.duration - d).abs() <= DURATION_RTOL * d,
-            "{name}: {}",
-            res.duration
-        );
-    }
-}
-
 #[test]
 fn retimed_plans_use_the_working_limits_of_the_fastest() {
     for (name, toml, capped) in [("599", SOAK_1_599, true), ("481", SOAK_1_481, false)] {

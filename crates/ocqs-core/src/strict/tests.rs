@@ -37,6 +37,34 @@ pub(crate) fn assert_verified(traj: &Trajectory, task: &Task, path: PathMode) {
     assert!(v.ok, "{v}");
 }
 
+/// A retimed plan of task `name` verifies and lasts at least `at_least` seconds, exactly the
+/// `duration` asked for when there is one (shared by the retiming tests).
+pub(crate) fn assert_retimed(
+    name: &str,
+    res: &crate::plan::PlanResult,
+    timing: &crate::task::Timing,
+    at_least: f64,
+) {
+    use crate::numeric::tolerance::DURATION_RTOL;
+    assert!(
+        res.verification.ok,
+        "{name}, {timing:?}: {}",
+        res.verification
+    );
+    assert!(
+        res.duration >= at_least * (1.0 - DURATION_RTOL),
+        "{name}, {timing:?}: {} s",
+        res.duration
+    );
+    if let Some(d) = timing.duration {
+        assert!(
+            (res.duration - d).abs() <= DURATION_RTOL * d,
+            "{name}: {}",
+            res.duration
+        );
+    }
+}
+
 #[test]
 fn puma_unconstrained_meets_the_goal() {
     let task = Task::new(puma600_kinematic_spec()).unwrap();

@@ -299,9 +299,6 @@ mod tests {
         assert!(e.to_string().contains("segment 0"), "{e}");
     }
 
-    /// Soak seed 1, task 49: three joints, joint 0's velocity limit 10⁻⁴ of joint 2's and
-    /// 10⁻¹⁰ of joint 1's. The designs through the via points found 118 764 s; stopping at every
-    /// via point takes 69 230 s.
     /// Seed-1 soak task 4603: a boundary's brake carries a joint past a turn of a first or last
     /// segment, which the default per-joint layout refuses.
     const SOAK_1_4603: &str = r#"
@@ -342,16 +339,14 @@ end_acceleration = [0.34438232292190313, 15382.98141236406, -885433378.4677557]
             res.notes
         );
         let longer = 1.5 * res.duration;
-        let timed = opts.timing(crate::task::Timing::default().duration(longer));
-        let res = crate::plan::plan(&task, &timed).unwrap();
-        assert!(res.verification.ok, "{}", res.verification);
-        assert!(
-            (res.duration - longer).abs() <= 1e-9 * longer,
-            "{} vs {longer}",
-            res.duration
-        );
+        let timing = crate::task::Timing::default().duration(longer);
+        let res = crate::plan::plan(&task, &opts.timing(timing.clone())).unwrap();
+        crate::strict::tests::assert_retimed("4603", &res, &timing, longer);
     }
 
+    /// Soak seed 1, task 49: three joints, joint 0's velocity limit 10⁻⁴ of joint 2's and
+    /// 10⁻¹⁰ of joint 1's. The designs through the via points found 118 764 s; stopping at every
+    /// via point takes 69 230 s.
     const SOAK_1_49: &str = r#"
 angle_unit = "deg"
 via_points = [[35.21027538613615, 48.87737987173607, -30.00028149450678], [-5.599393452730996, -30.280472395397293, -43.15520987824793], [-20.45693289398486, -53.85170654176163, 28.098868937360393], [32.492628324301464, 40.71558757833178, -42.257070142186045], [-38.9727652933028, 39.984600725556476, -4.914541449890485]]

@@ -116,9 +116,7 @@ pub fn plan_nlp_torque_unconstrained(task: &Task, kin: &Trajectory) -> Result<Op
             }
         }
     }
-    // re-integrated between each joint's own via passages, not at the cut's other instants:
-    // there the derived task pinned a position the task does not ask for, and a segment of the
-    // cut may hold too few pieces to land on it exactly
+    // re-integrated between each joint's own via passages, on the task (module doc)
     let traj = Trajectory::new(raw.joints().to_vec(), via_times, AngleUnit::Rad)?;
     let polished = exact_continuity(&traj, task)?;
     checked_or_slowed(polished, task, PathMode::Unconstrained).map(Some)
